@@ -1,0 +1,1 @@
+# Google Benchmark suite (issue: neural runtime). Filled in with the layers and the network.

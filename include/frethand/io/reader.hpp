@@ -1,0 +1,39 @@
+// Tab readers (frethand::io): real tab files into one Score (score.hpp).
+// Each format lives in its own source file under src/io/; this header is the one entry point.
+#pragma once
+
+#include <frethand/score.hpp>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace frethand::io {
+
+// Every malformed, truncated or hostile input ends in this exception, whose what() is one line:
+//   "FILE:LINE:COL: message"   for text formats
+//   "FILE: offset N: message"  for binary formats
+class ParseError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Format { unknown, ascii_tab, musicxml, mxl, gp3, gp4, gp5, gpx, gp7, jams, alphatex };
+
+const char* format_name(Format f);
+
+struct ReadOptions {
+  int track = -1;        // -1: all stringed tracks; otherwise the 0-based track index
+  double tempo_bpm = 0;  // > 0 overrides the tempo for formats without one (ASCII tab)
+};
+
+// Picks the format from the content (magic bytes, root element) with the extension as a hint.
+Format detect_format(const std::string& path, const std::vector<std::uint8_t>& bytes);
+
+// Reads a file (throws ParseError, also for unreadable files) / a buffer named `path` in errors.
+Score read_score(const std::string& path, const ReadOptions& options = {});
+Score read_score_from_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes,
+                            const ReadOptions& options = {});
+
+} // namespace frethand::io

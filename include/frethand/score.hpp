@@ -1,0 +1,123 @@
+// Score: what a tab file contains, in one format-independent model (DESIGN §1, "Score").
+// Every reader in frethand::io produces this; the goal track and the performers consume it.
+//
+// Conventions (DESIGN §3): strings are numbered 1..N from the highest-pitched string; fret 0 is
+// an open string; times are seconds; fingers 0 thumb, 1 index, 2 middle, 3 ring, 4 little.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace frethand {
+
+// Bit set of playing techniques carried by a note. Values are stable (they appear in JSON).
+enum class Technique : std::uint32_t {
+  none = 0,
+  hammer_on = 1u << 0,    // legato to a higher fret: not re-picked
+  pull_off = 1u << 1,     // legato to a lower fret
+  slide_shift = 1u << 2,  // slide to the next note, which is re-picked
+  slide_legato = 1u << 3, // slide to the next note, which is not re-picked
+  slide_in_below = 1u << 4,
+  slide_in_above = 1u << 5,
+  slide_out_down = 1u << 6,
+  slide_out_up = 1u << 7,
+  bend = 1u << 8, // see Note::bend for the curve
+  vibrato = 1u << 9,
+  dead_note = 1u << 10, // muted: not a fretting goal
+  harmonic = 1u << 11,
+  let_ring = 1u << 12,
+  palm_mute = 1u << 13,
+  tapped = 1u << 14, // tapped by the right hand: not a fretting-hand goal
+  grace = 1u << 15,
+  tie_origin = 1u << 16, // this note was merged with tied continuations
+};
+
+constexpr Technique operator|(Technique a, Technique b) {
+  return static_cast<Technique>(static_cast<std::uint32_t>(a) | static_cast<std::uint32_t>(b));
+}
+constexpr Technique operator&(Technique a, Technique b) {
+  return static_cast<Technique>(static_cast<std::uint32_t>(a) & static_cast<std::uint32_t>(b));
+}
+inline Technique& operator|=(Technique& a, Technique b) { return a = a | b; }
+constexpr bool has(Technique set, Technique t) { return (set & t) != Technique::none; }
+
+// Stable names for JSON output, in bit order.
+inline const char* technique_name(Technique t) {
+  switch (t) {
+  case Technique::hammer_on: return "hammer_on";
+  case Technique::pull_off: return "pull_off";
+  case Technique::slide_shift: return "slide_shift";
+  case Technique::slide_legato: return "slide_legato";
+  case Technique::slide_in_below: return "slide_in_below";
+  case Technique::slide_in_above: return "slide_in_above";
+  case Technique::slide_out_down: return "slide_out_down";
+  case Technique::slide_out_up: return "slide_out_up";
+  case Technique::bend: return "bend";
+  case Technique::vibrato: return "vibrato";
+  case Technique::dead_note: return "dead_note";
+  case Technique::harmonic: return "harmonic";
+  case Technique::let_ring: return "let_ring";
+  case Technique::palm_mute: return "palm_mute";
+  case Technique::tapped: return "tapped";
+  case Technique::grace: return "grace";
+  case Technique::tie_origin: return "tie";
+  default: return "none";
+  }
+}
+
+// One point of a bend curve: time as a fraction of the note's duration (0..1), pitch offset in
+// semitones (a full-step bend is 2.0).
+struct BendPoint {
+  double position = 0.0;
+  double semitones = 0.0;
+};
+
+struct Note {
+  int string = 1;   // 1 = highest-pitched string
+  int fret = 0;     // 0 = open string
+  double onset = 0; // seconds
+  double duration = 0;
+  std::optional<int> finger; // left-hand finger if the file says so: 0 thumb .. 4 little
+  int track = 0;
+  int voice = 0;
+  Technique techniques = Technique::none;
+  std::vector<BendPoint> bend; // empty unless has(techniques, Technique::bend)
+
+  // A fretting-hand goal: a fretted, sounding note the left hand must press (DESIGN §3).
+  bool is_fretting_goal() const {
+    return fret > 0 && !has(techniques, Technique::dead_note) && !has(techniques, Technique::tapped);
+  }
+};
+
+// Tempo change at an absolute time (seconds) and the score position (quarter notes) it starts at.
+struct TempoChange {
+  double time = 0;
+  double quarter_position = 0;
+  double bpm = 120;
+};
+
+struct Score {
+  std::vector<int> tuning = {64, 59, 55, 50, 45, 40}; // MIDI per string, string 1 first
+  std::vector<TempoChange> tempo_map = {TempoChange{}};
+  std::vector<Note> notes; // sorted by (onset, string) after sort_notes()
+  std::vector<std::string> track_names;
+
+  int string_count() const { return static_cast<int>(tuning.size()); }
+  double initial_bpm() const { return tempo_map.empty() ? 120.0 : tempo_map.front().bpm; }
+  double end_time() const {
+    double end = 0;
+    for (const Note& n : notes) end = std::max(end, n.onset + n.duration);
+    return end;
+  }
+  void sort_notes() {
+    std::stable_sort(notes.begin(), notes.end(), [](const Note& a, const Note& b) {
+      return std::tie(a.onset, a.string) < std::tie(b.onset, b.string);
+    });
+  }
+};
+
+} // namespace frethand

@@ -1,0 +1,24 @@
+find_package(doctest REQUIRED)
+
+# One doctest main shared by every test executable.
+add_library(frethand_doctest_main OBJECT doctest_main.cpp)
+target_link_libraries(frethand_doctest_main PUBLIC doctest::doctest)
+
+# The shared corpus and fixtures live outside the repository (../shared) or in tests/fixtures.
+set(FRETHAND_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the checkout")
+
+# frethand_add_test(<area> <sources...> [LIBS <targets...>]): one executable per area, registered with CTest.
+function(frethand_add_test area)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  set(target frethand_test_${area})
+  add_executable(${target} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${target} PRIVATE frethand::frethand frethand_doctest_main ${ARG_LIBS})
+  target_compile_definitions(${target} PRIVATE
+    FRETHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FRETHAND_SHARED_DIR="${FRETHAND_SHARED_DIR}"
+    FRETHAND_FIXTURE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+  frethand_warnings(${target})
+  add_test(NAME ${area} COMMAND ${target})
+endfunction()
+
+frethand_add_test(kinematics rotation_test.cpp fretboard_test.cpp hand_test.cpp ik_test.cpp)

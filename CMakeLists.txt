@@ -40,6 +40,10 @@ target_include_directories(frethand INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(frethand INTERFACE Eigen3::Eigen glm::glm)
 
+if(FRETHAND_BUILD_IO)
+  add_subdirectory(src/io)
+endif()
+
 if(FRETHAND_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()

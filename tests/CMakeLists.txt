@@ -22,3 +22,8 @@ function(frethand_add_test area)
 endfunction()
 
 frethand_add_test(kinematics rotation_test.cpp fretboard_test.cpp hand_test.cpp ik_test.cpp)
+if(TARGET frethand_io)
+  # Reader tests see src/io's private headers (zip.hpp, formats.hpp).
+  frethand_add_test(io io_zip_test.cpp LIBS frethand::io)
+  target_include_directories(frethand_test_io PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
+endif()

@@ -89,7 +89,8 @@ struct Note {
 
   // A fretting-hand goal: a fretted, sounding note the left hand must press (DESIGN §3).
   bool is_fretting_goal() const {
-    return fret > 0 && !has(techniques, Technique::dead_note) && !has(techniques, Technique::tapped);
+    return fret > 0 && !has(techniques, Technique::dead_note) &&
+           !has(techniques, Technique::tapped);
   }
 };
 
@@ -105,6 +106,9 @@ struct Score {
   std::vector<TempoChange> tempo_map = {TempoChange{}};
   std::vector<Note> notes; // sorted by (onset, string) after sort_notes()
   std::vector<std::string> track_names;
+  // Tuning of each track (index = Note::track), string 1 first; `tuning` is the first stringed
+  // track's (or the one chosen with ReadOptions::track). Empty for a track without strings.
+  std::vector<std::vector<int>> track_tunings;
 
   int string_count() const { return static_cast<int>(tuning.size()); }
   double initial_bpm() const { return tempo_map.empty() ? 120.0 : tempo_map.front().bpm; }

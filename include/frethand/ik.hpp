@@ -1,0 +1,220 @@
+// Two-bone finger IK (paper §5.5 uses Unity's two-bone IK over MCP-PIP-tip; this is ours).
+//
+// For one finger (index..little) and a fingertip target, solve the MCP abduction and flexion and
+// the PIP flexion; the MCP twist is kept, and DIP = dip_per_pip * PIP (HandSkeleton). With DIP
+// coupled, the finger beyond the MCP is a planar chain whose MCP-to-tip distance r(PIP) falls
+// monotonically as PIP flexes, so:
+//   1. PIP from r(PIP) = |target - MCP| (bisection, bounded iterations),
+//   2. MCP abduction and flexion in closed form to point the chain at the target.
+// When the target is out of reach or the closed form breaks a joint limit, a bounded,
+// box-projected Levenberg-Marquardt search returns the closest reachable tip and reached=false.
+#pragma once
+
+#include <frethand/hand.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace frethand {
+
+struct FingerIkResult {
+  Vec3 mcp_euler{0.0}; // twist (kept), abduction, flexion
+  double pip = 0;
+  double dip = 0;
+  Vec3 tip{0.0};    // achieved pad centre, in the frame the target was given in
+  double error = 0; // |tip - target|, metres
+  bool reached = false;
+};
+
+namespace detail {
+
+// Planar finger beyond the MCP: tip in the MCP frame (z = 0 plane) for a PIP angle.
+inline Vec3 planar_tip(const HandSkeleton& s, int finger, double pip) {
+  const auto& len = s.bone[finger];
+  const double a1 = pip, a2 = pip * (1.0 + s.dip_per_pip);
+  return Vec3(len[0] + len[1] * std::cos(a1) + len[2] * std::cos(a2),
+              len[1] * std::sin(a1) + len[2] * std::sin(a2), 0.0);
+}
+
+struct FingerBox {
+  double lo[3], hi[3]; // abduction, flexion, pip
+};
+
+inline FingerBox finger_box(const HandSkeleton& s, const JointLimits& l, int finger) {
+  const int m = pose_index::mcp(finger);
+  FingerBox b{{l.lower[m + 1], l.lower[m + 2], l.lower[pose_index::pip(finger)]},
+              {l.upper[m + 1], l.upper[m + 2], l.upper[pose_index::pip(finger)]}};
+  // DIP = k * PIP must respect the DIP limits too.
+  const int d = pose_index::dip(finger);
+  if (s.dip_per_pip > 0) {
+    b.lo[2] = std::max(b.lo[2], l.lower[d] / s.dip_per_pip);
+    b.hi[2] = std::min(b.hi[2], l.upper[d] / s.dip_per_pip);
+  }
+  return b;
+}
+
+// Tip relative to the MCP (in the hand frame) for the three free angles.
+inline Vec3 tip_from_angles(const HandSkeleton& s, int finger, double twist, const double q[3]) {
+  return euler_to_matrix(Vec3(twist, q[0], q[1])) * planar_tip(s, finger, q[2]);
+}
+
+} // namespace detail
+
+// target: the fingertip (pad centre) target in the HAND frame. twist: the MCP twist to keep.
+inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLimits& limits,
+                                           int finger, const Vec3& target, double twist,
+                                           double tolerance = 1e-4) {
+  using detail::FingerBox;
+  const FingerBox box = detail::finger_box(s, limits, finger);
+  const Vec3 mcp = s.mcp_offset[finger - 1];
+  const Vec3 u0 = target - mcp;
+  // Undo the kept twist: R = Rx(t) Ry(ab) Rz(fl), so Ry Rz tip = Rx(t)^T u0.
+  const Vec3 u = glm::transpose(axis_rotation(0, twist)) * u0;
+  const double dist = glm::length(u);
+
+  // 1. PIP from the distance, clamped to the reachable distance range.
+  const auto reach = [&](double pip) { return glm::length(detail::planar_tip(s, finger, pip)); };
+  double lo = box.lo[2], hi = box.hi[2];
+  double pip;
+  if (dist >= reach(lo)) {
+    pip = lo;
+  } else if (dist <= reach(hi)) {
+    pip = hi;
+  } else {
+    for (int it = 0; it < 60; ++it) { // 2^-60 of ~1.7 rad: far below the 0.1 mm tolerance
+      const double mid = 0.5 * (lo + hi);
+      (reach(mid) > dist ? lo : hi) = mid;
+    }
+    pip = 0.5 * (lo + hi);
+  }
+
+  // 2. Closed-form MCP: Ry(ab) Rz(fl) (r cos phi, r sin phi, 0) = u. Two branches reach the
+  //    same point (ab, theta) and (ab + pi, pi - theta), theta = fl + phi; keep the one that
+  //    breaks no limit (or breaks them least).
+  const Vec3 planar = detail::planar_tip(s, finger, pip);
+  const double phi = std::atan2(planar.y, planar.x);
+  const double horizontal = std::sqrt(u.x * u.x + u.z * u.z);
+  const auto residual = [&](const double a[3]) {
+    return detail::tip_from_angles(s, finger, twist, a) - u0;
+  };
+  // Box-projected Levenberg-Marquardt from q (bounded iterations); returns the squared error.
+  const auto refine = [&](double q[3]) {
+    Vec3 r0 = residual(q);
+    double err2 = glm::dot(r0, r0);
+    double lambda = 1e-3;
+    for (int it = 0; it < 50 && err2 > 1e-16; ++it) {
+      Mat3 jac; // columns: d tip / d q_i (forward differences)
+      for (int i = 0; i < 3; ++i) {
+        double qh[3] = {q[0], q[1], q[2]};
+        const double h = 1e-7;
+        qh[i] += h;
+        jac[i] = (residual(qh) - r0) / h;
+      }
+      Mat3 jtj = glm::transpose(jac) * jac;
+      Vec3 jtr = glm::transpose(jac) * r0;
+      // Variables held at a bound by the descent direction are frozen for this step.
+      for (int i = 0; i < 3; ++i) {
+        const bool at_lo = q[i] <= box.lo[i] && jtr[i] > 0;
+        const bool at_hi = q[i] >= box.hi[i] && jtr[i] < 0;
+        if (!(at_lo || at_hi)) continue;
+        for (int k = 0; k < 3; ++k) jtj[i][k] = jtj[k][i] = 0.0;
+        jtj[i][i] = 1.0;
+        jtr[i] = 0.0;
+      }
+      bool improved = false;
+      for (int tries = 0; tries < 8 && !improved; ++tries) {
+        Mat3 damped = jtj;
+        for (int i = 0; i < 3; ++i) damped[i][i] += lambda * (1.0 + jtj[i][i]);
+        const Vec3 step = -(glm::inverse(damped) * jtr);
+        double qn[3];
+        for (int i = 0; i < 3; ++i) qn[i] = std::clamp(q[i] + step[i], box.lo[i], box.hi[i]);
+        const Vec3 rn = residual(qn);
+        if (glm::dot(rn, rn) < err2) {
+          std::copy(qn, qn + 3, q);
+          r0 = rn;
+          err2 = glm::dot(rn, rn);
+          lambda = std::max(lambda * 0.3, 1e-9);
+          improved = true;
+        } else {
+          lambda *= 10.0;
+        }
+      }
+      if (!improved) break;
+    }
+    return err2;
+  };
+
+  // Seeds: both closed-form branches, clamped to the limits.
+  constexpr int max_seeds = 5;
+  double seed[max_seeds][3];
+  double seed_err2[max_seeds];
+  int seeds = 0;
+  for (int branch = 0; branch < 2; ++branch) {
+    const double sign = branch == 0 ? 1.0 : -1.0;
+    double* c = seed[seeds];
+    c[0] = std::remainder(std::atan2(-sign * u.z, sign * u.x), 2.0 * kPi);
+    c[1] = std::remainder(std::atan2(u.y, sign * horizontal) - phi, 2.0 * kPi);
+    c[2] = pip;
+    for (int i = 0; i < 3; ++i) c[i] = std::clamp(c[i], box.lo[i], box.hi[i]);
+    const Vec3 rc = residual(c);
+    seed_err2[seeds++] = glm::dot(rc, rc);
+  }
+  int best = seed_err2[0] <= seed_err2[1] ? 0 : 1;
+
+  // 3. Closest reachable point under the limits. The problem is not convex: add the three best
+  //    cells of a coarse grid over the limit box as seeds, refine every seed, keep the best.
+  if (seed_err2[best] > tolerance * tolerance) {
+    // Slots 2..4 hold the three best grid cells, sorted.
+    for (; seeds < max_seeds; ++seeds) seed_err2[seeds] = 1e300;
+    constexpr int grid = 6;
+    for (int a = 0; a < grid; ++a)
+      for (int b = 0; b < grid; ++b)
+        for (int c = 0; c < grid; ++c) {
+          const int idx[3] = {a, b, c};
+          double g[3];
+          for (int i = 0; i < 3; ++i)
+            g[i] = box.lo[i] + (box.hi[i] - box.lo[i]) * idx[i] / (grid - 1);
+          const Vec3 rg = residual(g);
+          const double e2 = glm::dot(rg, rg);
+          if (e2 >= seed_err2[max_seeds - 1]) continue;
+          std::copy(g, g + 3, seed[max_seeds - 1]);
+          seed_err2[max_seeds - 1] = e2;
+          for (int k = max_seeds - 1; k > 2 && seed_err2[k] < seed_err2[k - 1]; --k) {
+            std::swap(seed_err2[k], seed_err2[k - 1]);
+            std::swap(seed[k], seed[k - 1]);
+          }
+        }
+    for (int k = 0; k < seeds; ++k) seed_err2[k] = refine(seed[k]);
+    for (int k = 0; k < seeds; ++k)
+      if (seed_err2[k] < seed_err2[best]) best = k;
+  }
+  const double* q = seed[best];
+  const double err2 = seed_err2[best];
+
+  FingerIkResult res;
+  res.mcp_euler = Vec3(twist, q[0], q[1]);
+  res.pip = q[2];
+  res.dip = q[2] * s.dip_per_pip;
+  res.tip = mcp + detail::tip_from_angles(s, finger, twist, q);
+  res.error = std::sqrt(err2);
+  res.reached = res.error <= tolerance;
+  return res;
+}
+
+// Pose-level IK: target in the FRETBOARD frame; writes the finger's MCP, PIP and DIP into pose.
+inline FingerIkResult solve_finger_ik(const HandSkeleton& s, const JointLimits& limits, Pose& pose,
+                                      int finger, const Vec3& target, double tolerance = 1e-4) {
+  const Mat3 wrist_rot = euler_to_matrix(euler_at(pose, pose_index::wrist_rotation));
+  const Vec3 wrist_pos = wrist_position(pose);
+  const Vec3 local_target = glm::transpose(wrist_rot) * (target - wrist_pos);
+  const int m = pose_index::mcp(finger);
+  FingerIkResult r = solve_finger_ik_hand(s, limits, finger, local_target, pose[m + 0], tolerance);
+  pose[m + 1] = r.mcp_euler.y;
+  pose[m + 2] = r.mcp_euler.z;
+  pose[pose_index::pip(finger)] = r.pip;
+  pose[pose_index::dip(finger)] = r.dip;
+  r.tip = wrist_pos + wrist_rot * r.tip;
+  return r;
+}
+
+} // namespace frethand

@@ -1,0 +1,92 @@
+// Rotations: Euler angles <-> quaternion <-> matrix, one order for the whole project.
+//
+// The pose vector stores rotations as Euler angles in radians (paper §5.1: quaternions are
+// converted to Euler angles before entering the network). frethand uses ONE order everywhere:
+//
+//   intrinsic X-Y-Z:  R(a, b, c) = Rx(a) * Ry(b) * Rz(c)
+//
+// i.e. rotate about the joint's x axis by a, then about the new y by b, then about the new z by c
+// (scipy: Rotation.from_euler("XYZ", [a, b, c])). For finger joints z is the flexion axis
+// (paper Table 2 limits PIP/DIP about Z), so a single-axis flexion is (0, 0, c).
+//
+// Gimbal lock (|b| = pi/2): only a + c (b > 0) or a - c (b < 0) is defined; like scipy we return
+// c = 0 and fold the whole rotation into a.
+#pragma once
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace frethand {
+
+constexpr double kPi = 3.14159265358979323846;
+
+using Vec3 = glm::dvec3;
+using Quat = glm::dquat; // glm stores (w, x, y, z); constructor order is Quat(w, x, y, z)
+using Mat3 = glm::dmat3; // column-major: m[col][row]
+
+inline Quat quat_from_axis_angle(const Vec3& unit_axis, double angle) {
+  return glm::angleAxis(angle, unit_axis);
+}
+
+inline Quat euler_to_quat(const Vec3& euler) {
+  const Quat qx = quat_from_axis_angle(Vec3(1, 0, 0), euler.x);
+  const Quat qy = quat_from_axis_angle(Vec3(0, 1, 0), euler.y);
+  const Quat qz = quat_from_axis_angle(Vec3(0, 0, 1), euler.z);
+  return qx * qy * qz;
+}
+
+inline Mat3 euler_to_matrix(const Vec3& euler) {
+  const double ca = std::cos(euler.x), sa = std::sin(euler.x);
+  const double cb = std::cos(euler.y), sb = std::sin(euler.y);
+  const double cc = std::cos(euler.z), sc = std::sin(euler.z);
+  Mat3 m;
+  // Rows of Rx*Ry*Rz written out; m[col][row].
+  m[0][0] = cb * cc;
+  m[1][0] = -cb * sc;
+  m[2][0] = sb;
+  m[0][1] = ca * sc + sa * sb * cc;
+  m[1][1] = ca * cc - sa * sb * sc;
+  m[2][1] = -sa * cb;
+  m[0][2] = sa * sc - ca * sb * cc;
+  m[1][2] = sa * cc + ca * sb * sc;
+  m[2][2] = ca * cb;
+  return m;
+}
+
+inline Mat3 quat_to_matrix(const Quat& q) { return glm::mat3_cast(glm::normalize(q)); }
+
+inline Quat matrix_to_quat(const Mat3& m) { return glm::normalize(glm::quat_cast(m)); }
+
+// Inverse of euler_to_matrix for a proper rotation matrix. Angles: a, c in (-pi, pi],
+// b in [-pi/2, pi/2].
+inline Vec3 matrix_to_euler(const Mat3& m) {
+  const double r02 = std::clamp(m[2][0], -1.0, 1.0);
+  const double b = std::asin(r02);
+  // Below this |cos b| the (a, c) split is numerically meaningless; scipy uses a similar cut.
+  constexpr double gimbal_epsilon = 1e-7;
+  if (std::sqrt(m[1][0] * m[1][0] + m[0][0] * m[0][0]) < gimbal_epsilon) {
+    // c := 0, then row 1 = (sa sb, ca, -sa cb) and row 2 = (-ca sb, sa, ca cb).
+    return Vec3(std::atan2(m[1][2], m[1][1]), b, 0.0);
+  }
+  const double a = std::atan2(-m[2][1], m[2][2]);
+  const double c = std::atan2(-m[1][0], m[0][0]);
+  return Vec3(a, b, c);
+}
+
+inline Vec3 quat_to_euler(const Quat& q) { return matrix_to_euler(quat_to_matrix(q)); }
+
+// Rotate v by the rotation whose Euler angles are `euler`.
+inline Vec3 rotate_euler(const Vec3& euler, const Vec3& v) { return euler_to_matrix(euler) * v; }
+
+// Rotation about one principal axis (0 = x, 1 = y, 2 = z), as used by the 1-DOF finger joints.
+inline Mat3 axis_rotation(int axis, double angle) {
+  Vec3 e(0.0);
+  e[axis] = angle;
+  return euler_to_matrix(e);
+}
+
+} // namespace frethand

@@ -247,13 +247,18 @@ inline HandFrames forward_kinematics(const HandSkeleton& s, const Pose& p) {
   return f;
 }
 
-// A neutral, relaxed pose used as the NaN replacement in clamp_pose: wrist below the treble side
-// of the neck at about fret 5, fingers gently curled.
+// A neutral, relaxed pose used as the NaN replacement in clamp_pose: the wrist below the treble
+// side of the neck near fret 5, the hand pointing across the neck and up (hand +x = (0.6, 0.8, 0)
+// in the fretboard frame), the palm facing the strings (hand +y = (0.8, -0.6, 0)), the thumb side
+// towards the nut; fingers gently curled.
 constexpr Pose rest_pose() {
   Pose p{};
-  p[pose_index::wrist_position + 0] = -0.065;
-  p[pose_index::wrist_position + 1] = -0.035;
-  p[pose_index::wrist_position + 2] = 0.14;
+  p[pose_index::wrist_position + 0] = -0.095;
+  p[pose_index::wrist_position + 1] = -0.065;
+  p[pose_index::wrist_position + 2] = 0.15;
+  // Euler X-Y-Z of the matrix with columns (0.6, 0.8, 0), (0.8, -0.6, 0), (0, 0, -1).
+  p[pose_index::wrist_rotation + 0] = kPi;
+  p[pose_index::wrist_rotation + 2] = -0.9272952180016122; // atan2(-0.8, 0.6)
   for (int f = 1; f <= kFingerCount; ++f) {
     p[pose_index::mcp(f) + 2] = deg(30);
     p[pose_index::pip(f)] = deg(40);

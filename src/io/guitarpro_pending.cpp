@@ -1,5 +1,6 @@
-// Placeholder until the Guitar Pro readers land (see formats.hpp): the dispatch is wired, the
-// formats are detected, and reading one says so plainly. Delete this file when they arrive.
+// Placeholder until the GPX and GP7 readers land (GP3-5: guitarpro.cpp) (see formats.hpp): the
+// dispatch is wired, the formats are detected, and reading one says so plainly. Delete this file
+// when they arrive.
 #include "errors.hpp"
 #include "formats.hpp"
 
@@ -10,15 +11,6 @@ namespace {
 }
 } // namespace
 
-Score read_gp3(const std::string& path, const Bytes&, const ReadOptions&) {
-  not_yet(path, "Guitar Pro 3");
-}
-Score read_gp4(const std::string& path, const Bytes&, const ReadOptions&) {
-  not_yet(path, "Guitar Pro 4");
-}
-Score read_gp5(const std::string& path, const Bytes&, const ReadOptions&) {
-  not_yet(path, "Guitar Pro 5");
-}
 Score read_gpx(const std::string& path, const Bytes&, const ReadOptions&) {
   not_yet(path, "Guitar Pro 6 (.gpx)");
 }

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 namespace frethand::io {
 
@@ -85,6 +86,30 @@ bool looks_like_ascii_tab(const Bytes& b) {
   return head.find("|--") != std::string::npos || head.find("|-") != std::string::npos;
 }
 
+// The same fret on the same string at the same time written twice (twice in a chord, or in two
+// voices) is one fretting: keep one note with the longer duration and the union of the marks.
+void merge_duplicates(Score& score) {
+  std::stable_sort(score.notes.begin(), score.notes.end(), [](const Note& a, const Note& b) {
+    return std::tie(a.track, a.string, a.fret, a.onset) <
+           std::tie(b.track, b.string, b.fret, b.onset);
+  });
+  std::vector<Note> kept;
+  for (Note& n : score.notes) {
+    if (!kept.empty()) {
+      Note& k = kept.back();
+      if (k.track == n.track && k.string == n.string && k.fret == n.fret && k.onset == n.onset) {
+        k.duration = std::max(k.duration, n.duration);
+        k.techniques |= n.techniques;
+        if (!k.finger) k.finger = n.finger;
+        if (k.bend.empty()) k.bend = std::move(n.bend);
+        continue;
+      }
+    }
+    kept.push_back(std::move(n));
+  }
+  score.notes = std::move(kept);
+}
+
 } // namespace
 
 Format detect_format(const std::string& path, const Bytes& bytes) {
@@ -148,6 +173,7 @@ Score read_score_from_bytes(const std::string& path, const Bytes& bytes,
         !score.track_tunings[options.track].empty())
       score.tuning = score.track_tunings[options.track];
   }
+  merge_duplicates(score);
   score.sort_notes();
   return score;
 }

@@ -1,0 +1,95 @@
+// `frethand notes FILE [--track N] [--tempo BPM] [--json]`: the notes a tab file holds, after
+// format detection, tie merging and --track selection (frethand::io::read_score).
+#include "command.hpp"
+
+#include <frethand/io/notes_json.hpp>
+#include <frethand/io/reader.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: frethand notes FILE [--track N] [--tempo BPM] [--json]\n"
+    "  FILE         ASCII tab, MusicXML (.xml/.musicxml/.mxl), Guitar Pro 3-5/6/7-8, GuitarSet\n"
+    "               JAMS or alphaTex; the format is detected from the content\n"
+    "  --track N    only track N (0-based, as in the file); default: all stringed tracks\n"
+    "  --tempo BPM  tempo for files that carry none (ASCII tab: one dash column = a 16th)\n"
+    "  --json       one JSON line: {\"tuning\",\"tempo_bpm\",\"notes\":[...]}\n";
+
+bool parse_number(const std::string& text, double& out) {
+  char* end = nullptr;
+  out = std::strtod(text.c_str(), &end);
+  return !text.empty() && end && *end == '\0';
+}
+
+int run_notes(const frethand::cli::Args& args) {
+  using namespace frethand::cli;
+  frethand::io::ReadOptions options;
+  std::string file;
+  bool json = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    double v = 0;
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return kExitOk;
+    } else if (a == "--json") {
+      json = true;
+    } else if ((a == "--track" || a == "--tempo") && i + 1 < args.size() &&
+               parse_number(args[i + 1], v)) {
+      ++i;
+      if (a == "--track") {
+        if (v < 0 || v > 100000 || v != static_cast<int>(v)) {
+          std::fputs("frethand notes: --track must be a track index 0, 1, ...\n", stderr);
+          return kExitUsage;
+        }
+        options.track = static_cast<int>(v);
+      } else {
+        if (!(v >= 1 && v <= 2000)) {
+          std::fputs("frethand notes: --tempo must be 1..2000 BPM\n", stderr);
+          return kExitUsage;
+        }
+        options.tempo_bpm = v;
+      }
+    } else if (!a.empty() && a[0] != '-' && file.empty()) {
+      file = a;
+    } else {
+      std::fprintf(stderr, "frethand notes: bad argument '%s'\n%s", a.c_str(), kUsage);
+      return kExitUsage;
+    }
+  }
+  if (file.empty()) {
+    std::fputs(kUsage, stderr);
+    return kExitUsage;
+  }
+  frethand::Score score;
+  try {
+    score = frethand::io::read_score(file, options);
+  } catch (const frethand::io::ParseError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kExitBadInput;
+  }
+  if (json) {
+    std::fputs(frethand::io::notes_json(score).c_str(), stdout);
+    return kExitOk;
+  }
+  std::printf("%zu notes, %d strings, %.6g BPM at the start\n", score.notes.size(),
+              score.string_count(), score.initial_bpm());
+  std::printf("%10s %10s %6s %4s %6s %5s  techniques\n", "onset", "duration", "string", "fret",
+              "finger", "track");
+  for (const frethand::Note& n : score.notes) {
+    std::string tech;
+    for (const char* name : frethand::io::technique_names(n.techniques))
+      tech += std::string(tech.empty() ? "" : ",") + name;
+    std::printf("%10.4f %10.4f %6d %4d %6s %5d  %s\n", n.onset, n.duration, n.string, n.fret,
+                n.finger ? std::to_string(*n.finger).c_str() : "-", n.track, tech.c_str());
+  }
+  return kExitOk;
+}
+
+} // namespace
+
+FRETHAND_COMMAND(notes, "print the notes of a tab file (--json for the machine form)", run_notes);

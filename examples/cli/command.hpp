@@ -1,0 +1,34 @@
+// Subcommands of the `frethand` CLI register themselves: a new one is a file cmd_<name>.cpp
+// holding a function and one FRETHAND_COMMAND line (CMakeLists.txt picks up cmd_*.cpp).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace frethand::cli {
+
+using Args = std::vector<std::string>;
+
+struct Command {
+  const char* name;
+  const char* summary; // one line for `frethand --help`
+  int (*run)(const Args& args);
+};
+
+std::vector<Command>& commands();
+
+struct Registration {
+  explicit Registration(Command c) { commands().push_back(c); }
+};
+
+// Exit codes shared by the subcommands.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitUsage = 1;
+inline constexpr int kExitBadInput = 2;
+
+} // namespace frethand::cli
+
+#define FRETHAND_COMMAND(name, summary, fn)                                                        \
+  static const ::frethand::cli::Registration frethand_command_##name {                             \
+    ::frethand::cli::Command { #name, summary, fn }                                                \
+  }

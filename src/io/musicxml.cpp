@@ -1,0 +1,465 @@
+// MusicXML reader (.xml / .musicxml, and .mxl = zip with META-INF/container.xml), partwise and
+// timewise. Reads the notes of TAB staves: a staff whose <staff-details> carries <staff-tuning>,
+// notes with <technical><string>/<fret> (MusicXML string 1 = highest, as ours).
+//
+// Timing: <duration> in <divisions> per quarter (fractional divisions allowed), <chord/>,
+// <backup>/<forward>; a note without <duration> is timed from <type>, <dot> and
+// <time-modification>. Each measure lasts its time signature (4/4 if none), as alphaTab lays bars;
+// an implicit (pickup) measure lasts what it holds. Tempo from <sound tempo> (or <metronome>),
+// stepwise at its position. Repeats are not expanded (each measure once, in written order).
+// Grace notes take a 32nd note of time just before their principal note (not timed by alphaTab
+// in the corpus; see docs/reader_differences.md).
+#include "errors.hpp"
+#include "formats.hpp"
+#include "text.hpp"
+#include "timing.hpp"
+#include "zip.hpp"
+
+#include <pugixml.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <tuple>
+
+namespace frethand::io {
+namespace {
+
+constexpr int kMaxStrings = 16;
+constexpr int kMaxFret = 99;
+constexpr double kMaxDivisions = 1e6;
+constexpr double kMaxQuarters = 1e7; // ~ 58 days at 120 BPM: beyond any real score
+constexpr double kGraceQuarters = 0.125;
+
+class Doc {
+public:
+  Doc(const std::string& path, const Bytes& bytes) : path_(path), bytes_(bytes) {
+    const pugi::xml_parse_result r =
+        doc_.load_buffer(bytes.data(), bytes.size(), pugi::parse_default, pugi::encoding_utf8);
+    if (!r) fail_offset(static_cast<std::size_t>(r.offset), r.description());
+  }
+  pugi::xml_node root() const { return doc_.document_element(); }
+  [[noreturn]] void fail(const pugi::xml_node& node, const std::string& msg) const {
+    fail_offset(static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, node.offset_debug())), msg);
+  }
+  [[noreturn]] void fail_offset(std::size_t offset, const std::string& msg) const {
+    const std::string_view text(reinterpret_cast<const char*>(bytes_.data()), bytes_.size());
+    const LineCol at = line_col(text, offset);
+    fail_at_line(path_, at.line, at.column, msg);
+  }
+  long integer(const pugi::xml_node& node, long lo, long hi, const char* what) const {
+    const auto v = parse_int(node.child_value(), lo, hi);
+    if (!v)
+      fail(node, std::string("bad ") + what + " '" + node.child_value() +
+                     "' (expected an integer " + std::to_string(lo) + ".." + std::to_string(hi) +
+                     ")");
+    return *v;
+  }
+  double decimal(const char* text, const pugi::xml_node& where, double lo, double hi,
+                 const char* what) const {
+    const auto v = parse_decimal(text, lo, hi);
+    if (!v) fail(where, std::string("bad ") + what + " '" + text + "'");
+    return *v;
+  }
+
+private:
+  const std::string& path_;
+  const Bytes& bytes_;
+  pugi::xml_document doc_;
+};
+
+int step_semitone(char step) {
+  static const char* const names = "CDEFGAB";
+  static const int semis[] = {0, 2, 4, 5, 7, 9, 11};
+  const char* p = std::strchr(names, step);
+  return p && step ? semis[p - names] : -1;
+}
+
+// Quarter notes of a <type> name (whole = 4), or a negative value when unknown.
+double type_quarters(const std::string& type) {
+  static const std::pair<const char*, double> table[] = {
+      {"maxima", 32},       {"long", 16},         {"breve", 8},        {"whole", 4},
+      {"half", 2},          {"quarter", 1},       {"eighth", 0.5},     {"16th", 0.25},
+      {"32nd", 0.125},      {"64th", 0.0625},     {"128th", 1.0 / 32}, {"256th", 1.0 / 64},
+      {"512th", 1.0 / 128}, {"1024th", 1.0 / 256}};
+  for (const auto& [name, q] : table)
+    if (type == name) return q;
+  return -1;
+}
+
+struct PendingNote {
+  Note note;
+  double start_q = 0, end_q = 0;
+};
+
+// One part's measures: (measure element, element holding the music) — the same element in
+// partwise files, the <part> inside the <measure> in timewise files.
+using MeasureList = std::vector<std::pair<pugi::xml_node, pugi::xml_node>>;
+
+class PartReader {
+public:
+  PartReader(const Doc& doc, int track, TempoMap& tempo, std::vector<PendingNote>& out)
+      : doc_(doc), track_(track), tempo_(tempo), out_(out) {}
+
+  void read(const MeasureList& measures) {
+    for (const auto& [measure, music] : measures) read_measure(measure, music);
+  }
+  std::vector<int> first_tuning() const {
+    return staff_tuning_.empty() ? std::vector<int>{} : staff_tuning_.begin()->second;
+  }
+
+private:
+  void read_measure(const pugi::xml_node& measure, const pugi::xml_node& music) {
+    cursor_ = 0;
+    double longest = 0;
+    last_start_ = 0;
+    for (const pugi::xml_node& child : music.children()) {
+      const std::string name = child.name();
+      if (name == "attributes") {
+        read_attributes(child);
+      } else if (name == "backup") {
+        cursor_ -= duration_of(child);
+        if (cursor_ < -1e-9) doc_.fail(child, "<backup> before the start of the measure");
+        cursor_ = std::max(cursor_, 0.0);
+      } else if (name == "forward") {
+        cursor_ += duration_of(child);
+      } else if (name == "direction") {
+        read_direction(child);
+      } else if (name == "sound") {
+        read_sound(child);
+      } else if (name == "note") {
+        read_note(child);
+      }
+      longest = std::max(longest, cursor_);
+    }
+    const bool pickup = std::strcmp(measure.attribute("implicit").value(), "yes") == 0;
+    measure_start_ += pickup ? longest : beats_ * 4.0 / beat_type_;
+    if (measure_start_ > kMaxQuarters) doc_.fail(measure, "score too long");
+  }
+
+  double duration_of(const pugi::xml_node& node) const {
+    const pugi::xml_node d = node.child("duration");
+    if (!d) doc_.fail(node, std::string("<") + node.name() + "> without <duration>");
+    return doc_.decimal(d.child_value(), d, 0, kMaxQuarters * kMaxDivisions, "duration") /
+           divisions_;
+  }
+
+  void read_attributes(const pugi::xml_node& attributes) {
+    if (const pugi::xml_node d = attributes.child("divisions"))
+      divisions_ = doc_.decimal(d.child_value(), d, 1e-6, kMaxDivisions, "divisions");
+    if (const pugi::xml_node time = attributes.child("time")) {
+      // Composite signatures ("3+2") add up.
+      if (const pugi::xml_node beats = time.child("beats")) {
+        int sum = 0;
+        std::string text = beats.child_value();
+        std::size_t from = 0;
+        while (from <= text.size()) {
+          const std::size_t plus = std::min(text.find('+', from), text.size());
+          const auto part = parse_int(std::string_view(text).substr(from, plus - from), 1, 256);
+          if (!part) doc_.fail(beats, "bad <beats> '" + text + "'");
+          sum += static_cast<int>(*part);
+          from = plus + 1;
+        }
+        beats_ = sum;
+      }
+      if (const pugi::xml_node type = time.child("beat-type"))
+        beat_type_ = static_cast<int>(doc_.integer(type, 1, 1024, "<beat-type>"));
+    }
+    for (const pugi::xml_node& details : attributes.children("staff-details")) {
+      const long staff = details.attribute("number")
+                             ? parse_int(details.attribute("number").value(), 1, 64).value_or(0)
+                             : 1;
+      if (staff == 0) doc_.fail(details, "bad staff-details number");
+      read_tuning(details, static_cast<int>(staff));
+    }
+  }
+
+  // <staff-tuning line="1"> is the lowest line = the lowest string = our string N.
+  void read_tuning(const pugi::xml_node& details, int staff) {
+    if (!details.child("staff-tuning")) return;
+    std::map<long, int> by_line;
+    for (const pugi::xml_node& t : details.children("staff-tuning")) {
+      const auto line = parse_int(t.attribute("line").value(), 1, kMaxStrings);
+      if (!line)
+        doc_.fail(t, "bad staff-tuning line '" + std::string(t.attribute("line").value()) + "'");
+      const std::string step = t.child_value("tuning-step");
+      const int semi = step.size() == 1 ? step_semitone(step[0]) : -1;
+      if (semi < 0) doc_.fail(t, "bad <tuning-step> '" + step + "'");
+      const pugi::xml_node octave = t.child("tuning-octave");
+      if (!octave) doc_.fail(t, "<staff-tuning> without <tuning-octave>");
+      const long oct = doc_.integer(octave, 0, 9, "<tuning-octave>");
+      double alter = 0;
+      if (const pugi::xml_node a = t.child("tuning-alter"))
+        alter = doc_.decimal(a.child_value(), a, -2, 2, "<tuning-alter>");
+      by_line[*line] = static_cast<int>((oct + 1) * 12 + semi + std::lround(alter));
+    }
+    long lines = by_line.rbegin()->first;
+    if (const pugi::xml_node l = details.child("staff-lines"))
+      lines = doc_.integer(l, 1, kMaxStrings, "<staff-lines>");
+    std::vector<int> tuning;
+    for (long line = lines; line >= 1; --line) {
+      const auto it = by_line.find(line);
+      if (it == by_line.end())
+        doc_.fail(details, "no <staff-tuning> for line " + std::to_string(line));
+      tuning.push_back(it->second);
+    }
+    staff_tuning_[staff] = tuning;
+  }
+
+  void read_direction(const pugi::xml_node& direction) {
+    if (const pugi::xml_node sound = direction.child("sound"); sound.attribute("tempo")) {
+      read_sound(sound);
+      return;
+    }
+    // <metronome><beat-unit>quarter</beat-unit><beat-unit-dot/><per-minute>90</per-minute>
+    for (const pugi::xml_node& type : direction.children("direction-type")) {
+      const pugi::xml_node m = type.child("metronome");
+      if (!m || !m.child("per-minute")) continue;
+      double unit = type_quarters(m.child_value("beat-unit"));
+      if (unit <= 0) continue;
+      if (m.child("beat-unit-dot")) unit *= 1.5;
+      const auto per_minute = parse_decimal(m.child_value("per-minute"), 1e-3, 1e5);
+      if (!per_minute) continue; // text such as "c. 90" is a performance hint, not a tempo
+      add_tempo(m, *per_minute * unit);
+    }
+  }
+
+  void read_sound(const pugi::xml_node& sound) {
+    if (const pugi::xml_attribute t = sound.attribute("tempo"))
+      add_tempo(sound, doc_.decimal(t.value(), sound, 0, 1e5, "tempo"));
+  }
+
+  void add_tempo(const pugi::xml_node& where, double bpm) {
+    if (bpm < kMinBpm || bpm > kMaxBpm)
+      doc_.fail(where, "tempo " + std::to_string(bpm) + " BPM out of range");
+    tempo_.add(measure_start_ + cursor_, bpm);
+  }
+
+  // Length of a note from its <type> when <duration> is absent.
+  double typed_quarters(const pugi::xml_node& note) const {
+    double q = type_quarters(note.child_value("type"));
+    if (q <= 0) doc_.fail(note, "note without <duration> or a known <type>");
+    double dot = q;
+    for (const pugi::xml_node& d : note.children("dot")) {
+      (void)d;
+      dot /= 2;
+      q += dot;
+    }
+    if (const pugi::xml_node tm = note.child("time-modification")) {
+      const long actual = doc_.integer(tm.child("actual-notes"), 1, 1000, "<actual-notes>");
+      const long normal = doc_.integer(tm.child("normal-notes"), 1, 1000, "<normal-notes>");
+      q = q * static_cast<double>(normal) / static_cast<double>(actual);
+    }
+    return q;
+  }
+
+  void read_note(const pugi::xml_node& n) {
+    const bool grace = static_cast<bool>(n.child("grace"));
+    const bool chord = static_cast<bool>(n.child("chord"));
+    double length = 0;
+    if (!grace) length = n.child("duration") ? duration_of(n) : typed_quarters(n);
+    double start = chord ? last_start_ : cursor_;
+    if (!chord) {
+      last_start_ = cursor_;
+      cursor_ += length;
+    }
+    if (grace) {
+      length = kGraceQuarters;
+      start = std::max(0.0, measure_start_ + start - kGraceQuarters) - measure_start_;
+    }
+    if (n.child("rest") || n.child("cue")) return;
+
+    const pugi::xml_node notations = n.child("notations");
+    const pugi::xml_node technical = notations.child("technical");
+    const pugi::xml_node string_node = technical.child("string");
+    const pugi::xml_node fret_node = technical.child("fret");
+    if (!string_node || !fret_node) return; // no tab position: a notation-only note
+    int staff = 1;
+    if (const pugi::xml_node s = n.child("staff"))
+      staff = static_cast<int>(doc_.integer(s, 1, 64, "<staff>"));
+    const auto tuning = staff_tuning_.find(staff);
+    if (tuning == staff_tuning_.end()) return; // not a TAB staff (alphaTab ignores these too)
+
+    PendingNote p;
+    Note& note = p.note;
+    const int strings = static_cast<int>(tuning->second.size());
+    note.string = static_cast<int>(doc_.integer(string_node, 1, strings, "<string>"));
+    note.fret = static_cast<int>(doc_.integer(fret_node, 0, kMaxFret, "<fret>"));
+    note.track = track_;
+    if (const pugi::xml_node v = n.child("voice"))
+      note.voice = static_cast<int>(parse_int(v.child_value(), 1, 1000).value_or(1)) - 1;
+    p.start_q = measure_start_ + start;
+    p.end_q = p.start_q + length;
+    read_techniques(n, notations, technical, note, grace);
+
+    const auto key = std::make_tuple(note.string, note.fret, note.voice);
+    bool tie_start = false, tie_stop = false;
+    for (const pugi::xml_node& t : n.children("tie")) {
+      tie_start |= std::strcmp(t.attribute("type").value(), "start") == 0;
+      tie_stop |= std::strcmp(t.attribute("type").value(), "stop") == 0;
+    }
+    for (const pugi::xml_node& t : notations.children("tied")) {
+      tie_start |= std::strcmp(t.attribute("type").value(), "start") == 0;
+      tie_stop |= std::strcmp(t.attribute("type").value(), "stop") == 0;
+    }
+    if (tie_stop) {
+      const auto open = open_ties_.find(key);
+      if (open != open_ties_.end()) {
+        PendingNote& origin = out_[open->second];
+        origin.end_q = std::max(origin.end_q, p.end_q);
+        origin.note.techniques |= Technique::tie_origin;
+        if (!tie_start) open_ties_.erase(open);
+        return;
+      }
+    }
+    if (tie_start) open_ties_[key] = out_.size();
+    out_.push_back(std::move(p));
+  }
+
+  void read_techniques(const pugi::xml_node& n, const pugi::xml_node& notations,
+                       const pugi::xml_node& technical, Note& note, bool grace) const {
+    if (grace) note.techniques |= Technique::grace;
+    if (std::strcmp(n.child_value("notehead"), "x") == 0) note.techniques |= Technique::dead_note;
+    if (std::strcmp(technical.child("hammer-on").attribute("type").value(), "start") == 0)
+      note.techniques |= Technique::hammer_on;
+    if (std::strcmp(technical.child("pull-off").attribute("type").value(), "start") == 0)
+      note.techniques |= Technique::pull_off;
+    if (technical.child("harmonic")) note.techniques |= Technique::harmonic;
+    if (const pugi::xml_node tap = technical.child("tap");
+        tap && std::strcmp(tap.attribute("hand").value(), "left") != 0)
+      note.techniques |= Technique::tapped;
+    if (std::strcmp(notations.child("slide").attribute("type").value(), "start") == 0)
+      note.techniques |= Technique::slide_legato;
+    if (std::strcmp(notations.child("glissando").attribute("type").value(), "start") == 0)
+      note.techniques |= Technique::slide_shift;
+    if (notations.child("ornaments").child("wavy-line")) note.techniques |= Technique::vibrato;
+    read_bend(technical, note);
+    // Guitar fingering (MusicXML <fingering> guidance): 1 index .. 4 little, T or 0 thumb.
+    for (const pugi::xml_node& f : technical.children("fingering")) {
+      if (std::strcmp(f.attribute("alternate").value(), "yes") == 0) continue;
+      const std::string text = ascii_lower(f.child_value());
+      const auto finger = parse_int(text, 0, 4);
+      if (finger)
+        note.finger = static_cast<int>(*finger);
+      else if (text == "t")
+        note.finger = 0;
+      break;
+    }
+  }
+
+  // <bend><bend-alter>semitones</bend-alter>[<pre-bend/>|<release/>]</bend>, one element per
+  // bend segment; segments share the note's duration evenly.
+  void read_bend(const pugi::xml_node& technical, Note& note) const {
+    std::vector<pugi::xml_node> bends;
+    for (const pugi::xml_node& b : technical.children("bend")) bends.push_back(b);
+    if (bends.empty()) return;
+    note.techniques |= Technique::bend;
+    std::size_t moving = 0;
+    for (const pugi::xml_node& b : bends) moving += b.child("pre-bend") ? 0 : 1;
+    double pitch = 0;
+    note.bend.push_back(BendPoint{0, 0});
+    std::size_t done = 0;
+    for (const pugi::xml_node& b : bends) {
+      const pugi::xml_node alter = b.child("bend-alter");
+      if (!alter) doc_.fail(b, "<bend> without <bend-alter>");
+      pitch += doc_.decimal(alter.child_value(), alter, -24, 24, "<bend-alter>");
+      if (b.child("pre-bend")) {
+        note.bend.back().semitones = pitch;
+      } else {
+        ++done;
+        note.bend.push_back(
+            BendPoint{static_cast<double>(done) / static_cast<double>(moving), pitch});
+      }
+    }
+  }
+
+  const Doc& doc_;
+  const int track_;
+  TempoMap& tempo_;
+  std::vector<PendingNote>& out_;
+  std::map<int, std::vector<int>> staff_tuning_;
+  std::map<std::tuple<int, int, int>, std::size_t> open_ties_;
+  double divisions_ = 1;
+  int beats_ = 4, beat_type_ = 4;
+  double measure_start_ = 0; // quarters
+  double cursor_ = 0;        // quarters from the measure start
+  double last_start_ = 0;    // start of the previous non-chord note (for <chord/>)
+};
+
+Score read_document(const Doc& doc, const ReadOptions& options) {
+  const pugi::xml_node root = doc.root();
+  const std::string kind = root.name();
+  if (kind != "score-partwise" && kind != "score-timewise")
+    doc.fail(root, "not a MusicXML score (root element <" + kind + ">)");
+
+  // Parts in the order they are written; names from <part-list>.
+  std::vector<std::string> ids;
+  std::map<std::string, MeasureList> measures;
+  if (kind == "score-partwise") {
+    for (const pugi::xml_node& part : root.children("part")) {
+      ids.push_back(part.attribute("id").value());
+      for (const pugi::xml_node& m : part.children("measure"))
+        measures[ids.back()].push_back({m, m});
+    }
+  } else {
+    for (const pugi::xml_node& m : root.children("measure")) {
+      for (const pugi::xml_node& part : m.children("part")) {
+        const std::string id = part.attribute("id").value();
+        if (!measures.count(id)) ids.push_back(id);
+        measures[id].push_back({m, part});
+      }
+    }
+  }
+  std::map<std::string, std::string> names;
+  for (const pugi::xml_node& sp : root.child("part-list").children("score-part"))
+    names[sp.attribute("id").value()] = sp.child_value("part-name");
+
+  Score score;
+  TempoMap tempo(options.tempo_bpm > 0 ? options.tempo_bpm : 120.0);
+  std::vector<PendingNote> pending;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    PartReader part(doc, static_cast<int>(i), tempo, pending);
+    part.read(measures[ids[i]]);
+    score.track_names.push_back(names.count(ids[i]) ? names[ids[i]] : ids[i]);
+    score.track_tunings.push_back(part.first_tuning());
+  }
+  for (const std::vector<int>& t : score.track_tunings) {
+    if (!t.empty()) {
+      score.tuning = t;
+      break;
+    }
+  }
+  score.tempo_map = tempo.to_score();
+  for (PendingNote& p : pending) {
+    p.note.onset = tempo.seconds(p.start_q);
+    p.note.duration = tempo.seconds(p.end_q) - p.note.onset;
+    score.notes.push_back(std::move(p.note));
+  }
+  return score;
+}
+
+} // namespace
+
+Score read_musicxml(const std::string& path, const Bytes& bytes, const ReadOptions& options) {
+  const Doc doc(path, bytes);
+  return read_document(doc, options);
+}
+
+// .mxl: META-INF/container.xml names the score in <rootfile full-path="...">; the first rootfile
+// that is MusicXML (no media-type, or the MusicXML one) is read.
+Score read_mxl(const std::string& path, const Bytes& bytes, const ReadOptions& options) {
+  const std::string container_path = path + "/META-INF/container.xml";
+  const Bytes container_bytes = zip_extract(bytes, "META-INF/container.xml", path);
+  const Doc container(container_path, container_bytes);
+  for (const pugi::xml_node& rf : container.root().child("rootfiles").children("rootfile")) {
+    const std::string media = rf.attribute("media-type").value();
+    if (!media.empty() && media != "application/vnd.recordare.musicxml+xml") continue;
+    const std::string inner = rf.attribute("full-path").value();
+    if (inner.empty()) container.fail(rf, "<rootfile> without full-path");
+    const Bytes score_bytes = zip_extract(bytes, inner, path);
+    return read_musicxml(path + "/" + inner, score_bytes, options);
+  }
+  container.fail(container.root(), "container.xml names no MusicXML rootfile");
+}
+
+} // namespace frethand::io

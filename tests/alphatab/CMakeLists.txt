@@ -1,0 +1,12 @@
+# alphaTab oracle comparison (compare.py): one CTest per format group over the shared corpus and
+# our own oracle fixtures. Skipped (exit 77) when node_modules is missing; `npm ci` here fixes it.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND AND TARGET frethand_cli)
+  foreach(group musicxml alphatex gp)
+    add_test(NAME alphatab_${group}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/compare.py
+        --frethand $<TARGET_FILE:frethand_cli> --group ${group}
+        ${FRETHAND_SHARED_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/../fixtures/io/oracle)
+    set_tests_properties(alphatab_${group} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endforeach()
+endif()

@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Compares `frethand notes FILE --json` with alphaTab (dump.mjs) on every tab file of a group.
+
+Same note count, same (string, fret) each, onset and duration within 1 ms, same finger where
+alphaTab has one. Notes are matched in (track, onset, string, fret) order. frethand's dead notes
+are dropped before comparing: alphaTab's dump skips them (docs/reader_differences.md).
+
+usage: compare.py --frethand BIN --group {musicxml,alphatex,gp} FILE_OR_DIR...
+Exit 0 all equal, 1 a difference, 77 skipped (node_modules missing: run `npm ci` here).
+"""
+import argparse
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+HERE = pathlib.Path(__file__).resolve().parent
+TOLERANCE_S = 1e-3
+GROUPS = {
+    "musicxml": {".xml", ".musicxml", ".mxl"},
+    "alphatex": {".atex", ".alphatex"},
+    "gp": {".gp3", ".gp4", ".gp5", ".gpx", ".gp"},
+}
+
+
+def files_of(paths, group):
+    out = []
+    for p in map(pathlib.Path, paths):
+        if p.is_dir():
+            out += sorted(f for f in p.rglob("*") if f.suffix.lower() in GROUPS[group])
+        elif p.suffix.lower() in GROUPS[group]:
+            out.append(p)
+    return out
+
+
+def run_json(cmd):
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    if r.returncode != 0:
+        return None, (r.stderr.strip() or r.stdout.strip() or f"exit {r.returncode}")
+    return json.loads(r.stdout), r.stderr.strip()
+
+
+def key(n):
+    return (n["track"], round(n["onset"], 6), n["string"], n["fret"])
+
+
+def compare(ours, theirs):
+    """Returns a list of differences (strings)."""
+    diffs = []
+    mine = sorted((n for n in ours["notes"] if "dead_note" not in n["techniques"]), key=key)
+    ref = sorted(theirs["notes"], key=key)
+    if len(mine) != len(ref):
+        diffs.append(f"note count {len(mine)} (frethand) vs {len(ref)} (alphaTab)")
+    for i, (a, b) in enumerate(zip(mine, ref)):
+        where = f"note {i} (alphaTab: track {b['track']} string {b['string']} fret {b['fret']} at {b['onset']:.4f}s)"
+        if (a["track"], a["string"], a["fret"]) != (b["track"], b["string"], b["fret"]):
+            diffs.append(f"{where}: frethand has track {a['track']} string {a['string']} fret {a['fret']} at {a['onset']:.4f}s")
+        if abs(a["onset"] - b["onset"]) > TOLERANCE_S:
+            diffs.append(f"{where}: onset {a['onset']:.6f} vs {b['onset']:.6f}")
+        if abs(a["duration"] - b["duration"]) > TOLERANCE_S:
+            diffs.append(f"{where}: duration {a['duration']:.6f} vs {b['duration']:.6f}")
+        if b["finger"] is not None and a["finger"] != b["finger"]:
+            diffs.append(f"{where}: finger {a['finger']} vs {b['finger']}")
+        if len(diffs) > 12:
+            diffs.append("...")
+            break
+    if ref and ours["tuning"] != theirs["tuning"]:
+        diffs.append(f"tuning {ours['tuning']} vs {theirs['tuning']}")
+    if abs(ours["tempo_bpm"] - theirs["tempo_bpm"]) > 1e-6:
+        diffs.append(f"tempo {ours['tempo_bpm']} vs {theirs['tempo_bpm']}")
+    return diffs
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--frethand", required=True)
+    ap.add_argument("--group", required=True, choices=sorted(GROUPS))
+    ap.add_argument("paths", nargs="+")
+    args = ap.parse_args()
+    if not (HERE / "node_modules" / "@coderline" / "alphatab").is_dir():
+        print(f"SKIPPED: alphaTab is not installed; run `npm ci` in {HERE}")
+        return 77
+    files = files_of(args.paths, args.group)
+    if not files:
+        print("no files to compare")
+        return 1
+    failed = 0
+    for f in files:
+        theirs, warn = run_json(["node", str(HERE / "dump.mjs"), str(f)])
+        if theirs is None:
+            print(f"FAIL {f}: alphaTab could not read it: {warn}")
+            failed += 1
+            continue
+        ours, err = run_json([args.frethand, "notes", str(f), "--json"])
+        if ours is None:
+            print(f"FAIL {f}: frethand: {err}")
+            failed += 1
+            continue
+        diffs = compare(ours, theirs)
+        n = len(theirs["notes"])
+        fingered = sum(x["finger"] is not None for x in theirs["notes"])
+        if diffs:
+            failed += 1
+            print(f"FAIL {f} ({n} notes):")
+            for d in diffs:
+                print("    " + d)
+        else:
+            print(f"ok   {f}: {n} notes, {fingered} fingered")
+    print(f"{len(files) - failed}/{len(files)} files agree with alphaTab")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -22,9 +22,14 @@ function(frethand_add_test area)
 endfunction()
 
 frethand_add_test(kinematics rotation_test.cpp fretboard_test.cpp hand_test.cpp ik_test.cpp)
+frethand_add_test(nn nn_layers_test.cpp nn_model_test.cpp)
+# Training data (issue 4): repertoire, capture noise, clean-up, take files, scale MusicXML.
+if(TARGET frethand_io)
+  frethand_add_test(performer_data performer_data_test.cpp LIBS frethand::io)
+endif()
 if(TARGET frethand_io)
   # Reader tests see src/io's private headers (zip.hpp, formats.hpp).
-  frethand_add_test(io io_zip_test.cpp LIBS frethand::io)
+  frethand_add_test(io io_zip_test.cpp io_ascii_tab_test.cpp LIBS frethand::io)
   target_include_directories(frethand_test_io PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
   add_subdirectory(alphatab)
 endif()

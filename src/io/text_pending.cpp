@@ -1,13 +1,10 @@
-// Placeholder while the ASCII tab, JAMS and alphaTex readers are being written (same owner as
+// Placeholder while the JAMS and alphaTex readers are being written (same owner as
 // this file); each definition moves to its own file and leaves this one.
 #include "errors.hpp"
 #include "formats.hpp"
 
 namespace frethand::io {
 
-Score read_ascii_tab(const std::string& path, const Bytes&, const ReadOptions&) {
-  fail_at_line(path, 1, 1, "ASCII tab reader not available yet");
-}
 Score read_jams(const std::string& path, const Bytes&, const ReadOptions&) {
   fail_at_line(path, 1, 1, "JAMS reader not available yet");
 }

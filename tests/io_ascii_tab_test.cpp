@@ -1,0 +1,135 @@
+// ASCII tab reader against hand-written tabs (tests/fixtures/io/ascii) and the timing rule of
+// docs/ascii_tab.md: one column = one sixteenth, bar-line columns take no time, a note lasts until
+// the next column where a note starts. Expected values are worked out by hand from the files.
+#include <doctest/doctest.h>
+
+#include <frethand/io/reader.hpp>
+
+#include <string>
+
+using namespace frethand;
+
+namespace {
+const std::string dir = FRETHAND_FIXTURE_DIR "/io/ascii/";
+
+Score read(const std::string& name, double bpm = 0) {
+  io::ReadOptions o;
+  o.tempo_bpm = bpm;
+  return io::read_score(dir + name, o);
+}
+
+void check_note(const Note& n, int string, int fret, double onset, double duration,
+                Technique t = Technique::none) {
+  CAPTURE(string);
+  CAPTURE(fret);
+  CAPTURE(onset);
+  CHECK(n.string == string);
+  CHECK(n.fret == fret);
+  CHECK(n.onset == doctest::Approx(onset));
+  CHECK(n.duration == doctest::Approx(duration));
+  CHECK(n.techniques == t);
+  CHECK_FALSE(n.finger.has_value());
+}
+} // namespace
+
+TEST_CASE("ascii tab: techniques on the top string, 120 BPM default (a sixteenth = 0.125 s)") {
+  const Score s = read("techniques.tab");
+  CHECK(s.tuning == std::vector<int>{64, 59, 55, 50, 45, 40});
+  CHECK(s.initial_bpm() == 120);
+  REQUIRE(s.notes.size() == 9);
+  const double q = 0.125;
+  check_note(s.notes[0], 1, 5, 1 * q, 2 * q, Technique::hammer_on);
+  check_note(s.notes[1], 1, 7, 3 * q, 2 * q, Technique::pull_off);
+  check_note(s.notes[2], 1, 5, 5 * q, 4 * q);
+  check_note(s.notes[3], 1, 7, 9 * q, 5 * q); // (7): ghost note, read as a note
+  check_note(s.notes[4], 1, 12, 14 * q, 5 * q, Technique::harmonic);
+  check_note(s.notes[5], 1, 7, 19 * q, 4 * q, Technique::vibrato);
+  check_note(s.notes[6], 1, 0, 23 * q, 4 * q, Technique::dead_note);
+  CHECK_FALSE(s.notes[6].is_fretting_goal());
+  check_note(s.notes[7], 1, 5, 27 * q, 3 * q, Technique::slide_in_below);
+  check_note(s.notes[8], 1, 7, 30 * q, 4 * q, Technique::slide_out_down);
+}
+
+TEST_CASE("ascii tab: chords, bars, multi-digit frets, bends, tempo line and a repeated block") {
+  const Score s = read("two_blocks_repeat.tab"); // "Tempo: 100": a sixteenth = 0.15 s
+  CHECK(s.initial_bpm() == 100);
+  REQUIRE(s.notes.size() == 2 * 15 + 5);
+  const double q = 0.15;
+  // Block 1 (24 sixteenths, bar lines take none), twice; the first chord at column 1.
+  check_note(s.notes[0], 3, 0, 1 * q, 2 * q);
+  check_note(s.notes[1], 4, 2, 1 * q, 2 * q);
+  check_note(s.notes[2], 5, 3, 1 * q, 2 * q);
+  // Second bar: "3h5p3" on B, "7b9r7" on A (bend up a full step and back, one note), x on E.
+  check_note(s.notes[9], 2, 3, 14 * q, 2 * q, Technique::hammer_on);
+  check_note(s.notes[10], 2, 5, 16 * q, 2 * q, Technique::pull_off);
+  check_note(s.notes[11], 5, 7, 16 * q, 2 * q, Technique::bend);
+  REQUIRE(s.notes[11].bend.size() == 3);
+  CHECK(s.notes[11].bend[1].position == doctest::Approx(0.5));
+  CHECK(s.notes[11].bend[1].semitones == doctest::Approx(2));
+  CHECK(s.notes[11].bend[2].semitones == doctest::Approx(0));
+  check_note(s.notes[13], 6, 0, 18 * q, 2 * q, Technique::dead_note);
+  // The repeat starts 24 sixteenths later with the same notes.
+  for (int i = 0; i < 15; ++i) {
+    CHECK(s.notes[15 + i].onset == doctest::Approx(s.notes[i].onset + 24 * q));
+    CHECK(s.notes[15 + i].fret == s.notes[i].fret);
+  }
+  // Block 2 at 48 sixteenths: a three-string chord of two-digit frets, then a slide 15/17.
+  check_note(s.notes[30], 1, 12, 50 * q, 4 * q);
+  check_note(s.notes[31], 2, 13, 50 * q, 4 * q);
+  check_note(s.notes[32], 3, 12, 50 * q, 4 * q);
+  check_note(s.notes[33], 1, 15, 54 * q, 3 * q, Technique::slide_legato);
+  check_note(s.notes[34], 1, 17, 57 * q, 4 * q);
+}
+
+TEST_CASE("ascii tab: --tempo wins over the tempo line and scales every time") {
+  const Score slow = read("two_blocks_repeat.tab", 50);
+  const Score fast = read("two_blocks_repeat.tab");
+  REQUIRE(slow.notes.size() == fast.notes.size());
+  CHECK(slow.initial_bpm() == 50);
+  for (std::size_t i = 0; i < slow.notes.size(); ++i) {
+    CHECK(slow.notes[i].onset == doctest::Approx(2 * fast.notes[i].onset));
+    CHECK(slow.notes[i].duration == doctest::Approx(2 * fast.notes[i].duration));
+  }
+}
+
+TEST_CASE("ascii tab: tuning from labels (drop D), slides between notes") {
+  const Score s = read("labels_drop_d.tab");
+  CHECK(s.tuning == std::vector<int>{64, 59, 55, 50, 45, 38});
+  REQUIRE(s.notes.size() == 7);
+  const double q = 0.125;
+  check_note(s.notes[0], 6, 0, 0, 2 * q);
+  check_note(s.notes[1], 6, 3, 2 * q, 2 * q);
+  check_note(s.notes[2], 5, 0, 4 * q, 2 * q);
+  check_note(s.notes[3], 6, 3, 6 * q, 2 * q);
+  check_note(s.notes[4], 4, 0, 8 * q, 4 * q);
+  check_note(s.notes[5], 5, 5, 12 * q, 2 * q, Technique::slide_legato);
+  check_note(s.notes[6], 5, 7, 14 * q, 2 * q);
+}
+
+TEST_CASE("ascii tab: seven unlabelled lines get the 7-string tuning; (x3) repeats the block") {
+  const Score s = read("seven_string.txt");
+  CHECK(s.tuning == std::vector<int>{64, 59, 55, 50, 45, 40, 35});
+  REQUIRE(s.notes.size() == 6);
+  for (int r = 0; r < 3; ++r) {
+    check_note(s.notes[2 * r], 7, 0, (1 + 8 * r) * 0.125, 4 * 0.125);
+    check_note(s.notes[2 * r + 1], 6, 2, (5 + 8 * r) * 0.125, 3 * 0.125);
+  }
+}
+
+TEST_CASE("ascii tab: errors name the file, line and column") {
+  CHECK_THROWS_WITH_AS(read("mismatch.tab"),
+                       (dir + "mismatch.tab:8:1: staff block has 4 lines, the first had 6").c_str(),
+                       io::ParseError);
+  CHECK_THROWS_WITH_AS(
+      read("no_tab.txt"),
+      (dir + "no_tab.txt:1:1: no tab staff found (expected 4 to 12 lines like 'e|---0---|')")
+          .c_str(),
+      io::ParseError);
+}
+
+TEST_CASE("ascii tab: detected by content without an extension hint") {
+  const std::string tab = "e|-0-|\nB|-1-|\nG|-0-|\nD|-2-|\nA|-3-|\nE|---|\n";
+  const std::vector<std::uint8_t> bytes(tab.begin(), tab.end());
+  CHECK(io::detect_format("pasted", bytes) == io::Format::ascii_tab);
+  CHECK(io::read_score_from_bytes("pasted", bytes).notes.size() == 5);
+}

@@ -18,6 +18,13 @@ Score read(const std::string& name, double bpm = 0) {
   return io::read_score(dir + name, o);
 }
 
+// One expected note: string, fret, onset and duration in sixteenths, techniques.
+struct Expect {
+  int string, fret;
+  double start, length;
+  Technique techniques = Technique::none;
+};
+
 void check_note(const Note& n, int string, int fret, double onset, double duration,
                 Technique t = Technique::none) {
   CAPTURE(string);
@@ -30,6 +37,13 @@ void check_note(const Note& n, int string, int fret, double onset, double durati
   CHECK(n.techniques == t);
   CHECK_FALSE(n.finger.has_value());
 }
+// Checks notes[first], notes[first + 1], ... against `expected` (times in sixteenths of `q` s).
+void check_notes(const Score& s, std::size_t first, double q,
+                 std::initializer_list<Expect> expected) {
+  REQUIRE(s.notes.size() >= first + expected.size());
+  for (const Expect& e : expected)
+    check_note(s.notes[first++], e.string, e.fret, e.start * q, e.length * q, e.techniques);
+}
 } // namespace
 
 TEST_CASE("ascii tab: techniques on the top string, 120 BPM default (a sixteenth = 0.125 s)") {
@@ -38,16 +52,22 @@ TEST_CASE("ascii tab: techniques on the top string, 120 BPM default (a sixteenth
   CHECK(s.initial_bpm() == 120);
   REQUIRE(s.notes.size() == 9);
   const double q = 0.125;
-  check_note(s.notes[0], 1, 5, 1 * q, 2 * q, Technique::hammer_on);
-  check_note(s.notes[1], 1, 7, 3 * q, 2 * q, Technique::pull_off);
-  check_note(s.notes[2], 1, 5, 5 * q, 4 * q);
-  check_note(s.notes[3], 1, 7, 9 * q, 5 * q); // (7): ghost note, read as a note
-  check_note(s.notes[4], 1, 12, 14 * q, 5 * q, Technique::harmonic);
-  check_note(s.notes[5], 1, 7, 19 * q, 4 * q, Technique::vibrato);
-  check_note(s.notes[6], 1, 0, 23 * q, 4 * q, Technique::dead_note);
+  check_notes(s, 0, q,
+              {
+                  {1, 5, 1, 2, Technique::hammer_on},
+                  {1, 7, 3, 2, Technique::pull_off},
+                  {1, 5, 5, 4},
+                  {1, 7, 9, 5}, // (7): ghost note, read as a note
+                  {1, 12, 14, 5, Technique::harmonic},
+                  {1, 7, 19, 4, Technique::vibrato},
+                  {1, 0, 23, 4, Technique::dead_note},
+              });
   CHECK_FALSE(s.notes[6].is_fretting_goal());
-  check_note(s.notes[7], 1, 5, 27 * q, 3 * q, Technique::slide_in_below);
-  check_note(s.notes[8], 1, 7, 30 * q, 4 * q, Technique::slide_out_down);
+  check_notes(s, 7, q,
+              {
+                  {1, 5, 27, 3, Technique::slide_in_below},
+                  {1, 7, 30, 4, Technique::slide_out_down},
+              });
 }
 
 TEST_CASE("ascii tab: chords, bars, multi-digit frets, bends, tempo line and a repeated block") {
@@ -56,29 +76,41 @@ TEST_CASE("ascii tab: chords, bars, multi-digit frets, bends, tempo line and a r
   REQUIRE(s.notes.size() == 2 * 15 + 5);
   const double q = 0.15;
   // Block 1 (24 sixteenths, bar lines take none), twice; the first chord at column 1.
-  check_note(s.notes[0], 3, 0, 1 * q, 2 * q);
-  check_note(s.notes[1], 4, 2, 1 * q, 2 * q);
-  check_note(s.notes[2], 5, 3, 1 * q, 2 * q);
+  check_notes(s, 0, q,
+              {
+                  {3, 0, 1, 2},
+                  {4, 2, 1, 2},
+                  {5, 3, 1, 2},
+              });
   // Second bar: "3h5p3" on B, "7b9r7" on A (bend up a full step and back, one note), x on E.
-  check_note(s.notes[9], 2, 3, 14 * q, 2 * q, Technique::hammer_on);
-  check_note(s.notes[10], 2, 5, 16 * q, 2 * q, Technique::pull_off);
-  check_note(s.notes[11], 5, 7, 16 * q, 2 * q, Technique::bend);
+  check_notes(s, 9, q,
+              {
+                  {2, 3, 14, 2, Technique::hammer_on},
+                  {2, 5, 16, 2, Technique::pull_off},
+                  {5, 7, 16, 2, Technique::bend},
+              });
   REQUIRE(s.notes[11].bend.size() == 3);
   CHECK(s.notes[11].bend[1].position == doctest::Approx(0.5));
   CHECK(s.notes[11].bend[1].semitones == doctest::Approx(2));
   CHECK(s.notes[11].bend[2].semitones == doctest::Approx(0));
-  check_note(s.notes[13], 6, 0, 18 * q, 2 * q, Technique::dead_note);
+  check_notes(s, 13, q,
+              {
+                  {6, 0, 18, 2, Technique::dead_note},
+              });
   // The repeat starts 24 sixteenths later with the same notes.
   for (int i = 0; i < 15; ++i) {
     CHECK(s.notes[15 + i].onset == doctest::Approx(s.notes[i].onset + 24 * q));
     CHECK(s.notes[15 + i].fret == s.notes[i].fret);
   }
   // Block 2 at 48 sixteenths: a three-string chord of two-digit frets, then a slide 15/17.
-  check_note(s.notes[30], 1, 12, 50 * q, 4 * q);
-  check_note(s.notes[31], 2, 13, 50 * q, 4 * q);
-  check_note(s.notes[32], 3, 12, 50 * q, 4 * q);
-  check_note(s.notes[33], 1, 15, 54 * q, 3 * q, Technique::slide_legato);
-  check_note(s.notes[34], 1, 17, 57 * q, 4 * q);
+  check_notes(s, 30, q,
+              {
+                  {1, 12, 50, 4},
+                  {2, 13, 50, 4},
+                  {3, 12, 50, 4},
+                  {1, 15, 54, 3, Technique::slide_legato},
+                  {1, 17, 57, 4},
+              });
 }
 
 TEST_CASE("ascii tab: --tempo wins over the tempo line and scales every time") {
@@ -97,13 +129,16 @@ TEST_CASE("ascii tab: tuning from labels (drop D), slides between notes") {
   CHECK(s.tuning == std::vector<int>{64, 59, 55, 50, 45, 38});
   REQUIRE(s.notes.size() == 7);
   const double q = 0.125;
-  check_note(s.notes[0], 6, 0, 0, 2 * q);
-  check_note(s.notes[1], 6, 3, 2 * q, 2 * q);
-  check_note(s.notes[2], 5, 0, 4 * q, 2 * q);
-  check_note(s.notes[3], 6, 3, 6 * q, 2 * q);
-  check_note(s.notes[4], 4, 0, 8 * q, 4 * q);
-  check_note(s.notes[5], 5, 5, 12 * q, 2 * q, Technique::slide_legato);
-  check_note(s.notes[6], 5, 7, 14 * q, 2 * q);
+  check_notes(s, 0, q,
+              {
+                  {6, 0, 0, 2},
+                  {6, 3, 2, 2},
+                  {5, 0, 4, 2},
+                  {6, 3, 6, 2},
+                  {4, 0, 8, 4},
+                  {5, 5, 12, 2, Technique::slide_legato},
+                  {5, 7, 14, 2},
+              });
 }
 
 TEST_CASE("ascii tab: seven unlabelled lines get the 7-string tuning; (x3) repeats the block") {

@@ -1,6 +1,6 @@
 # The `frethand` CLI: main.cpp dispatches to self-registering subcommands in cmd_*.cpp.
 file(GLOB FRETHAND_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(frethand_cli main.cpp ${FRETHAND_CLI_COMMANDS})
+add_executable(frethand_cli main.cpp performance.cpp ${FRETHAND_CLI_COMMANDS})
 set_target_properties(frethand_cli PROPERTIES OUTPUT_NAME frethand)
 target_link_libraries(frethand_cli PRIVATE frethand::frethand frethand::io)
 frethand_warnings(frethand_cli)

@@ -61,9 +61,15 @@ inline Vec3 tip_from_angles(const HandSkeleton& s, int finger, double twist, con
 } // namespace detail
 
 // target: the fingertip (pad centre) target in the HAND frame. twist: the MCP twist to keep.
+// IkSearch::closest finds the closest reachable point when the target is out of reach;
+// IkSearch::closed_form stops at the clamped closed form (much cheaper, for cost functions that
+// only need to know how far off a target is).
+enum class IkSearch { closest, closed_form };
+
 inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLimits& limits,
                                            int finger, const Vec3& target, double twist,
-                                           double tolerance = 1e-4) {
+                                           double tolerance = 1e-4,
+                                           IkSearch search = IkSearch::closest) {
   using detail::FingerBox;
   const FingerBox box = detail::finger_box(s, limits, finger);
   const Vec3 mcp = s.mcp_offset[finger - 1];
@@ -81,11 +87,24 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
   } else if (dist <= reach(hi)) {
     pip = hi;
   } else {
-    for (int it = 0; it < 60; ++it) { // 2^-60 of ~1.7 rad: far below the 0.1 mm tolerance
-      const double mid = 0.5 * (lo + hi);
-      (reach(mid) > dist ? lo : hi) = mid;
-    }
+    // Safeguarded Newton on r(pip) - dist inside the bracket [lo, hi] (r falls as pip grows).
+    const auto& len = s.bone[finger];
+    const double k1 = 1.0 + s.dip_per_pip;
     pip = 0.5 * (lo + hi);
+    for (int it = 0; it < 40; ++it) {
+      const double c1 = std::cos(pip), s1 = std::sin(pip), c2 = std::cos(k1 * pip),
+                   s2 = std::sin(k1 * pip);
+      const Vec3 v(len[0] + len[1] * c1 + len[2] * c2, len[1] * s1 + len[2] * s2, 0.0);
+      const Vec3 dv(-len[1] * s1 - len[2] * k1 * s2, len[1] * c1 + len[2] * k1 * c2, 0.0);
+      const double r = glm::length(v);
+      const double f = r - dist;
+      if (std::abs(f) < 1e-12) break;
+      (f > 0 ? lo : hi) = pip;
+      const double slope = glm::dot(v, dv) / r;
+      const double newton = slope < 0 ? pip - f / slope : lo - 1.0;
+      pip = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
+      if (hi - lo < 1e-13) break;
+    }
   }
 
   // 2. Closed-form MCP: Ry(ab) Rz(fl) (r cos phi, r sin phi, 0) = u. Two branches reach the
@@ -163,7 +182,7 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
 
   // 3. Closest reachable point under the limits. The problem is not convex: add the three best
   //    cells of a coarse grid over the limit box as seeds, refine every seed, keep the best.
-  if (seed_err2[best] > tolerance * tolerance) {
+  if (search == IkSearch::closest && seed_err2[best] > tolerance * tolerance) {
     // Slots 2..4 hold the three best grid cells, sorted.
     for (; seeds < max_seeds; ++seeds) seed_err2[seeds] = 1e300;
     constexpr int grid = 6;
@@ -203,12 +222,14 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
 
 // Pose-level IK: target in the FRETBOARD frame; writes the finger's MCP, PIP and DIP into pose.
 inline FingerIkResult solve_finger_ik(const HandSkeleton& s, const JointLimits& limits, Pose& pose,
-                                      int finger, const Vec3& target, double tolerance = 1e-4) {
+                                      int finger, const Vec3& target, double tolerance = 1e-4,
+                                      IkSearch search = IkSearch::closest) {
   const Mat3 wrist_rot = euler_to_matrix(euler_at(pose, pose_index::wrist_rotation));
   const Vec3 wrist_pos = wrist_position(pose);
   const Vec3 local_target = glm::transpose(wrist_rot) * (target - wrist_pos);
   const int m = pose_index::mcp(finger);
-  FingerIkResult r = solve_finger_ik_hand(s, limits, finger, local_target, pose[m + 0], tolerance);
+  FingerIkResult r =
+      solve_finger_ik_hand(s, limits, finger, local_target, pose[m + 0], tolerance, search);
   pose[m + 1] = r.mcp_euler.y;
   pose[m + 2] = r.mcp_euler.z;
   pose[pose_index::pip(finger)] = r.pip;

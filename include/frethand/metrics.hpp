@@ -1,0 +1,146 @@
+// The paper's note-accuracy metric (§6.2), pinned as DESIGN §3 "Contact and the note-accuracy
+// metric". Everything in frethand that reports P/R/F1 uses this file.
+//
+// Contact: a fretting fingertip (index..little) is in contact when the bottom of its pad
+// (pad centre height - pad radius) is at most `contact_threshold` (2 mm) above the top of the
+// unpressed string, and not sunk into the neck (pad bottom above -neck_thickness: a fingertip
+// behind the board is not touching a string). It frets the string it is within half a string
+// spacing of, in the fret zone it is over. Per string only the highest fretted contact counts.
+// Per frame: TP = goals contacted, FP = contacts not in the goal set, FN = goals not contacted;
+// P, R and F1 per frame, averaged over frames where the goal set or the contact set is non-empty
+// (a zero denominator scores 0); micro-averaged P/R/F1 (sums over frames) beside them.
+#pragma once
+
+#include <frethand/goals.hpp>
+#include <frethand/hand.hpp>
+
+#include <algorithm>
+#include <cstddef>
+
+namespace frethand {
+
+struct ContactOptions {
+  double contact_threshold = 0.002; // pad bottom at most this far above the string top
+  double neck_thickness = 0.022;    // fretboard surface to the back of the neck
+};
+
+// Contacted (string, fret) set of a posed hand (world fingertip positions from FK).
+inline FretSet detect_contacts(const HandFrames& frames, const Fretboard& board,
+                               const HandSkeleton& hand, const ContactOptions& opt = {}) {
+  FretSet contacts;
+  for (int f = 1; f <= kFingerCount; ++f) {
+    const Vec3 tip = frames.position[fingertip_joint(f)];
+    const double pad_bottom = tip.y - hand.pad_radius;
+    if (!(pad_bottom <= board.string_height + opt.contact_threshold)) continue; // NaN -> none
+    if (pad_bottom < -opt.neck_thickness) continue;
+    const FretCell cell = board.nearest_cell(tip);
+    if (cell.string > 0 && cell.fret > 0) contacts.add(cell.string, cell.fret);
+  }
+  return contacts;
+}
+
+// Deepest intrusion of a finger into the neck, metres (0 if none): the pad bottom and points
+// along every finger bone, over the board's width, between the fretboard surface and the back of
+// the neck. `only_finger` 1..4 checks one finger, 0 all of index..little.
+inline double finger_penetration(const HandFrames& frames, const Fretboard& board,
+                                 const HandSkeleton& hand, const ContactOptions& opt = {},
+                                 int only_finger = 0) {
+  double deepest = 0.0;
+  const auto intrude = [&](const Vec3& p, double radius) {
+    const double half_width =
+        0.5 *
+        (board.nut_width + (board.string_spread(std::max(p.z, 0.0)) - board.nut_string_spread));
+    if (p.z < 0 || p.z > board.scale_length || std::abs(p.x) > half_width) return;
+    const double bottom = p.y - radius;
+    if (bottom >= 0 || p.y + radius <= -opt.neck_thickness) return;
+    deepest = std::max(deepest, std::min(-bottom, p.y + radius + opt.neck_thickness));
+  };
+  for (int f = 1; f <= kFingerCount; ++f) {
+    if (only_finger != 0 && f != only_finger) continue;
+    for (int seg = 0; seg < 3; ++seg) {
+      const Vec3 a = frames.position[finger_joint(f, seg)];
+      const Vec3 b = frames.position[finger_joint(f, seg + 1)];
+      for (int k = 0; k <= 4; ++k) intrude(a + (b - a) * (k / 4.0), 0.0);
+    }
+    intrude(frames.position[fingertip_joint(f)], hand.pad_radius);
+  }
+  return deepest;
+}
+
+struct FrameCounts {
+  int tp = 0, fp = 0, fn = 0;
+};
+
+inline FrameCounts score_frame(const FretSet& goals, const FretSet& contacts) {
+  FrameCounts c;
+  for (int s = 0; s < kMaxStrings; ++s) {
+    const int g = goals.fret[s], k = contacts.fret[s];
+    if (g > 0 && k == g)
+      ++c.tp;
+    else {
+      c.fn += g > 0;
+      c.fp += k > 0;
+    }
+  }
+  return c;
+}
+
+// Accumulates frames; reports the frame-averaged and micro-averaged P/R/F1.
+class NoteAccuracy {
+public:
+  void add(const FrameCounts& c) {
+    tp_ += c.tp, fp_ += c.fp, fn_ += c.fn;
+    if (c.tp + c.fp + c.fn == 0) return; // goal set and contact set both empty
+    ++scored_frames_;
+    const double p = c.tp + c.fp > 0 ? double(c.tp) / (c.tp + c.fp) : 0.0;
+    const double r = c.tp + c.fn > 0 ? double(c.tp) / (c.tp + c.fn) : 0.0;
+    sum_p_ += p;
+    sum_r_ += r;
+    sum_f1_ += p + r > 0 ? 2 * p * r / (p + r) : 0.0;
+  }
+  void add(const FretSet& goals, const FretSet& contacts) { add(score_frame(goals, contacts)); }
+
+  std::size_t scored_frames() const { return scored_frames_; }
+  double precision() const { return mean(sum_p_); }
+  double recall() const { return mean(sum_r_); }
+  double f1() const { return mean(sum_f1_); }
+  double micro_precision() const { return tp_ + fp_ > 0 ? double(tp_) / double(tp_ + fp_) : 0.0; }
+  double micro_recall() const { return tp_ + fn_ > 0 ? double(tp_) / double(tp_ + fn_) : 0.0; }
+  double micro_f1() const {
+    const double p = micro_precision(), r = micro_recall();
+    return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
+  }
+
+private:
+  double mean(double sum) const { return scored_frames_ ? sum / double(scored_frames_) : 0.0; }
+  std::size_t tp_ = 0, fp_ = 0, fn_ = 0, scored_frames_ = 0;
+  double sum_p_ = 0, sum_r_ = 0, sum_f1_ = 0;
+};
+
+// Everything `frethand eval` reports for a sequence of poses sampled at fps from time 0.
+struct EvaluationResult {
+  NoteAccuracy accuracy;
+  std::size_t frames = 0;
+  int joint_limit_violations = 0; // DOFs outside the limits, summed over frames
+  double max_penetration = 0;     // metres
+};
+
+template <class PoseRange>
+EvaluationResult evaluate_poses(const PoseRange& poses, double fps, const Score& score,
+                                const Fretboard& board, const HandSkeleton& hand,
+                                const JointLimits& limits, const ContactOptions& opt = {}) {
+  EvaluationResult r;
+  const GoalTrack goals(score, fps);
+  std::size_t k = 0;
+  for (const Pose& p : poses) {
+    const HandFrames frames = forward_kinematics(hand, p);
+    r.accuracy.add(goals.at(k), detect_contacts(frames, board, hand, opt));
+    r.joint_limit_violations += count_limit_violations(p, limits);
+    r.max_penetration = std::max(r.max_penetration, finger_penetration(frames, board, hand, opt));
+    ++k;
+  }
+  r.frames = k;
+  return r;
+}
+
+} // namespace frethand

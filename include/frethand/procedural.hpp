@@ -1,0 +1,367 @@
+// Procedural performer: a fretting hand from a Score with no learned weights (in the spirit of
+// Handrix, ElKoura & Singh 2003). It is also the teacher that makes our synthetic training takes
+// (the paper trains on optical capture we do not have; DESIGN §4).
+//
+//   fingering.hpp           which finger presses which note, hand position per event
+//   keyframe_wrist()        per event, the wrist placement that lets the assigned fingertips reach
+//                           their goals without touching the board elsewhere, as still as possible
+//   FingertipSchedule       per finger, timed waypoints in the fretboard frame: hover above the
+//                           goal, press a little before the onset, hold, lift just before the end
+//   perform_procedural()    per frame: minimum-jerk wrist and fingertip paths, then two-bone IK
+//                           per finger (ik.hpp) with limits; the thumb rests behind the neck
+//
+// Timing (ProceduralOptions): the pad lands `press_lead` before the onset and starts to lift
+// `release_lead` before the note ends; with the contact threshold of metrics.hpp (2 mm above the
+// string) a press reads as contact ~12 ms before landing and a lift ~11 ms after it starts, so
+// the note is pressed on the frame at its onset and released on the frame at its end. Press and
+// lift take `press_time` / `lift_time` (minimum jerk), and shrink down to `min_motion_time` when
+// notes come faster. Speeds are bounded by `max_fingertip_speed` and `max_wrist_speed` (human
+// fingertip and hand-shift speeds of roughly 1-2 m/s and 1 m/s); a move that would need more starts
+// earlier.
+#pragma once
+
+#include <frethand/fingering.hpp>
+#include <frethand/fretboard.hpp>
+#include <frethand/hand.hpp>
+#include <frethand/ik.hpp>
+#include <frethand/metrics.hpp>
+#include <frethand/score.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+namespace frethand {
+
+struct ProceduralOptions {
+  double fps = 60.0;
+  double press_lead = 0.002;
+  double release_lead = 0.014;
+  double press_time = 0.045;
+  double lift_time = 0.040;
+  double min_motion_time = 0.015;
+  double hover_height = 0.015; // pad bottom above the unpressed string top, for free fingers
+  double max_fingertip_speed = 1.5;
+  double max_wrist_speed = 1.0;
+  double shift_time = 0.12; // nominal duration of a wrist shift
+  double tail = 0.5;        // seconds rendered after the last note ends
+  FingeringCosts fingering;
+};
+
+struct Performance {
+  double fps = 60.0;
+  std::vector<Pose> poses;
+  Fingering fingering;
+};
+
+// Minimum-jerk blend factor for s in [0, 1] (Flash & Hogan 1985).
+inline double minimum_jerk(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
+}
+
+namespace detail {
+
+struct Waypoint {
+  double time;
+  Vec3 position;
+};
+
+// Piecewise minimum-jerk path through timed waypoints (held before the first / after the last).
+inline Vec3 sample_path(const std::vector<Waypoint>& w, double t) {
+  if (w.empty()) return Vec3(0.0);
+  if (t <= w.front().time) return w.front().position;
+  if (t >= w.back().time) return w.back().position;
+  const auto next = std::upper_bound(w.begin(), w.end(), t,
+                                     [](double v, const Waypoint& p) { return v < p.time; });
+  const Waypoint& b = *next;
+  const Waypoint& a = *(next - 1);
+  const double span = b.time - a.time;
+  const double s = span > 0 ? (t - a.time) / span : 1.0;
+  return a.position + (b.position - a.position) * minimum_jerk(s);
+}
+
+// Where a fingertip pad centre sits when pressing a goal, and when hovering over it.
+inline Vec3 contact_point(const Fretboard& board, const HandSkeleton& hand, int string, int fret) {
+  return board.goal_point(string, fret) + Vec3(0, hand.pad_radius, 0);
+}
+inline Vec3 hover_point(const Fretboard& board, const HandSkeleton& hand,
+                        const ProceduralOptions& o, int string, int fret) {
+  const Vec3 g = board.goal_point(string, std::clamp(fret, 1, board.fret_count));
+  return Vec3(g.x, board.string_height + o.hover_height + hand.pad_radius, g.z);
+}
+
+// Wrist pose (position + rotation) of the hand.
+struct WristPose {
+  Vec3 position{0.0};
+  Vec3 rotation{0.0};
+};
+
+inline Pose with_wrist(Pose p, const WristPose& w) {
+  for (int i = 0; i < 3; ++i) {
+    p[pose_index::wrist_position + i] = w.position[i];
+    p[pose_index::wrist_rotation + i] = w.rotation[i];
+  }
+  return p;
+}
+
+// The thumb rests on the back of the neck: thumb angles (in the hand frame) chosen once so that
+// the thumb pad sits behind the neck for the rest pose.
+inline void place_thumb(const HandSkeleton& hand, const Fretboard& board, Pose& rest) {
+  const ContactOptions contact;
+  const Vec3 wrist = wrist_position(rest);
+  const Vec3 target(0.0, -contact.neck_thickness - hand.pad_radius, wrist.z - 0.02);
+  double best = 1e9;
+  Vec3 best_euler(0.0);
+  constexpr int steps = 13;
+  for (int a = 0; a < steps; ++a)
+    for (int b = 0; b < steps; ++b)
+      for (int c = 0; c < steps; ++c) {
+        const Vec3 e(-kPi + 2 * kPi * a / (steps - 1), -kPi / 2 + kPi * b / (steps - 1),
+                     -kPi + 2 * kPi * c / (steps - 1));
+        Pose p = rest;
+        for (int i = 0; i < 3; ++i) p[pose_index::thumb_base + i] = e[i];
+        const double d = glm::length(forward_kinematics(hand, p).position[thumb_tip] - target);
+        if (d < best) best = d, best_euler = e;
+      }
+  for (int i = 0; i < 3; ++i) rest[pose_index::thumb_base + i] = best_euler[i];
+  rest[pose_index::thumb_pip] = 0.25;
+  rest[pose_index::thumb_dip] = 0.2;
+  (void)board;
+}
+
+// Cost of a wrist placement for an event: the assigned fingertips must reach their contact
+// points (dominant), the free ones their hover points over their natural frets (one finger per
+// fret), no finger may enter the neck, joints should sit mid-range, and the wrist should stay
+// near the previous placement.
+struct EventTargets {
+  std::array<Vec3, kFingerCount + 1> target{};
+  std::array<bool, kFingerCount + 1> pressing{};
+};
+
+inline double wrist_cost(const HandSkeleton& hand, const Fretboard& board,
+                         const JointLimits& limits, const Pose& base, const WristPose& w,
+                         const EventTargets& targets, const WristPose* previous) {
+  Pose p = with_wrist(base, w);
+  double cost = 0;
+  for (int finger = 1; finger <= kFingerCount; ++finger) {
+    const FingerIkResult r = solve_finger_ik(hand, limits, p, finger, targets.target[finger], 1e-4,
+                                             IkSearch::closed_form);
+    cost += (targets.pressing[finger] ? 1e6 : 1e4) * r.error * r.error;
+    const int m = pose_index::mcp(finger);
+    const double pip = p[pose_index::pip(finger)] - 1.0;
+    cost += 0.5 * p[m + 1] * p[m + 1] + 0.2 * pip * pip;
+  }
+  const double pen = finger_penetration(forward_kinematics(hand, p), board, hand);
+  cost += 1e7 * pen * pen + 1e3 * pen;
+  if (previous) {
+    const Vec3 d = w.position - previous->position;
+    cost += 1e4 * glm::dot(d, d); // 1 cm of wrist travel costs as much as 1 cm of hover error
+  }
+  return cost;
+}
+
+inline WristPose keyframe_wrist(const HandSkeleton& hand, const Fretboard& board,
+                                const JointLimits& limits, const Pose& base, const FingeredEvent& e,
+                                const EventTargets& targets, const WristPose* previous) {
+  WristPose centre;
+  centre.position = wrist_position(base);
+  centre.rotation = euler_at(base, pose_index::wrist_rotation);
+  // Centre the hand's span (frets p .. p+3) along the neck; the knuckles are spread about the
+  // hand's z axis, which the rest orientation turns to the fretboard's -z.
+  const int p = std::clamp(e.position, 1, board.fret_count - 3);
+  centre.position.z = 0.5 * (board.goal_point(1, p).z + board.goal_point(1, p + 3).z);
+  WristPose best = previous ? *previous : centre;
+  double best_cost = wrist_cost(hand, board, limits, base, best, targets, previous);
+  // A coarse grid around the span centre, then finer ones around the best.
+  constexpr double step[3] = {0.01, 0.004, 0.0015};
+  constexpr int reach[3] = {3, 2, 2};
+  for (int level = 0; level < 3; ++level) {
+    const WristPose around = level == 0 ? centre : best;
+    const int n = reach[level];
+    for (int dz = -n; dz <= n; ++dz)
+      for (int dx = -n; dx <= n; ++dx)
+        for (int dy = -n; dy <= n; ++dy) {
+          WristPose w = around;
+          w.position += Vec3(dx, dy, dz) * step[level];
+          const double c = wrist_cost(hand, board, limits, base, w, targets, previous);
+          if (c < best_cost) best_cost = c, best = w;
+        }
+  }
+  return best;
+}
+
+// Per finger, the waypoints of its pad centre.
+struct FingerPlan {
+  std::vector<Waypoint> path;
+};
+
+struct PressInterval {
+  double start, end; // contact from start to end
+  int string, fret;
+  bool slides_out;
+};
+
+} // namespace detail
+
+inline Performance perform_procedural(const Score& score, const Fretboard& board,
+                                      const HandSkeleton& hand, const ProceduralOptions& o = {}) {
+  using namespace detail;
+  Performance perf;
+  perf.fps = o.fps;
+  perf.fingering = plan_fingering(score, o.fingering);
+  const auto& events = perf.fingering.events;
+  const JointLimits limits = table2_limits();
+
+  Pose base = rest_pose();
+  place_thumb(hand, board, base);
+
+  // Free fingers hover over their natural fret (p + f - 1) above the event's middle string.
+  const auto home = [&](const FingeredEvent& e, int finger) {
+    int string = 0;
+    for (const EventNote& n : e.notes) string += n.string;
+    const int count = static_cast<int>(e.notes.size());
+    string = count == 0 ? 3 : (string + count / 2) / count;
+    return hover_point(board, hand, o, string, e.position + finger - 1);
+  };
+
+  // 1. Wrist keyframes, one per event.
+  std::vector<WristPose> wrist(events.size());
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    EventTargets targets;
+    for (int f = 1; f <= kFingerCount; ++f) targets.target[f] = home(events[e], f);
+    for (std::size_t i = 0; i < events[e].notes.size(); ++i) {
+      const int f =
+          std::max(1, events[e].finger[i]); // an annotated thumb note is played by the index
+      targets.target[f] =
+          contact_point(board, hand, events[e].notes[i].string, events[e].notes[i].fret);
+      targets.pressing[f] = true;
+    }
+    wrist[e] =
+        keyframe_wrist(hand, board, limits, base, events[e], targets, e ? &wrist[e - 1] : nullptr);
+  }
+
+  // 2. Press intervals per finger, from the notes they are assigned.
+  std::array<std::vector<PressInterval>, kFingerCount + 1> presses;
+  for (const FingeredEvent& e : events) {
+    for (std::size_t i = 0; i < e.notes.size(); ++i) {
+      const Note& n = score.notes[e.notes[i].note];
+      const int finger = std::max(1, e.finger[i]);
+      presses[finger].push_back(PressInterval{n.onset - o.press_lead,
+                                              n.onset + n.duration - o.release_lead, n.string,
+                                              n.fret, e.notes[i].slides_out});
+    }
+  }
+
+  // 3. Fingertip waypoints.
+  std::array<FingerPlan, kFingerCount + 1> plan;
+  for (int f = 1; f <= kFingerCount; ++f) {
+    auto& ps = presses[f];
+    auto& path = plan[f].path;
+    std::size_t next_press = 0;
+    const auto free_at = [&](double t) {
+      for (const PressInterval& p : ps)
+        if (p.start - o.press_time <= t && t <= p.end + o.lift_time) return false;
+      return true;
+    };
+    for (std::size_t e = 0; e < events.size(); ++e) {
+      const double t = events[e].onset - o.press_lead;
+      if (free_at(t)) path.push_back(Waypoint{t, home(events[e], f)});
+    }
+    for (; next_press < ps.size(); ++next_press) {
+      PressInterval& p = ps[next_press];
+      const PressInterval* nx = next_press + 1 < ps.size() ? &ps[next_press + 1] : nullptr;
+      const Vec3 contact = contact_point(board, hand, p.string, p.fret);
+      const Vec3 hover = hover_point(board, hand, o, p.string, p.fret);
+      // Approach: unless the previous press on this finger hands over directly.
+      const bool continued = next_press > 0 && std::abs(ps[next_press - 1].end - p.start) < 1e-9;
+      if (!continued) {
+        double lead = o.press_time;
+        if (next_press > 0)
+          lead =
+              std::min(lead, std::max(o.min_motion_time, 0.5 * (p.start - ps[next_press - 1].end)));
+        path.push_back(Waypoint{p.start - lead, hover});
+      }
+      path.push_back(Waypoint{p.start, contact});
+      if (nx) {
+        const double gap = nx->start - p.end;
+        const bool same_goal = nx->string == p.string && nx->fret == p.fret;
+        // A slide keeps contact and moves to the next fret over the end of the note; a repeated
+        // note with no time to lift stays down.
+        if ((p.slides_out && nx->string == p.string) ||
+            (same_goal && gap < o.lift_time + o.press_time)) {
+          const double move = same_goal ? 0.0 : std::min(0.6 * (p.end - p.start), 0.08);
+          path.push_back(Waypoint{nx->start - move, contact});
+          p.end = nx->start;
+          continue;
+        }
+        if (gap < 2 * o.min_motion_time) p.end = nx->start - 2 * o.min_motion_time; // lift earlier
+      }
+      path.push_back(Waypoint{p.end, contact});
+      double lift = o.lift_time;
+      if (nx) lift = std::min(lift, std::max(o.min_motion_time, 0.5 * (nx->start - p.end)));
+      path.push_back(Waypoint{p.end + lift, hover});
+    }
+    std::stable_sort(path.begin(), path.end(),
+                     [](const Waypoint& a, const Waypoint& b) { return a.time < b.time; });
+    // Drop hover waypoints that fall inside a press (they would pull the finger off its goal).
+    std::vector<Waypoint> kept;
+    for (const Waypoint& w : path) {
+      bool inside = false;
+      for (const PressInterval& p : ps)
+        if (p.start - 1e-9 < w.time && w.time < p.end + 1e-9 &&
+            w.position.y > board.pressed_height() + hand.pad_radius + 1e-6)
+          inside = true;
+      if (!inside) kept.push_back(w);
+    }
+    path.swap(kept);
+  }
+
+  // 4. Wrist path: hold each keyframe from its press, move to the next in time to land on its
+  // press.
+  std::vector<Waypoint> wrist_path;
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    const double land = events[e].onset - o.press_lead - 0.5 * o.press_time;
+    if (e > 0) {
+      const double dist = glm::length(wrist[e].position - wrist[e - 1].position);
+      const double earliest = events[e - 1].onset;
+      const double duration =
+          std::max(o.shift_time * std::min(1.0, dist / 0.02), dist / o.max_wrist_speed);
+      wrist_path.push_back(Waypoint{std::max(earliest, land - duration), wrist[e - 1].position});
+    }
+    wrist_path.push_back(Waypoint{land, wrist[e].position});
+  }
+  std::stable_sort(wrist_path.begin(), wrist_path.end(),
+                   [](const Waypoint& a, const Waypoint& b) { return a.time < b.time; });
+  if (wrist_path.empty()) wrist_path.push_back(Waypoint{0.0, wrist_position(base)});
+  const Vec3 wrist_rotation = euler_at(base, pose_index::wrist_rotation);
+
+  // 5. Frames.
+  const double end = score.end_time() + o.tail;
+  const std::size_t frames = static_cast<std::size_t>(std::ceil(end * o.fps)) + 1;
+  perf.poses.resize(frames);
+  for (std::size_t k = 0; k < frames; ++k) {
+    const double t = static_cast<double>(k) / o.fps;
+    Pose p = with_wrist(base, WristPose{sample_path(wrist_path, t), wrist_rotation});
+    for (int f = 1; f <= kFingerCount; ++f) {
+      // A score with no fretted notes: the fingers hover at position 4, over the middle strings.
+      Vec3 target = plan[f].path.empty() ? hover_point(board, hand, o, 3, 3 + f)
+                                         : sample_path(plan[f].path, t);
+      solve_finger_ik(hand, limits, p, f, target);
+      // An unreachable target can pull the closest reachable tip into the neck: lift and retry.
+      for (int retry = 0; retry < 4; ++retry) {
+        const double pen = finger_penetration(forward_kinematics(hand, p), board, hand, {}, f);
+        if (pen < 1e-4) break;
+        target.y += pen + 0.002;
+        solve_finger_ik(hand, limits, p, f, target);
+      }
+    }
+    clamp_pose(p, limits);
+    perf.poses[k] = p;
+  }
+  return perf;
+}
+
+} // namespace frethand

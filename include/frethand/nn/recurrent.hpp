@@ -1,0 +1,142 @@
+#pragma once
+// Multi-layer recurrent stack (PyTorch nn.GRU / nn.LSTM with batch_first, h0 = c0 = 0) over a
+// fixed window of N frames: the wrist and finger history branches of the paper (§5.3).
+//
+// Speed (batch 1 is latency-bound: L layers x N dependent steps):
+//  - the input projection of layer 0 for all N frames and B hands is one matrix product before
+//    the time loop; only U h stays inside it;
+//  - the layers run as a wavefront: at step s layer l processes frame s - l, so the L layer
+//    steps of one wavefront step are independent and overlap in the out-of-order core
+//    (N + L - 1 dependent steps instead of N L);
+//  - gates are fused into one packed matrix per projection (rows gate * Hp + j).
+#include "frethand/nn/dense.hpp"
+
+#include <cstring>
+#include <vector>
+
+namespace frethand::nn {
+
+// PyTorch parameters of one layer (row-major): weight_ih [G H, in], weight_hh [G H, H],
+// bias_ih [G H], bias_hh [G H], G = Cell::gates.
+struct RecurrentLayerWeights {
+  const float* weight_ih;
+  const float* weight_hh;
+  const float* bias_ih;
+  const float* bias_hh;
+};
+
+template <class Cell> class RecurrentStack {
+public:
+  static constexpr int gates = Cell::gates;
+
+  RecurrentStack() = default;
+  RecurrentStack(int input, int hidden, int steps, const std::vector<RecurrentLayerWeights>& w)
+      : input_(input), hidden_(hidden), steps_(steps), hp_(simd::padded(hidden)),
+        zeros_(static_cast<std::size_t>(hp_)) {
+    Layout gate_rows = Layout::dense(hidden);
+    for (int g = 1; g < gates; ++g) gate_rows = gate_rows.then(Layout::dense(hidden));
+    for (std::size_t l = 0; l < w.size(); ++l) {
+      const Layout in = l == 0 ? Layout::dense(input, false) : Layout::dense(hidden);
+      ih_.emplace_back(w[l].weight_ih, w[l].bias_ih, gate_rows, in);
+      hh_.emplace_back(w[l].weight_hh, w[l].bias_hh, gate_rows, Layout::dense(hidden));
+    }
+  }
+
+  int layers() const { return static_cast<int>(ih_.size()); }
+  int hidden() const { return hidden_; }
+  int hidden_rows() const { return hp_; }
+  int steps() const { return steps_; }
+  int input() const { return input_; }
+  std::size_t multiply_adds() const {
+    const std::size_t g = gates * static_cast<std::size_t>(hidden_);
+    return steps_ * (g * input_ + g * hidden_ + (layers() - 1) * g * 2 * hidden_);
+  }
+
+  // Floats of workspace that forward needs for `batch` hands.
+  std::size_t workspace_floats(int batch) const {
+    const Offsets o = offsets(batch);
+    return o.end;
+  }
+
+  // x: [batch, steps, input] row-major. Returns the top layer's output sequence; hand b's frame
+  // t is at result + (b * steps + t) * hidden_rows() (PyTorch's flatten order t * H + j).
+  const float* forward(const float* x, int batch, float* ws, bool fast) const noexcept {
+    return fast ? run<true>(x, batch, ws) : run<false>(x, batch, ws);
+  }
+  // After forward: layer l's last hidden state / cell state (LSTM) of hand b (PyTorch h_n, c_n).
+  const float* last_hidden(const float* ws, int batch, int l, int b) const noexcept {
+    const Offsets o = offsets(batch);
+    return ws + o.seq + static_cast<std::size_t>(l) * o.seq_size +
+           (static_cast<std::size_t>(b) * steps_ + (steps_ - 1)) * hp_;
+  }
+  const float* last_cell(const float* ws, int batch, int l, int b) const noexcept {
+    const Offsets o = offsets(batch);
+    return ws + o.cell + (static_cast<std::size_t>(l) * batch + b) * hp_;
+  }
+
+private:
+  struct Offsets {
+    std::size_t gi0, seq, seq_size, gi, gh, cell, end;
+  };
+  Offsets offsets(int batch) const {
+    const std::size_t b = static_cast<std::size_t>(batch),
+                      gh = gates * static_cast<std::size_t>(hp_);
+    const std::size_t l = static_cast<std::size_t>(layers());
+    Offsets o{};
+    o.gi0 = 0;
+    o.seq = gh * steps_ * b;
+    o.seq_size = static_cast<std::size_t>(hp_) * steps_ * b;
+    o.gi = o.seq + l * o.seq_size;
+    o.gh = o.gi + l * gh * b;
+    o.cell = o.gh + l * gh * b;
+    o.end = o.cell + (Cell::has_cell_state ? l * hp_ * b : 0);
+    return o;
+  }
+
+  template <bool Fast> const float* run(const float* x, int batch, float* ws) const noexcept {
+    const Offsets o = offsets(batch);
+    const int ghp = gates * hp_, n = steps_, L = layers();
+    const int ld_seq = n * hp_; // between hands at a fixed frame
+    // Layer 0's input projection for every frame of every hand: column b * n + t.
+    ih_[0].apply(x, input_, batch * n, ws + o.gi0, ghp);
+    if (Cell::has_cell_state) std::memset(ws + o.cell, 0, sizeof(float) * L * hp_ * batch);
+    for (int s = 0; s < n + L - 1; ++s) {
+      for (int l = 0; l < L; ++l) {
+        const int t = s - l;
+        if (t < 0 || t >= n) continue;
+        float* seq = ws + o.seq + l * o.seq_size;
+        const float* gi = ws + o.gi0 + static_cast<std::size_t>(t) * ghp;
+        int ld_gi = n * ghp;
+        if (l > 0) {
+          float* g = ws + o.gi + static_cast<std::size_t>(l) * ghp * batch;
+          ih_[l].apply(seq - o.seq_size + t * hp_, ld_seq, batch, g, ghp);
+          gi = g;
+          ld_gi = ghp;
+        }
+        // At t = 0, h = 0: U h + b_hh is the bias, the same for every hand.
+        const float* gh = hh_[l].b.data();
+        const float* h_prev = zeros_.data();
+        int ld_gh = 0, ld_h = 0;
+        if (t > 0) {
+          float* g = ws + o.gh + static_cast<std::size_t>(l) * ghp * batch;
+          h_prev = seq + (t - 1) * hp_;
+          ld_h = ld_seq;
+          hh_[l].apply(h_prev, ld_h, batch, g, ghp);
+          gh = g;
+          ld_gh = ghp;
+        }
+        float* cell = ws + o.cell + static_cast<std::size_t>(l) * hp_ * batch;
+        for (int b = 0; b < batch; ++b)
+          Cell::template step<Fast>(hp_, gi + b * ld_gi, gh + b * ld_gh, h_prev + b * ld_h,
+                                    cell + b * hp_, seq + t * hp_ + b * ld_seq);
+      }
+    }
+    return ws + o.seq + (L - 1) * o.seq_size;
+  }
+
+  int input_ = 0, hidden_ = 0, steps_ = 0, hp_ = 0;
+  std::vector<PackedMatrix> ih_, hh_;
+  AlignedFloats zeros_;
+};
+
+} // namespace frethand::nn

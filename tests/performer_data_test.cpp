@@ -156,3 +156,206 @@ TEST_CASE("augmentation: speed factors, reversal, speed scaling keeps notes on t
   CHECK(speed_scale_take(take, 43).poses.size() != s.poses.size());
   CHECK(speed_scale_take(take, 42).poses.size() == s.poses.size());
 }
+
+// ---- Clean-up (paper §4.2) ----
+
+#include <frethand/cleanup.hpp>
+
+#include <fstream>
+#include <sstream>
+
+using namespace frethand::cleanup;
+
+TEST_CASE("Savitzky-Golay agrees with scipy.signal.savgol_filter") {
+  std::ifstream in(FRETHAND_FIXTURE_DIR "/savgol_scipy.csv");
+  REQUIRE(in.good());
+  std::string line;
+  int cases = 0;
+  std::vector<double> x;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string tag, cell;
+    std::getline(ss, tag, ',');
+    std::getline(ss, cell, ',');
+    const int window = std::stoi(cell);
+    std::getline(ss, cell, ',');
+    const int order = std::stoi(cell);
+    std::vector<double> v;
+    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+    if (tag == "x") {
+      x = v;
+      continue;
+    }
+    ++cases;
+    const std::vector<double> y = savgol_filter(x, window, order);
+    REQUIRE(y.size() == v.size());
+    double worst = 0, scale = 0;
+    for (std::size_t i = 0; i < y.size(); ++i) {
+      worst = std::max(worst, std::abs(y[i] - v[i]));
+      scale = std::max(scale, std::abs(v[i]));
+    }
+    INFO("window " << window << " order " << order);
+    CHECK(worst <= 1e-12 * std::max(1.0, scale));
+  }
+  CHECK(cases == 10);
+  CHECK_THROWS_AS(savgol_filter(std::vector<double>(3, 0.0), 5, 1), std::invalid_argument);
+  CHECK_THROWS_AS(savgol_filter(std::vector<double>(9, 0.0), 4, 1), std::invalid_argument);
+  CHECK_THROWS_AS(savgol_filter(std::vector<double>(9, 0.0), 5, 5), std::invalid_argument);
+}
+
+namespace {
+
+// A fingertip that presses cells at given times (120 fps): hovers 12 mm above its contact
+// height, descends and lifts in `move` s along a minimum-jerk curve, travels while lifted.
+struct Press {
+  double on, off;
+  int string, fret;
+};
+
+std::vector<Vec3> press_trajectory(const std::vector<Press>& presses, double seconds,
+                                   const Fretboard& board, double contact, double move = 0.05) {
+  const auto mj = [](double s) {
+    s = std::clamp(s, 0.0, 1.0);
+    return s * s * s * (10 - 15 * s + 6 * s * s);
+  };
+  std::vector<Vec3> out;
+  for (int k = 0; k <= static_cast<int>(seconds * 120); ++k) {
+    const double t = k / 120.0;
+    double h = 0.012;
+    Vec3 at = board.goal_point(presses[0].string, presses[0].fret);
+    for (std::size_t i = 0; i < presses.size(); ++i) {
+      const Press& p = presses[i];
+      const Vec3 g = board.goal_point(p.string, p.fret);
+      if (t >= p.on - move && t <= p.off + move) {
+        at = g;
+        h = std::min(h, 0.012 *
+                            (t < p.on ? 1 - mj((t - p.on + move) / move) : mj((t - p.off) / move)));
+      } else if (t > p.off + move && i + 1 < presses.size() && t < presses[i + 1].on - move) {
+        const Vec3 next = board.goal_point(presses[i + 1].string, presses[i + 1].fret);
+        at = g + (next - g) * mj((t - p.off - move) / (presses[i + 1].on - move - p.off - move));
+      }
+    }
+    out.push_back(Vec3(at.x, contact + h, at.z));
+  }
+  return out;
+}
+
+} // namespace
+
+TEST_CASE("Algorithm 1 finds synthetic presses under capture noise (P, R >= 0.95)") {
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  const double contact = hand.pad_radius + board.pressed_height();
+  Rng rng(11);
+  ContactScore total;
+  for (int trial = 0; trial < 12; ++trial) {
+    // Notes of 0.1..0.5 s with 0.08..0.3 s gaps (eighths at 200 BPM to half notes at 60).
+    // The finger wanders over neighbouring cells (a string or two, a fret or two), now and then
+    // shifting position by up to 5 frets.
+    std::vector<Press> presses;
+    double t = 0.3;
+    int string = 3, fret = 5;
+    while (t < 20) {
+      const double len = 0.1 + 0.4 * rng.uniform();
+      presses.push_back(Press{t, t + len, string, fret});
+      t += len + 0.08 + 0.22 * rng.uniform();
+      string = std::clamp(string + rng.range(-2, 2), 1, 6);
+      fret = std::clamp(fret + (rng.uniform() < 0.1 ? rng.range(-5, 5) : rng.range(-2, 2)), 1, 12);
+    }
+    std::vector<Vec3> clean = press_trajectory(presses, t + 0.3, board, contact);
+    std::vector<Fingertips> truth(clean.size());
+    for (std::size_t k = 0; k < clean.size(); ++k) truth[k][0] = clean[k];
+    // Capture: 0.3 mm jitter, a 2 mm offset, a tilt along the neck, two dropouts.
+    std::vector<Vec3> noisy = clean;
+    for (std::size_t k = 0; k < noisy.size(); ++k) {
+      noisy[k] += Vec3(rng.normal(), rng.normal(), rng.normal()) * 0.0003;
+      noisy[k].y += 0.002 + 0.004 * noisy[k].z;
+    }
+    for (std::size_t k : {noisy.size() / 3, noisy.size() / 2})
+      for (std::size_t j = k; j < k + 6; ++j) noisy[j] = Vec3(std::nan(""));
+    const FingerContacts found = detect_contacts(noisy);
+    const ContactScore s =
+        score_contacts(true_contact_windows(truth, 1, board, hand), found.windows);
+    CHECK(s.true_contacts == presses.size());
+    total += s;
+    // Heights inside a contact are 0, outside the (smoothed) captured height minus the minimum.
+    for (const ContactWindow& w : found.windows) CHECK(found.adjusted[w.begin].y == 0.0);
+  }
+  MESSAGE("synthetic presses: contacts P " << total.precision() << " R " << total.recall()
+                                           << ", frames P " << total.frame_precision() << " R "
+                                           << total.frame_recall());
+  CHECK(total.precision() >= 0.95);
+  CHECK(total.recall() >= 0.95);
+  CHECK(total.frame_precision() >= 0.9);
+  CHECK(total.frame_recall() >= 0.9);
+}
+
+TEST_CASE(
+    "Algorithm 2: one string per contact, snapped, interpolated at fret changes, no overlap") {
+  const Fretboard board;
+  std::array<FingerContacts, kFingerCount> fingers;
+  const Vec3 g35 = board.goal_point(3, 5), g36 = board.goal_point(3, 6);
+  const double spacing = board.string_spacing(g35.z);
+  Rng rng(5);
+  for (auto& f : fingers) {
+    f.positions.assign(40, Vec3(0.0, 0.01, 0.0));
+    f.adjusted = f.positions;
+  }
+  // Index: frames 0..29 wobbling across the string by a third of a spacing around string 3,
+  // in the zone of fret 5, then (frames 20..29) sliding into fret 6.
+  for (std::size_t k = 0; k < 30; ++k) {
+    const double z = k < 20 ? g35.z + 0.003 * (rng.uniform() - 0.5) : g36.z;
+    fingers[0].positions[k] =
+        Vec3(board.string_x(3, z) + spacing * (rng.uniform() - 0.5) / 1.5, 0.0, z);
+  }
+  fingers[0].windows = {ContactWindow{0, 30}};
+  // Middle: frames 5..14 on the same cell (3, 5) as the index: moved up one fret.
+  for (std::size_t k = 5; k < 15; ++k) fingers[1].positions[k] = g35;
+  fingers[1].windows = {ContactWindow{5, 15}};
+  // Ring: frames 32..39 on (3, 5) after the index let go: stays.
+  for (std::size_t k = 32; k < 40; ++k) fingers[2].positions[k] = g35;
+  fingers[2].windows = {ContactWindow{32, 40}};
+  adjust_contact_positions(fingers, board);
+
+  for (std::size_t k = 0; k < 20; ++k) {
+    CHECK(fingers[0].adjusted[k].x == doctest::Approx(g35.x));
+    CHECK(fingers[0].adjusted[k].z == doctest::Approx(g35.z));
+    CHECK(fingers[0].adjusted[k].y == 0.0);
+  }
+  // The last P0 frame is 19, the first P1 (fret 6) frame 20: one step of interpolation.
+  CHECK(fingers[0].adjusted[20].z == doctest::Approx(g36.z));
+  CHECK(fingers[0].adjusted[29].z == doctest::Approx(g36.z));
+  const Vec3 g46 = board.goal_point(3, 6);
+  for (std::size_t k = 5; k < 15; ++k) CHECK(fingers[1].adjusted[k].z == doctest::Approx(g46.z));
+  for (std::size_t k = 32; k < 40; ++k) CHECK(fingers[2].adjusted[k].z == doctest::Approx(g35.z));
+  // Outside windows nothing moved.
+  CHECK(fingers[1].adjusted[0].y == doctest::Approx(0.01));
+}
+
+TEST_CASE("labels: threshold T over the contact height, highest fret per string") {
+  const Fretboard board;
+  const double h = 0.0089;
+  Fingertips tips;
+  tips[0] = board.goal_point(2, 3) + Vec3(0, h - board.pressed_height(), 0);
+  tips[1] = board.goal_point(2, 5) + Vec3(0, h - board.pressed_height() + 0.0004, 0);
+  tips[2] = board.goal_point(4, 7) + Vec3(0, h - board.pressed_height() + 0.0006, 0); // above T
+  tips[3] = board.goal_point(6, 1) + Vec3(0, h - board.pressed_height() - 0.001, 0);
+  const FrameLabel l = label_frame(tips, board, h, 0.0005);
+  CHECK(l.frets.fret[1] == 5); // string 2: middle on fret 5 beats index on fret 3
+  CHECK(l.finger[1] == 2);
+  CHECK(l.frets.fret[3] == 0);
+  CHECK(l.frets.fret[5] == 1);
+  CHECK(l.finger[5] == 4);
+  CHECK(l.frets.count() == 2);
+}
+
+TEST_CASE("gap filling") {
+  const double nan = std::nan("");
+  std::vector<Vec3> p = {Vec3(nan), Vec3(1, 2, 3), Vec3(nan), Vec3(nan), Vec3(4, 5, 6), Vec3(nan)};
+  p = fill_gaps(p);
+  CHECK(p[0].x == 1);
+  CHECK(p[2].x == doctest::Approx(2));
+  CHECK(p[3].y == doctest::Approx(4));
+  CHECK(p[5].z == 6);
+  CHECK_THROWS_AS(fill_gaps(std::vector<Vec3>(3, Vec3(nan))), std::invalid_argument);
+}

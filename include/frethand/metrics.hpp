@@ -20,9 +20,27 @@
 namespace frethand {
 
 struct ContactOptions {
-  double contact_threshold = 0.002; // pad bottom at most this far above the string top
-  double neck_thickness = 0.022;    // fretboard surface to the back of the neck
+  double contact_threshold = 0.002;   // pad bottom at most this far above the string top
+  double neck_thickness = 0.022;      // fretboard surface to the back of the neck
+  double fretboard_thickness = 0.006; // the flat board; below it the neck's back is rounded
 };
+
+// How deep a point lies inside the neck (0 outside). The cross-section is the fretboard, a slab
+// of the board's width and `fretboard_thickness`, on a half-ellipse (the neck's C-shaped back)
+// of the same width reaching `neck_thickness` below the surface. Depth is the distance to the
+// nearest way out (up through the surface or out of a side; for the back, a radial estimate).
+inline double neck_depth(const Vec3& p, const Fretboard& board, const ContactOptions& opt = {}) {
+  if (p.z < 0 || p.z > board.scale_length || !(p.y < 0)) return 0.0;
+  const double half_width =
+      0.5 * (board.nut_width + (board.string_spread(p.z) - board.nut_string_spread));
+  const double side = half_width - std::abs(p.x);
+  if (side <= 0) return 0.0;
+  if (p.y >= -opt.fretboard_thickness) return std::min(-p.y, side);
+  const double back = opt.neck_thickness - opt.fretboard_thickness;
+  const double ex = p.x / half_width, ey = (p.y + opt.fretboard_thickness) / back;
+  const double radial = std::sqrt(ex * ex + ey * ey);
+  return radial < 1.0 ? (1.0 - radial) * std::min(half_width, back) : 0.0;
+}
 
 // Contacted (string, fret) set of a posed hand (world fingertip positions from FK).
 inline FretSet detect_contacts(const HandFrames& frames, const Fretboard& board,
@@ -39,30 +57,24 @@ inline FretSet detect_contacts(const HandFrames& frames, const Fretboard& board,
   return contacts;
 }
 
-// Deepest intrusion of a finger into the neck, metres (0 if none): the pad bottom and points
-// along every finger bone, over the board's width, between the fretboard surface and the back of
-// the neck. `only_finger` 1..4 checks one finger, 0 all of index..little.
+// Deepest intrusion of a finger into the neck, metres (0 if none): the pad (a sphere of the pad
+// radius round the tip joint) and points along every finger bone (neck_depth).
+// `only_finger` 1..4 checks one finger, 0 all of index..little.
 inline double finger_penetration(const HandFrames& frames, const Fretboard& board,
                                  const HandSkeleton& hand, const ContactOptions& opt = {},
                                  int only_finger = 0) {
   double deepest = 0.0;
-  const auto intrude = [&](const Vec3& p, double radius) {
-    const double half_width =
-        0.5 *
-        (board.nut_width + (board.string_spread(std::max(p.z, 0.0)) - board.nut_string_spread));
-    if (p.z < 0 || p.z > board.scale_length || std::abs(p.x) > half_width) return;
-    const double bottom = p.y - radius;
-    if (bottom >= 0 || p.y + radius <= -opt.neck_thickness) return;
-    deepest = std::max(deepest, std::min(-bottom, p.y + radius + opt.neck_thickness));
-  };
   for (int f = 1; f <= kFingerCount; ++f) {
     if (only_finger != 0 && f != only_finger) continue;
     for (int seg = 0; seg < 3; ++seg) {
       const Vec3 a = frames.position[finger_joint(f, seg)];
       const Vec3 b = frames.position[finger_joint(f, seg + 1)];
-      for (int k = 0; k <= 4; ++k) intrude(a + (b - a) * (k / 4.0), 0.0);
+      for (int k = 0; k <= 4; ++k)
+        deepest = std::max(deepest, neck_depth(a + (b - a) * (k / 4.0), board, opt));
     }
-    intrude(frames.position[fingertip_joint(f)], hand.pad_radius);
+    // The pad's lowest point.
+    const Vec3 pad_bottom = frames.position[fingertip_joint(f)] - Vec3(0, hand.pad_radius, 0);
+    deepest = std::max(deepest, neck_depth(pad_bottom, board, opt));
   }
   return deepest;
 }

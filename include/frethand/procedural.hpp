@@ -10,12 +10,12 @@
 //   perform_procedural()    per frame: minimum-jerk wrist and fingertip paths, then two-bone IK
 //                           per finger (ik.hpp) with limits; the thumb rests behind the neck
 //
-// Timing (ProceduralOptions): the pad lands `press_lead` before the onset and starts to lift
-// `release_lead` before the note ends; with the contact threshold of metrics.hpp (2 mm above the
-// string) a press reads as contact ~12 ms before landing and a lift ~11 ms after it starts, so
-// the note is pressed on the frame at its onset and released on the frame at its end. Press and
-// lift take `press_time` / `lift_time` (minimum jerk), and shrink down to `min_motion_time` when
-// notes come faster. Speeds are bounded by `max_fingertip_speed` and `max_wrist_speed` (human
+// Timing (ProceduralOptions): press and lift are timed so that the pad crosses the contact
+// threshold of metrics.hpp (2 mm above the string) `contact_lead` before the onset and before
+// the note's end: a frame on the onset sees the note pressed, a frame on its end sees it lifted.
+// The press itself starts a few frames earlier (press_time) and lands just after the onset. Press
+// and lift take `press_time` / `lift_time` (minimum jerk), and shrink down to `min_motion_time`
+// when notes come faster. Speeds are bounded by `max_fingertip_speed` and `max_wrist_speed` (human
 // fingertip and hand-shift speeds of roughly 1-2 m/s and 1 m/s); a move that would need more starts
 // earlier.
 #pragma once
@@ -37,12 +37,11 @@ namespace frethand {
 
 struct ProceduralOptions {
   double fps = 60.0;
-  double press_lead = 0.002;
-  double release_lead = 0.014;
+  double contact_lead = 0.001; // contact starts and ends this long before onset and end
   double press_time = 0.045;
   double lift_time = 0.040;
   double min_motion_time = 0.015;
-  double hover_height = 0.015; // pad bottom above the unpressed string top, for free fingers
+  double hover_height = 0.012; // pad bottom above the unpressed string top, for free fingers
   double max_fingertip_speed = 1.5;
   double max_wrist_speed = 1.0;
   double shift_time = 0.12; // nominal duration of a wrist shift
@@ -60,6 +59,13 @@ struct Performance {
 inline double minimum_jerk(double s) {
   s = std::clamp(s, 0.0, 1.0);
   return s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
+}
+
+// The s in [0, 1] with minimum_jerk(s) = y (the blend is monotone; bisection).
+inline double minimum_jerk_inverse(double y) {
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 60; ++i) (minimum_jerk(0.5 * (lo + hi)) < y ? lo : hi) = 0.5 * (lo + hi);
+  return 0.5 * (lo + hi);
 }
 
 namespace detail {
@@ -93,23 +99,29 @@ inline Vec3 hover_point(const Fretboard& board, const HandSkeleton& hand,
   return Vec3(g.x, board.string_height + o.hover_height + hand.pad_radius, g.z);
 }
 
-// Wrist pose (position + rotation) of the hand.
+// Wrist placement: position, and a roll about the hand's own x axis (pronation/supination) on
+// top of the rest orientation, which tilts the knuckle line so the little finger can clear the
+// edge of the neck on the low strings.
 struct WristPose {
   Vec3 position{0.0};
-  Vec3 rotation{0.0};
+  double roll = 0;
 };
 
+// p's wrist set to w; p's wrist rotation is taken as the rest orientation that w.roll turns.
+// Euler angles are kept within pi of the rest angles, so that a path never wraps.
 inline Pose with_wrist(Pose p, const WristPose& w) {
+  const Vec3 rest = euler_at(p, pose_index::wrist_rotation);
+  const Vec3 e = matrix_to_euler(euler_to_matrix(rest) * axis_rotation(0, w.roll));
   for (int i = 0; i < 3; ++i) {
     p[pose_index::wrist_position + i] = w.position[i];
-    p[pose_index::wrist_rotation + i] = w.rotation[i];
+    p[pose_index::wrist_rotation + i] = rest[i] + std::remainder(e[i] - rest[i], 2.0 * kPi);
   }
   return p;
 }
 
 // The thumb rests on the back of the neck: thumb angles (in the hand frame) chosen once so that
 // the thumb pad sits behind the neck for the rest pose.
-inline void place_thumb(const HandSkeleton& hand, const Fretboard& board, Pose& rest) {
+inline void place_thumb(const HandSkeleton& hand, Pose& rest) {
   const ContactOptions contact;
   const Vec3 wrist = wrist_position(rest);
   const Vec3 target(0.0, -contact.neck_thickness - hand.pad_radius, wrist.z - 0.02);
@@ -129,7 +141,6 @@ inline void place_thumb(const HandSkeleton& hand, const Fretboard& board, Pose& 
   for (int i = 0; i < 3; ++i) rest[pose_index::thumb_base + i] = best_euler[i];
   rest[pose_index::thumb_pip] = 0.25;
   rest[pose_index::thumb_dip] = 0.2;
-  (void)board;
 }
 
 // Cost of a wrist placement for an event: the assigned fingertips must reach their contact
@@ -138,6 +149,7 @@ inline void place_thumb(const HandSkeleton& hand, const Fretboard& board, Pose& 
 // near the previous placement.
 struct EventTargets {
   std::array<Vec3, kFingerCount + 1> target{};
+  std::array<Vec3, kFingerCount + 1> approach{}; // hover point above the goal, pressing fingers
   std::array<bool, kFingerCount + 1> pressing{};
 };
 
@@ -154,7 +166,13 @@ inline double wrist_cost(const HandSkeleton& hand, const Fretboard& board,
     const double pip = p[pose_index::pip(finger)] - 1.0;
     cost += 0.5 * p[m + 1] * p[m + 1] + 0.2 * pip * pip;
   }
-  const double pen = finger_penetration(forward_kinematics(hand, p), board, hand);
+  double pen = finger_penetration(forward_kinematics(hand, p), board, hand);
+  // The pressing fingers also approach from above their goals: that pose must be clear too.
+  for (int finger = 1; finger <= kFingerCount; ++finger) {
+    if (!targets.pressing[finger]) continue;
+    solve_finger_ik(hand, limits, p, finger, targets.approach[finger], 1e-4, IkSearch::closed_form);
+  }
+  pen = std::max(pen, finger_penetration(forward_kinematics(hand, p), board, hand));
   cost += 1e7 * pen * pen + 1e3 * pen;
   if (previous) {
     const Vec3 d = w.position - previous->position;
@@ -168,27 +186,40 @@ inline WristPose keyframe_wrist(const HandSkeleton& hand, const Fretboard& board
                                 const EventTargets& targets, const WristPose* previous) {
   WristPose centre;
   centre.position = wrist_position(base);
-  centre.rotation = euler_at(base, pose_index::wrist_rotation);
   // Centre the hand's span (frets p .. p+3) along the neck; the knuckles are spread about the
   // hand's z axis, which the rest orientation turns to the fretboard's -z.
   const int p = std::clamp(e.position, 1, board.fret_count - 3);
   centre.position.z = 0.5 * (board.goal_point(1, p).z + board.goal_point(1, p + 3).z);
   WristPose best = previous ? *previous : centre;
   double best_cost = wrist_cost(hand, board, limits, base, best, targets, previous);
-  // A coarse grid around the span centre, then finer ones around the best.
+  // A coarse position grid around the span centre, then finer ones around the best, with a roll
+  // sweep between the levels.
   constexpr double step[3] = {0.01, 0.004, 0.0015};
   constexpr int reach[3] = {3, 2, 2};
+  constexpr double roll_step[2] = {0.1, 0.03};
+  constexpr int roll_reach[2] = {4, 2};
+  const auto consider = [&](const WristPose& w) {
+    const double c = wrist_cost(hand, board, limits, base, w, targets, previous);
+    if (c < best_cost) best_cost = c, best = w;
+  };
   for (int level = 0; level < 3; ++level) {
-    const WristPose around = level == 0 ? centre : best;
+    WristPose around = level == 0 ? centre : best;
+    around.roll = best.roll;
     const int n = reach[level];
     for (int dz = -n; dz <= n; ++dz)
       for (int dx = -n; dx <= n; ++dx)
         for (int dy = -n; dy <= n; ++dy) {
           WristPose w = around;
           w.position += Vec3(dx, dy, dz) * step[level];
-          const double c = wrist_cost(hand, board, limits, base, w, targets, previous);
-          if (c < best_cost) best_cost = c, best = w;
+          consider(w);
         }
+    if (level == 2) break;
+    const WristPose at = best;
+    for (int r = -roll_reach[level]; r <= roll_reach[level]; ++r) {
+      WristPose w = at;
+      w.roll = std::clamp(at.roll + r * roll_step[level], -0.6, 0.6);
+      consider(w);
+    }
   }
   return best;
 }
@@ -216,7 +247,7 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
   const JointLimits limits = table2_limits();
 
   Pose base = rest_pose();
-  place_thumb(hand, board, base);
+  place_thumb(hand, base);
 
   // Free fingers hover over their natural fret (p + f - 1) above the event's middle string.
   const auto home = [&](const FingeredEvent& e, int finger) {
@@ -237,72 +268,98 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
           std::max(1, events[e].finger[i]); // an annotated thumb note is played by the index
       targets.target[f] =
           contact_point(board, hand, events[e].notes[i].string, events[e].notes[i].fret);
+      targets.approach[f] =
+          hover_point(board, hand, o, events[e].notes[i].string, events[e].notes[i].fret);
       targets.pressing[f] = true;
     }
     wrist[e] =
         keyframe_wrist(hand, board, limits, base, events[e], targets, e ? &wrist[e - 1] : nullptr);
   }
 
-  // 2. Press intervals per finger, from the notes they are assigned.
+  // 2. Contact intervals per finger, from the notes they are assigned: the pad crosses the contact
+  //    threshold (metrics.hpp) `contact_lead` before the onset and before the end.
   std::array<std::vector<PressInterval>, kFingerCount + 1> presses;
   for (const FingeredEvent& e : events) {
     for (std::size_t i = 0; i < e.notes.size(); ++i) {
       const Note& n = score.notes[e.notes[i].note];
       const int finger = std::max(1, e.finger[i]);
-      presses[finger].push_back(PressInterval{n.onset - o.press_lead,
-                                              n.onset + n.duration - o.release_lead, n.string,
+      presses[finger].push_back(PressInterval{n.onset - o.contact_lead,
+                                              n.onset + n.duration - o.contact_lead, n.string,
                                               n.fret, e.notes[i].slides_out});
     }
   }
+
+  // Where along a minimum-jerk press / lift the pad crosses the contact threshold.
+  const ContactOptions contact_options;
+  const double pressed_bottom = board.pressed_height();
+  const double crossing =
+      (board.string_height + contact_options.contact_threshold - pressed_bottom) /
+      (board.string_height + o.hover_height - pressed_bottom);
+  const double press_cross = minimum_jerk_inverse(1.0 - crossing); // fraction of a press
+  const double lift_cross = minimum_jerk_inverse(crossing);        // fraction of a lift
 
   // 3. Fingertip waypoints.
   std::array<FingerPlan, kFingerCount + 1> plan;
   for (int f = 1; f <= kFingerCount; ++f) {
     auto& ps = presses[f];
     auto& path = plan[f].path;
-    std::size_t next_press = 0;
     const auto free_at = [&](double t) {
       for (const PressInterval& p : ps)
         if (p.start - o.press_time <= t && t <= p.end + o.lift_time) return false;
       return true;
     };
     for (std::size_t e = 0; e < events.size(); ++e) {
-      const double t = events[e].onset - o.press_lead;
+      const double t = events[e].onset;
       if (free_at(t)) path.push_back(Waypoint{t, home(events[e], f)});
     }
-    for (; next_press < ps.size(); ++next_press) {
-      PressInterval& p = ps[next_press];
-      const PressInterval* nx = next_press + 1 < ps.size() ? &ps[next_press + 1] : nullptr;
+    // Press and lift durations of each interval, shortened where presses follow closely.
+    std::vector<double> press_time(ps.size(), o.press_time), lift_time(ps.size(), o.lift_time);
+    std::vector<bool> held_into_next(ps.size(), false);
+    for (std::size_t i = 0; i + 1 < ps.size(); ++i) {
+      PressInterval& p = ps[i];
+      const PressInterval& nx = ps[i + 1];
+      const double gap = nx.start - p.end;
+      const bool same_goal = nx.string == p.string && nx.fret == p.fret;
+      const double travel = glm::length(contact_point(board, hand, nx.string, nx.fret) -
+                                        contact_point(board, hand, p.string, p.fret)) /
+                            o.max_fingertip_speed;
+      const auto need = [&] {
+        return (1 - lift_cross) * lift_time[i] + travel + press_cross * press_time[i + 1];
+      };
+      // A slide keeps contact into the next note; so does a repeated note with no time to lift.
+      if ((p.slides_out && nx.string == p.string) || (same_goal && gap < need())) {
+        held_into_next[i] = true;
+        continue;
+      }
+      if (gap < need()) {
+        const double k = std::max(
+            o.min_motion_time / std::max(o.lift_time, o.press_time),
+            (gap - travel) / ((1 - lift_cross) * o.lift_time + press_cross * o.press_time));
+        lift_time[i] = std::min(lift_time[i], o.lift_time * k);
+        press_time[i + 1] = std::min(press_time[i + 1], o.press_time * k);
+        if (gap < need()) p.end = std::max(p.start, nx.start - need()); // lift earlier
+      }
+    }
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      const PressInterval& p = ps[i];
       const Vec3 contact = contact_point(board, hand, p.string, p.fret);
       const Vec3 hover = hover_point(board, hand, o, p.string, p.fret);
-      // Approach: unless the previous press on this finger hands over directly.
-      const bool continued = next_press > 0 && std::abs(ps[next_press - 1].end - p.start) < 1e-9;
-      if (!continued) {
-        double lead = o.press_time;
-        if (next_press > 0)
-          lead =
-              std::min(lead, std::max(o.min_motion_time, 0.5 * (p.start - ps[next_press - 1].end)));
-        path.push_back(Waypoint{p.start - lead, hover});
+      if (i == 0 || !held_into_next[i - 1]) {
+        path.push_back(Waypoint{p.start - press_cross * press_time[i], hover});
+        path.push_back(Waypoint{p.start + (1 - press_cross) * press_time[i], contact});
       }
-      path.push_back(Waypoint{p.start, contact});
-      if (nx) {
-        const double gap = nx->start - p.end;
-        const bool same_goal = nx->string == p.string && nx->fret == p.fret;
-        // A slide keeps contact and moves to the next fret over the end of the note; a repeated
-        // note with no time to lift stays down.
-        if ((p.slides_out && nx->string == p.string) ||
-            (same_goal && gap < o.lift_time + o.press_time)) {
-          const double move = same_goal ? 0.0 : std::min(0.6 * (p.end - p.start), 0.08);
-          path.push_back(Waypoint{nx->start - move, contact});
-          p.end = nx->start;
-          continue;
-        }
-        if (gap < 2 * o.min_motion_time) p.end = nx->start - 2 * o.min_motion_time; // lift earlier
+      if (held_into_next[i]) {
+        // Slide over the end of the note (or stay, for a repeated note), arriving at the next
+        // note's onset.
+        const PressInterval& nx = ps[i + 1];
+        const bool same_goal = nx.string == p.string && nx.fret == p.fret;
+        const double move = same_goal ? 0.0 : std::min(0.6 * (nx.start - p.start), 0.08);
+        path.push_back(Waypoint{nx.start - move, contact});
+        path.push_back(Waypoint{nx.start, contact_point(board, hand, nx.string, nx.fret)});
+        continue;
       }
-      path.push_back(Waypoint{p.end, contact});
-      double lift = o.lift_time;
-      if (nx) lift = std::min(lift, std::max(o.min_motion_time, 0.5 * (nx->start - p.end)));
-      path.push_back(Waypoint{p.end + lift, hover});
+      path.push_back(Waypoint{p.end - lift_cross * lift_time[i], contact});
+      path.push_back(Waypoint{p.end + (1 - lift_cross) * lift_time[i], hover});
     }
     std::stable_sort(path.begin(), path.end(),
                      [](const Waypoint& a, const Waypoint& b) { return a.time < b.time; });
@@ -321,22 +378,28 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
 
   // 4. Wrist path: hold each keyframe from its press, move to the next in time to land on its
   // press.
-  std::vector<Waypoint> wrist_path;
+  std::vector<Waypoint> wrist_path, roll_path; // the roll rides in x of its waypoints
   for (std::size_t e = 0; e < events.size(); ++e) {
-    const double land = events[e].onset - o.press_lead - 0.5 * o.press_time;
+    const double land = events[e].onset - 0.5 * o.press_time;
     if (e > 0) {
       const double dist = glm::length(wrist[e].position - wrist[e - 1].position);
       const double earliest = events[e - 1].onset;
       const double duration =
           std::max(o.shift_time * std::min(1.0, dist / 0.02), dist / o.max_wrist_speed);
-      wrist_path.push_back(Waypoint{std::max(earliest, land - duration), wrist[e - 1].position});
+      const double start = std::max(earliest, land - duration);
+      wrist_path.push_back(Waypoint{start, wrist[e - 1].position});
+      roll_path.push_back(Waypoint{start, Vec3(wrist[e - 1].roll, 0, 0)});
     }
     wrist_path.push_back(Waypoint{land, wrist[e].position});
+    roll_path.push_back(Waypoint{land, Vec3(wrist[e].roll, 0, 0)});
   }
-  std::stable_sort(wrist_path.begin(), wrist_path.end(),
-                   [](const Waypoint& a, const Waypoint& b) { return a.time < b.time; });
-  if (wrist_path.empty()) wrist_path.push_back(Waypoint{0.0, wrist_position(base)});
-  const Vec3 wrist_rotation = euler_at(base, pose_index::wrist_rotation);
+  const auto by_time = [](const Waypoint& a, const Waypoint& b) { return a.time < b.time; };
+  std::stable_sort(wrist_path.begin(), wrist_path.end(), by_time);
+  std::stable_sort(roll_path.begin(), roll_path.end(), by_time);
+  if (wrist_path.empty()) {
+    wrist_path.push_back(Waypoint{0.0, wrist_position(base)});
+    roll_path.push_back(Waypoint{0.0, Vec3(0.0)});
+  }
 
   // 5. Frames.
   const double end = score.end_time() + o.tail;
@@ -344,7 +407,7 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
   perf.poses.resize(frames);
   for (std::size_t k = 0; k < frames; ++k) {
     const double t = static_cast<double>(k) / o.fps;
-    Pose p = with_wrist(base, WristPose{sample_path(wrist_path, t), wrist_rotation});
+    Pose p = with_wrist(base, WristPose{sample_path(wrist_path, t), sample_path(roll_path, t).x});
     for (int f = 1; f <= kFingerCount; ++f) {
       // A score with no fretted notes: the fingers hover at position 4, over the middle strings.
       Vec3 target = plan[f].path.empty() ? hover_point(board, hand, o, 3, 3 + f)

@@ -1,0 +1,190 @@
+// Fingering planner, goal track, note-accuracy metric and the procedural performer.
+#include <frethand/fingering.hpp>
+#include <frethand/io/reader.hpp>
+#include <frethand/metrics.hpp>
+#include <frethand/procedural.hpp>
+#include <frethand/repertoire.hpp>
+
+#include <doctest/doctest.h>
+
+#include <string>
+
+using namespace frethand;
+
+namespace {
+
+Note note(int string, int fret, double onset, double duration) {
+  Note n;
+  n.string = string;
+  n.fret = fret;
+  n.onset = onset;
+  n.duration = duration;
+  return n;
+}
+
+// Table 4 protocol: a major scale, eighth notes, fretted notes only, up and down.
+Score table4_scale(int key, double bpm, int octaves) {
+  const int position = repertoire::first_scale_position(key, octaves);
+  REQUIRE(position > 0);
+  std::vector<repertoire::Event> events;
+  repertoire::append_single_notes(
+      events, repertoire::up_and_down(repertoire::major_scale_in_position(key, position, octaves)),
+      0.5);
+  return repertoire::make_score(events, bpm);
+}
+
+} // namespace
+
+TEST_CASE("frame scores: TP/FP/FN, frame-averaged and micro P/R/F1") {
+  FretSet goals, contacts;
+  goals.add(3, 5);
+  goals.add(2, 6);
+  contacts.add(3, 5);
+  contacts.add(1, 2);
+  const FrameCounts c = score_frame(goals, contacts);
+  CHECK(c.tp == 1);
+  CHECK(c.fp == 1);
+  CHECK(c.fn == 1);
+  NoteAccuracy acc;
+  acc.add(goals, contacts);      // P 0.5 R 0.5
+  acc.add(FretSet{}, FretSet{}); // not scored
+  acc.add(goals, FretSet{});     // P 0 (zero denominator) R 0
+  CHECK(acc.scored_frames() == 2);
+  CHECK(acc.precision() == doctest::Approx(0.25));
+  CHECK(acc.recall() == doctest::Approx(0.25));
+  CHECK(acc.f1() == doctest::Approx(0.25));
+  CHECK(acc.micro_precision() == doctest::Approx(0.5));
+  CHECK(acc.micro_recall() == doctest::Approx(1.0 / 4.0));
+  // The highest fret per string is the one that counts.
+  FretSet two;
+  two.add(4, 3);
+  two.add(4, 7);
+  two.add(4, 5);
+  CHECK(two.fret[3] == 7);
+  CHECK(two.count() == 1);
+}
+
+TEST_CASE("goal track: onset <= t < onset + duration, open and dead notes are no goals") {
+  Score s;
+  s.notes = {note(2, 3, 0.0, 0.5), note(3, 0, 0.0, 0.5), note(1, 5, 0.5, 0.25)};
+  Note dead = note(4, 4, 0.5, 0.25);
+  dead.techniques = Technique::dead_note;
+  s.notes.push_back(dead);
+  const GoalTrack track(s, 60);
+  CHECK(track.at(0).fret[1] == 3);
+  CHECK(track.at(0).count() == 1);
+  CHECK(track.at(29).fret[1] == 3);
+  CHECK(track.at(30).fret[1] == 0); // t = 0.5 is the end of the first note
+  CHECK(track.at(30).fret[0] == 5);
+  CHECK(track.at(30).count() == 1); // the dead note is not a goal
+  CHECK(track.at(45).empty());
+  float features[kGoalFeaturesPerFrame];
+  track.frame_features(0, Fretboard{}, features);
+  const Vec3 g = Fretboard{}.goal_point(2, 3);
+  CHECK(features[2] == doctest::Approx(g.x));
+  CHECK(features[3] == doctest::Approx(g.z));
+  CHECK(features[0] == 0.0f);
+}
+
+TEST_CASE("contact: a pad on its goal is in contact, 2 mm above the string is the limit") {
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  const JointLimits limits = table2_limits();
+  Pose p = rest_pose();
+  const Vec3 goal = detail::contact_point(board, hand, 3, 5);
+  p[pose_index::wrist_position + 2] = goal.z + hand.mcp_offset[0].z;
+  REQUIRE(solve_finger_ik(hand, limits, p, 1, goal).reached);
+  FretSet c = detect_contacts(forward_kinematics(hand, p), board, hand);
+  CHECK(c.fret[2] == 5);
+  const double limit = board.string_height + 0.002 + hand.pad_radius;
+  REQUIRE(solve_finger_ik(hand, limits, p, 1, Vec3(goal.x, limit - 1e-4, goal.z)).reached);
+  CHECK(detect_contacts(forward_kinematics(hand, p), board, hand).fret[2] == 5);
+  REQUIRE(solve_finger_ik(hand, limits, p, 1, Vec3(goal.x, limit + 1e-4, goal.z)).reached);
+  CHECK(detect_contacts(forward_kinematics(hand, p), board, hand).fret[2] == 0);
+}
+
+TEST_CASE("fingering: one finger per fret in a scale position, annotations kept") {
+  Score s = table4_scale(repertoire::key_from_name("G"), 120, 2);
+  const Fingering f = plan_fingering(s);
+  REQUIRE(f.events.size() == s.notes.size());
+  for (const FingeredEvent& e : f.events) {
+    CHECK(e.finger[0] >= 1);
+    CHECK(e.finger[0] <= 4);
+    // within a position a note's finger is its fret offset from the index, +-1 for stretches
+    CHECK(std::abs(e.notes[0].fret - (e.position + e.finger[0] - 1)) <= 1);
+  }
+  s.notes[3].finger = 4; // annotate a finger the planner would not choose
+  const Fingering g = plan_fingering(s);
+  CHECK(g.finger_of_note[3] == 4);
+  // The streaming planner with a look-ahead comes within 5 % of the whole-piece optimum.
+  const Score plain = table4_scale(repertoire::key_from_name("G"), 120, 2);
+  const double optimum = plan_fingering(plain).total_cost;
+  const double streamed = plan_fingering_streaming(plain, 8).total_cost;
+  MESSAGE("fingering cost: whole piece " << optimum << ", streaming (8 events ahead) " << streamed);
+  CHECK(streamed >= optimum - 1e-9);
+  CHECK(streamed <= 1.05 * optimum + 1e-9);
+}
+
+TEST_CASE("fingering: chords get distinct ordered fingers or an index barre") {
+  Score s;
+  // Open C major (frets 1,2,3 on strings 2,4,5) and an F barre chord at fret 1.
+  s.notes = {note(2, 1, 0, 1), note(4, 2, 0, 1), note(5, 3, 0, 1)};
+  for (auto [string, fret] : {std::pair{1, 1}, {2, 1}, {3, 2}, {4, 3}, {5, 3}, {6, 1}})
+    s.notes.push_back(note(string, fret, 1.0, 1));
+  s.sort_notes();
+  const Fingering f = plan_fingering(s);
+  REQUIRE(f.events.size() == 2);
+  CHECK(f.events[0].finger == std::vector<int>{1, 2, 3});
+  int index_uses = 0;
+  for (int finger : f.events[1].finger) index_uses += finger == 1;
+  CHECK(index_uses == 3); // strings 1, 2 and 6 at fret 1: an index barre
+  CHECK(f.unplayable.empty());
+}
+
+TEST_CASE("Table 4 protocol: major scales E G B Eb Gb Bb at 80/100/120 BPM, F1 >= 0.95") {
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  const JointLimits limits = table2_limits();
+  for (const char* key : {"E", "G", "B", "Eb", "Gb", "Bb"}) {
+    for (double bpm : {80.0, 100.0, 120.0}) {
+      const Score s = table4_scale(repertoire::key_from_name(key), bpm, 2);
+      const Performance perf = perform_procedural(s, board, hand);
+      const EvaluationResult r = evaluate_poses(perf.poses, perf.fps, s, board, hand, limits);
+      MESSAGE(std::string(key) << " major " << bpm << " BPM: P " << r.accuracy.precision() << " R "
+                               << r.accuracy.recall() << " F1 " << r.accuracy.f1()
+                               << ", violations " << r.joint_limit_violations << ", penetration "
+                               << r.max_penetration * 1000 << " mm");
+      CHECK(r.accuracy.f1() >= 0.95);
+      CHECK(r.joint_limit_violations == 0);
+      CHECK(r.max_penetration <= 0.001);
+    }
+  }
+}
+
+TEST_CASE("fingering agreement with the annotated corpus files") {
+  const std::string corpus = std::string(FRETHAND_SHARED_DIR) + "/corpus/";
+  int agree = 0, total = 0;
+  for (const char* file :
+       {"guitarpro/gpx/Fingering.gpx", "guitarpro/gp5/effects.gp5", "guitarpro/gp/left-hand-tap.gp",
+        "guitarpro/gp4/fingering.gp4", "musicxml/32a-Notations.xml"}) {
+    Score s = io::read_score(corpus + file);
+    std::vector<std::optional<int>> truth;
+    for (Note& n : s.notes) truth.push_back(n.finger), n.finger.reset();
+    const Fingering f = plan_fingering(s);
+    int file_agree = 0, file_total = 0;
+    for (std::size_t i = 0; i < s.notes.size(); ++i) {
+      if (!truth[i] || *truth[i] < 1 || !s.notes[i].is_fretting_goal())
+        continue; // fretting fingers only
+      ++file_total;
+      file_agree += f.finger_of_note[i] == *truth[i];
+    }
+    MESSAGE(std::string(file) << ": planner agrees with " << file_agree << "/" << file_total
+                              << " annotated fingers");
+    agree += file_agree;
+    total += file_total;
+  }
+  MESSAGE("fingering agreement overall: " << agree << "/" << total << " = "
+                                          << double(agree) / total);
+  REQUIRE(total > 100);
+  CHECK(double(agree) / total >= 0.6);
+}

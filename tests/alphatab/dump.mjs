@@ -51,9 +51,12 @@ for (const track of score.tracks)
         if (!voice.isEmpty && voice.beats.length > 0) tickShift = Math.min(tickShift, voice.beats[0].playbackStart);
 tickShift = -tickShift;
 
+// The player shifts its tempo events with the notes (MidiFileHandler.addTempo adds tickShift).
+for (const e of tempoEvents) e.tick += tickShift;
+
 function seconds(tick) {
   let t = 0;
-  let lastTick = -tickShift;
+  let lastTick = 0;
   let bpm = tempoEvents.length ? tempoEvents[0].bpm : score.tempo;
   for (const e of tempoEvents) {
     if (e.tick >= tick) break;

@@ -14,6 +14,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <unordered_map>
 
 namespace frethand::io {
@@ -211,7 +212,13 @@ private:
       for (const std::string& bid : split(v.child_value("Beats"))) {
         if (bid == "-1") continue;
         if (++beat_count_ > kMaxBeats) fail(v, "score.gpif: more than a million beats");
-        voice.beats.push_back(read_beat(lookup(beats_, bid, v, "beat"), staff));
+        // A beat id may be listed many times; it is parsed once per staff (string numbers
+        // depend on the staff's tuning).
+        auto [it, fresh] = parsed_.try_emplace({&staff, bid});
+        if (fresh) it->second = read_beat(lookup(beats_, bid, v, "beat"), staff);
+        note_count_ += it->second.notes.size();
+        if (note_count_ > kMaxNotes) fail(v, "score.gpif: more than four million notes");
+        voice.beats.push_back(it->second);
       }
     }
   }
@@ -233,7 +240,6 @@ private:
     if (grace == "BeforeBeat") beat.grace = gp::Grace::before_beat;
     for (const std::string& nid : split(node.child_value("Notes"))) {
       if (nid == "-1") continue;
-      if (++note_count_ > kMaxNotes) fail(node, "score.gpif: more than four million notes");
       beat.notes.push_back(read_note(lookup(notes_, nid, node, "note"), staff, beat));
     }
     return beat;
@@ -335,6 +341,7 @@ private:
   std::unordered_map<std::string, pugi::xml_node> bars_, voices_, beats_, notes_, rhythms_;
   bool anacrusis_ = false;
   std::size_t beat_count_ = 0, note_count_ = 0;
+  std::map<std::pair<const gp::GpStaff*, std::string>, GpBeat> parsed_;
   gp::GpSong song_;
 };
 

@@ -1,0 +1,344 @@
+// Guitar Pro readers (GP3/4/5, GPX, GP7/8) against alphaTab 1.8.4, the oracle of issue 3.
+// Every corpus file's notes are compared with fixtures/io/guitarpro/<file>.notes, written by
+// alphaTab (make_expectations.py there); the technique counts below were read from alphaTab's
+// model of the same files. Then truncated and hostile inputs: ParseError or a valid Score, never a
+// crash, a hang or a huge allocation.
+#include "formats.hpp"
+#include "gpif.hpp"
+
+#include <doctest/doctest.h>
+#include <frethand/io/reader.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+using namespace frethand;
+using frethand::io::Bytes;
+
+namespace {
+
+const std::filesystem::path kCorpus =
+    std::filesystem::path(FRETHAND_SHARED_DIR) / "corpus" / "guitarpro";
+const std::filesystem::path kExpected =
+    std::filesystem::path(FRETHAND_FIXTURE_DIR) / "io" / "guitarpro";
+
+Bytes slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  REQUIRE_MESSAGE(in, "cannot open " << p);
+  return Bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::filesystem::path corpus_file(const std::string& name) {
+  for (const auto& e : std::filesystem::recursive_directory_iterator(kCorpus))
+    if (e.path().filename() == name) return e.path();
+  FAIL("corpus file " << name << " is missing");
+  return {};
+}
+
+// The reader for a file, called directly (a truncated file may no longer be recognised).
+Score read_as(const std::string& name, const Bytes& bytes) {
+  const std::string ext = std::filesystem::path(name).extension().string();
+  if (ext == ".gp3") return io::read_gp3(name, bytes, {});
+  if (ext == ".gp4") return io::read_gp4(name, bytes, {});
+  if (ext == ".gp5") return io::read_gp5(name, bytes, {});
+  if (ext == ".gpx") return io::read_gpx(name, bytes, {});
+  return io::read_gp7(name, bytes, {});
+}
+
+struct Expected {
+  std::vector<int> tuning;
+  double tempo = 0;
+  std::vector<Note> notes;
+};
+
+Expected expected_for(const std::string& name) {
+  std::ifstream in(kExpected / (name + ".notes"));
+  REQUIRE_MESSAGE(in, "missing expectations for " << name << " (run make_expectations.py)");
+  Expected e;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream s(line);
+    std::string tag;
+    s >> tag;
+    if (tag == "tuning")
+      for (int m; s >> m;) e.tuning.push_back(m);
+    if (tag == "tempo") s >> e.tempo;
+    if (tag == "note") {
+      Note n;
+      int finger = -1;
+      s >> n.track >> n.string >> n.fret >> n.onset >> n.duration >> finger;
+      if (finger >= 0) n.finger = finger;
+      e.notes.push_back(n);
+    }
+  }
+  return e;
+}
+
+// Our notes as alphaTab lists them: dead notes dropped, in (track, onset, string, fret) order.
+std::vector<Note> sounding(const Score& s) {
+  std::vector<Note> out;
+  for (const Note& n : s.notes)
+    if (!has(n.techniques, Technique::dead_note)) out.push_back(n);
+  std::stable_sort(out.begin(), out.end(), [](const Note& a, const Note& b) {
+    return std::tie(a.track, a.onset, a.string, a.fret) <
+           std::tie(b.track, b.onset, b.string, b.fret);
+  });
+  return out;
+}
+
+int count(const Score& s, Technique t, bool sounding_only = true) {
+  int n = 0;
+  for (const Note& x : s.notes)
+    if (has(x.techniques, t) && !(sounding_only && has(x.techniques, Technique::dead_note))) ++n;
+  return n;
+}
+
+const char* const kFiles[] = {"effects.gp3",
+                              "hammer.gp3",
+                              "bends.gp4",
+                              "fingering.gp4",
+                              "slides.gp4",
+                              "Tabs.gp5",
+                              "chords.gp5",
+                              "effects.gp5",
+                              "fingering.gp5",
+                              "tuplets.gp5",
+                              "Fingering.gpx",
+                              "bends.gpx",
+                              "Bach_Prelude_BWV999.gp",
+                              "left-hand-tap.gp",
+                              "hammer.gp",
+                              "bends-advanced.gp"};
+
+} // namespace
+
+TEST_CASE("every corpus Guitar Pro file gives alphaTab's notes") {
+  for (const char* name : kFiles) {
+    CAPTURE(name);
+    const Score s = io::read_score(corpus_file(name).string());
+    const Expected e = expected_for(name);
+    CHECK(s.tuning == e.tuning);
+    CHECK(s.initial_bpm() == doctest::Approx(e.tempo));
+    const std::vector<Note> ours = sounding(s);
+    REQUIRE(ours.size() == e.notes.size());
+    for (std::size_t i = 0; i < ours.size(); ++i) {
+      CAPTURE(i);
+      CHECK(ours[i].track == e.notes[i].track);
+      CHECK(ours[i].string == e.notes[i].string);
+      CHECK(ours[i].fret == e.notes[i].fret);
+      // Same tick arithmetic as alphaTab: far inside the harness's 1 ms.
+      CHECK(std::abs(ours[i].onset - e.notes[i].onset) < 1e-6);
+      CHECK(std::abs(ours[i].duration - e.notes[i].duration) < 1e-6);
+      CHECK(ours[i].finger == e.notes[i].finger);
+    }
+  }
+}
+
+TEST_CASE("tunings of any string count; fingers in the GP3-5 byte and GPIF letter encodings") {
+  const Score tabs = io::read_score(corpus_file("Tabs.gp5").string());
+  CHECK(tabs.tuning == std::vector<int>{64, 59, 55, 50, 45, 40, 35}); // 7 strings, B1 lowest
+  CHECK(tabs.initial_bpm() == 110);
+  CHECK(std::any_of(tabs.notes.begin(), tabs.notes.end(),
+                    [](const Note& n) { return n.string == 7; }));
+  REQUIRE(tabs.track_tunings.size() == 1);
+  CHECK(tabs.track_tunings[0] == tabs.tuning);
+
+  // Notes 1-5 carry left-hand T,1,2,3,4 (signed bytes 0..4), notes 6-10 only right-hand fingers;
+  // all on the B string (SOURCES.md's "string 5" counts from the lowest, as alphaTab's model).
+  for (const char* name : {"fingering.gp4", "fingering.gp5"}) {
+    CAPTURE(name);
+    const Score s = io::read_score(corpus_file(name).string());
+    REQUIRE(s.notes.size() == 10);
+    for (int i = 0; i < 10; ++i) {
+      CHECK(s.notes[i].string == 2);
+      CHECK(s.notes[i].fret == 2);
+      CHECK(s.notes[i].finger == (i < 5 ? std::optional<int>(i) : std::nullopt));
+    }
+  }
+  const Score gpx = io::read_score(corpus_file("Fingering.gpx").string());
+  std::map<int, int> by_finger;
+  for (const Note& n : gpx.notes)
+    if (n.finger) ++by_finger[*n.finger];
+  CHECK(by_finger ==
+        std::map<int, int>{{1, 70}, {2, 49}, {3, 35}, {4, 14}}); // <LeftFingering> I M A C
+}
+
+TEST_CASE("techniques as alphaTab reads them") {
+  struct Row {
+    const char* file;
+    int dead, grace, tie, hammer, pull, shift, legato, harmonic, palm_mute, let_ring, tapped;
+  };
+  // Counts over alphaTab's notes (tie continuations excluded; dead notes counted only as dead).
+  const Row rows[] = {
+      {"effects.gp3", 5, 4, 0, 8, 1, 5, 1, 5, 0, 5, 1},
+      {"effects.gp5", 7, 2, 0, 8, 1, 1, 3, 5, 6, 5, 1},
+      {"hammer.gp3", 0, 0, 0, 9, 0, 0, 0, 0, 0, 0, 0},
+      {"slides.gp4", 0, 0, 0, 0, 0, 1, 2, 0, 0, 0, 0},
+      {"Tabs.gp5", 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0},
+      {"hammer.gp", 0, 0, 0, 9, 0, 0, 0, 0, 0, 0, 0},
+      {"left-hand-tap.gp", 0, 0, 0, 1, 6, 0, 0, 0, 0, 0, 0},
+      {"Bach_Prelude_BWV999.gp", 0, 0, 4, 0, 0, 0, 0, 0, 0, 0, 0},
+      {"bends-advanced.gp", 0, 4, 7, 0, 0, 0, 0, 0, 0, 0, 0},
+  };
+  for (const Row& r : rows) {
+    CAPTURE(r.file);
+    const Score s = io::read_score(corpus_file(r.file).string());
+    CHECK(count(s, Technique::dead_note, false) == r.dead);
+    CHECK(count(s, Technique::grace) == r.grace);
+    CHECK(count(s, Technique::tie_origin) == r.tie);
+    CHECK(count(s, Technique::hammer_on) == r.hammer);
+    CHECK(count(s, Technique::pull_off) == r.pull);
+    CHECK(count(s, Technique::slide_shift) == r.shift);
+    CHECK(count(s, Technique::slide_legato) == r.legato);
+    CHECK(count(s, Technique::harmonic) == r.harmonic);
+    CHECK(count(s, Technique::palm_mute) == r.palm_mute);
+    CHECK(count(s, Technique::let_ring) == r.let_ring);
+    CHECK(count(s, Technique::tapped) == r.tapped);
+  }
+  // slides.gp4: one slide into the note from below and one from above, one out of it each way.
+  const Score slides = io::read_score(corpus_file("slides.gp4").string());
+  for (Technique t : {Technique::slide_in_below, Technique::slide_in_above,
+                      Technique::slide_out_down, Technique::slide_out_up})
+    CHECK(count(slides, t) == 1);
+}
+
+TEST_CASE("bend curves: GP3-5 point lists and GPIF origin/middle/destination") {
+  // alphaTab's points (position 0..60, quarter tones) of bends.gp4 note 2, a bend-release-bend.
+  const Score gp4 = io::read_score(corpus_file("bends.gp4").string());
+  REQUIRE(gp4.notes.size() == 3);
+  const std::vector<std::pair<double, double>> want = {{0, 0},  {10, 4}, {20, 4}, {30, 0},
+                                                       {40, 0}, {50, 4}, {60, 4}};
+  const auto& bend = gp4.notes[1].bend;
+  REQUIRE(bend.size() == want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    CHECK(bend[i].position == doctest::Approx(want[i].first / 60));
+    CHECK(bend[i].semitones == doctest::Approx(want[i].second / 2));
+  }
+  // bends.gpx note 3 (alphaTab: 0, 12 quarter tones at 30/60, 6 at 60/60): origin 0, middle
+  // 6 semitones at half the note, destination 3 semitones.
+  const Score gpx = io::read_score(corpus_file("bends.gpx").string());
+  REQUIRE(gpx.notes.size() == 3);
+  const auto& b3 = gpx.notes[2].bend;
+  REQUIRE(b3.size() == 3);
+  CHECK(b3[1].position == doctest::Approx(0.5));
+  CHECK(b3[1].semitones == doctest::Approx(6));
+  CHECK(b3[2].position == doctest::Approx(1));
+  CHECK(b3[2].semitones == doctest::Approx(3));
+  CHECK(has(gpx.notes[2].techniques, Technique::bend));
+}
+
+TEST_CASE("every prefix of every corpus file is a ParseError or a valid Score") {
+  for (const char* name : kFiles) {
+    CAPTURE(name);
+    const Bytes whole = slurp(corpus_file(name));
+    // Every prefix of the GP3-5 files; of the zip and GPX containers (9-25 KB, whose prefixes
+    // mostly fail in the container or as cut XML) the first 256, then 256 spread over the rest.
+    const std::size_t stride = whole.size() > 4096 ? whole.size() / 256 : 1;
+    for (std::size_t n = 0; n < whole.size(); n += n < 256 ? 1 : stride) {
+      const Bytes prefix(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(n));
+      try {
+        const Score s = read_as(name, prefix);
+        for (const Note& x : s.notes) {
+          REQUIRE(std::isfinite(x.onset));
+          REQUIRE(std::isfinite(x.duration));
+          REQUIRE(x.string >= 1);
+          REQUIRE(x.string <= static_cast<int>(s.track_tunings.at(x.track).size()));
+        }
+      } catch (const io::ParseError& e) {
+        const std::string what = e.what();
+        REQUIRE(what.rfind(std::string(name) + ": offset ", 0) == 0);
+        REQUIRE(what.find('\n') == std::string::npos);
+      }
+    }
+  }
+}
+
+namespace {
+
+void put_i32(Bytes& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+
+std::string error_of(const std::string& name, const Bytes& bytes) {
+  try {
+    read_as(name, bytes);
+  } catch (const io::ParseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+} // namespace
+
+TEST_CASE("lying lengths and counts are refused before anything is allocated") {
+  // fingering.gp4: the notice line count follows the 8 song-information strings.
+  Bytes gp4 = slurp(corpus_file("fingering.gp4"));
+  std::size_t at = 31;
+  for (int i = 0; i < 8; ++i) at += 4 + 1 + gp4[at + 4];
+  put_i32(gp4, at, 0x7fffffff);
+  CHECK(error_of("x.gp4", gp4) == "x.gp4: offset " + std::to_string(at) +
+                                      ": notice line count 2147483647 does not fit in the " +
+                                      std::to_string(gp4.size() - at - 4) + " bytes left");
+
+  // A BCFZ container that declares 2 GiB of data.
+  Bytes gpx = slurp(corpus_file("bends.gpx"));
+  put_i32(gpx, 4, 0x80000000u);
+  CHECK(
+      error_of("x.gpx", gpx).find("x.gpx: offset 4: GPX: declares 2147483648 uncompressed bytes") ==
+      0);
+
+  // A BCFS file entry whose sector list points back at itself, many times over: the scan ends.
+  Bytes fs(4 + 3 * 4096, 0);
+  std::memcpy(fs.data(), "BCFS", 4);
+  const std::size_t entry = 4 + 4096;
+  put_i32(fs, entry, 2);
+  std::memcpy(fs.data() + entry + 4, "score.gpif", 10);
+  put_i32(fs, entry + 140, 100);
+  for (std::size_t p = entry + 148; p + 4 <= entry + 4096; p += 4) put_i32(fs, p, 1);
+  CHECK(error_of("loop.gpx", fs).find("loop.gpx: offset ") == 0); // 100 zero bytes: no XML root
+}
+
+TEST_CASE("GPIF: dangling ids and reference bombs end in one ParseError line") {
+  const auto gpif = [](const std::string& body) {
+    const std::string xml =
+        "<GPIF><MasterTrack><Tracks>0</Tracks></MasterTrack><Tracks><Track id=\"0\">"
+        "<Properties><Property name=\"Tuning\"><Pitches>40 45 50 55 59 64</Pitches>"
+        "</Property></Properties></Track></Tracks>" +
+        body + "</GPIF>";
+    return Bytes(xml.begin(), xml.end());
+  };
+  const std::string bars =
+      "<MasterBars><MasterBar><Time>4/4</Time><Bars>0</Bars></MasterBar></MasterBars>"
+      "<Bars><Bar id=\"0\"><Voices>0</Voices></Bar></Bars>";
+  // A beat whose rhythm is not defined.
+  const Bytes dangling = gpif(bars + "<Voices><Voice id=\"0\"><Beats>0</Beats></Voice></Voices>"
+                                     "<Beats><Beat id=\"0\"><Rhythm ref=\"9\"/></Beat></Beats>");
+  try {
+    io::read_gpif("d.gp", dangling);
+    FAIL("no error");
+  } catch (const io::ParseError& e) {
+    CHECK(std::string(e.what()).find("d.gp: offset ") == 0);
+    CHECK(std::string(e.what()).find("rhythm id '9' is not defined") != std::string::npos);
+  }
+  // One voice listing one beat 2000 times, in 600 bars: 1.2 million beats from 20 KB of text.
+  std::string beats;
+  for (int i = 0; i < 2000; ++i) beats += "0 ";
+  std::string master = "<MasterBars>";
+  for (int i = 0; i < 600; ++i) master += "<MasterBar><Time>4/4</Time><Bars>0</Bars></MasterBar>";
+  master += "</MasterBars><Bars><Bar id=\"0\"><Voices>0</Voices></Bar></Bars>";
+  const Bytes bomb =
+      gpif(master + "<Voices><Voice id=\"0\"><Beats>" + beats +
+           "</Beats></Voice></Voices>"
+           "<Beats><Beat id=\"0\"><Rhythm ref=\"0\"/></Beat></Beats>"
+           "<Rhythms><Rhythm id=\"0\"><NoteValue>Quarter</NoteValue></Rhythm></Rhythms>");
+  try {
+    io::read_gpif("b.gp", bomb);
+    FAIL("no error");
+  } catch (const io::ParseError& e) {
+    CHECK(std::string(e.what()).find("more than a million beats") != std::string::npos);
+  }
+}

@@ -29,7 +29,7 @@ if(TARGET frethand_io)
 endif()
 if(TARGET frethand_io)
   # Reader tests see src/io's private headers (zip.hpp, formats.hpp).
-  frethand_add_test(io io_zip_test.cpp io_ascii_tab_test.cpp LIBS frethand::io)
+  frethand_add_test(io io_zip_test.cpp io_ascii_tab_test.cpp io_jams_test.cpp LIBS frethand::io)
   target_include_directories(frethand_test_io PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
   frethand_add_test(io_guitarpro io_guitarpro_test.cpp LIBS frethand::io)
   target_include_directories(frethand_test_io_guitarpro PRIVATE ${PROJECT_SOURCE_DIR}/src/io)

@@ -10,6 +10,8 @@ import math
 import torch
 from torch import nn
 
+from weights_tool.kinematics import cpp_table2_limits
+
 BASELINE, NOTES_ONLY = 0, 1
 GRU, LSTM = 0, 1
 RELU, ELU, TANH, SIGMOID = 0, 1, 2, 3
@@ -195,14 +197,10 @@ def file_tensors(net: Network):
 
 
 def table2_limits():
-    """Paper Table 2 clamp limits in the pose-vector order of DESIGN §3 (metres, radians)."""
-    deg = math.pi / 180.0
-    lower = [-0.15, -0.15, -0.2] + [-360 * deg] * 3 + [-360 * deg] * 5
-    upper = [0.0, 0.0, 0.2] + [360 * deg] * 3 + [360 * deg] * 5
-    for _ in range(4):  # index, middle, ring, pinky: MCP (3), PIP, DIP
-        lower += [-30 * deg, -180 * deg, -44 * deg, 0.0, 0.0]
-        upper += [19 * deg, 180 * deg, 89 * deg, 98 * deg, 79 * deg]
-    return torch.tensor(lower), torch.tensor(upper)
+    """Clamp limits stored in the model file: include/frethand/hand.hpp's table2_limits(),
+    through its Python twin in kinematics.py (paper Table 2 with its documented departures)."""
+    lower, upper = cpp_table2_limits()
+    return lower.float(), upper.float()
 
 
 def multiply_adds(arch: Arch):

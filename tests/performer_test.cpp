@@ -91,7 +91,7 @@ TEST_CASE("contact: a pad on its goal is in contact, 2 mm above the string is th
   const HandSkeleton hand = HandSkeleton::from_hand_length();
   const JointLimits limits = table2_limits();
   Pose p = rest_pose();
-  const Vec3 goal = detail::contact_point(board, hand, 3, 5);
+  const Vec3 goal = pad_contact_point(board, hand, 3, 5);
   p[pose_index::wrist_position + 2] = goal.z + hand.mcp_offset[0].z;
   REQUIRE(solve_finger_ik(hand, limits, p, 1, goal).reached);
   FretSet c = detect_contacts(forward_kinematics(hand, p), board, hand);

@@ -42,6 +42,13 @@ inline double neck_depth(const Vec3& p, const Fretboard& board, const ContactOpt
   return radial < 1.0 ? (1.0 - radial) * std::min(half_width, back) : 0.0;
 }
 
+// Where a fingertip pad centre sits when it presses (string, fret): one pad radius above the
+// pressed string at the goal point.
+inline Vec3 pad_contact_point(const Fretboard& board, const HandSkeleton& hand, int string,
+                              int fret) {
+  return board.goal_point(string, fret) + Vec3(0, hand.pad_radius, 0);
+}
+
 // Contacted (string, fret) set of a posed hand (world fingertip positions from FK).
 inline FretSet detect_contacts(const HandFrames& frames, const Fretboard& board,
                                const HandSkeleton& hand, const ContactOptions& opt = {}) {

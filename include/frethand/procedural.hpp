@@ -24,6 +24,7 @@
 #include <frethand/fretboard.hpp>
 #include <frethand/hand.hpp>
 #include <frethand/ik.hpp>
+#include <frethand/ik_refine.hpp>
 #include <frethand/metrics.hpp>
 #include <frethand/score.hpp>
 
@@ -89,10 +90,7 @@ inline Vec3 sample_path(const std::vector<Waypoint>& w, double t) {
   return a.position + (b.position - a.position) * minimum_jerk(s);
 }
 
-// Where a fingertip pad centre sits when pressing a goal, and when hovering over it.
-inline Vec3 contact_point(const Fretboard& board, const HandSkeleton& hand, int string, int fret) {
-  return board.goal_point(string, fret) + Vec3(0, hand.pad_radius, 0);
-}
+// Where a fingertip pad centre hovers over a goal (pressing it: pad_contact_point, metrics.hpp).
 inline Vec3 hover_point(const Fretboard& board, const HandSkeleton& hand,
                         const ProceduralOptions& o, int string, int fret) {
   const Vec3 g = board.goal_point(string, std::clamp(fret, 1, board.fret_count));
@@ -267,7 +265,7 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
       const int f =
           std::max(1, events[e].finger[i]); // an annotated thumb note is played by the index
       targets.target[f] =
-          contact_point(board, hand, events[e].notes[i].string, events[e].notes[i].fret);
+          pad_contact_point(board, hand, events[e].notes[i].string, events[e].notes[i].fret);
       targets.approach[f] =
           hover_point(board, hand, o, events[e].notes[i].string, events[e].notes[i].fret);
       targets.pressing[f] = true;
@@ -320,8 +318,8 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
       const PressInterval& nx = ps[i + 1];
       const double gap = nx.start - p.end;
       const bool same_goal = nx.string == p.string && nx.fret == p.fret;
-      const double travel = glm::length(contact_point(board, hand, nx.string, nx.fret) -
-                                        contact_point(board, hand, p.string, p.fret)) /
+      const double travel = glm::length(pad_contact_point(board, hand, nx.string, nx.fret) -
+                                        pad_contact_point(board, hand, p.string, p.fret)) /
                             o.max_fingertip_speed;
       const auto need = [&] {
         return (1 - lift_cross) * lift_time[i] + travel + press_cross * press_time[i + 1];
@@ -342,7 +340,7 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
     }
     for (std::size_t i = 0; i < ps.size(); ++i) {
       const PressInterval& p = ps[i];
-      const Vec3 contact = contact_point(board, hand, p.string, p.fret);
+      const Vec3 contact = pad_contact_point(board, hand, p.string, p.fret);
       const Vec3 hover = hover_point(board, hand, o, p.string, p.fret);
       if (i == 0 || !held_into_next[i - 1]) {
         path.push_back(Waypoint{p.start - press_cross * press_time[i], hover});
@@ -355,7 +353,7 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
         const bool same_goal = nx.string == p.string && nx.fret == p.fret;
         const double move = same_goal ? 0.0 : std::min(0.6 * (nx.start - p.start), 0.08);
         path.push_back(Waypoint{nx.start - move, contact});
-        path.push_back(Waypoint{nx.start, contact_point(board, hand, nx.string, nx.fret)});
+        path.push_back(Waypoint{nx.start, pad_contact_point(board, hand, nx.string, nx.fret)});
         continue;
       }
       path.push_back(Waypoint{p.end - lift_cross * lift_time[i], contact});
@@ -412,14 +410,7 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
       // A score with no fretted notes: the fingers hover at position 4, over the middle strings.
       Vec3 target = plan[f].path.empty() ? hover_point(board, hand, o, 3, 3 + f)
                                          : sample_path(plan[f].path, t);
-      solve_finger_ik(hand, limits, p, f, target);
-      // An unreachable target can pull the closest reachable tip into the neck: lift and retry.
-      for (int retry = 0; retry < 4; ++retry) {
-        const double pen = finger_penetration(forward_kinematics(hand, p), board, hand, {}, f);
-        if (pen < 1e-4) break;
-        target.y += pen + 0.002;
-        solve_finger_ik(hand, limits, p, f, target);
-      }
+      place_fingertip(hand, board, limits, p, f, target);
     }
     clamp_pose(p, limits);
     perf.poses[k] = p;

@@ -1,0 +1,214 @@
+// Synthesizer: the streaming runtime. One hand's state over a shared, immutable Model (many
+// hands share one model): scheduled notes, the N_m-frame pose history the network reads
+// (paper §5.2), the goal look-ahead of N_g frames, and the IK refinement state (§5.5).
+//
+//   schedule(note) / schedule(score)   notes with absolute times (live input or a whole score)
+//   start([initial pose])              history filled with the initial pose (§5.4)
+//   step()                             the next frame: network forward -> clamp (Table 2)
+//                                      -> IK refinement -> FK; no allocation, lock or exception
+//
+// The history holds the clamped network outputs, not the IK-refined poses: the network was
+// trained on its own outputs (scheduled sampling, §5.4) and the paper's IK is a post-process.
+// Frame k is at time k / fps; goal features of frame t + j for j = 0..N_g-1 come from the notes
+// sounding then (goals.hpp), so other frame rates resample the goal track.
+#pragma once
+
+#include <frethand/goals.hpp>
+#include <frethand/ik_refine.hpp>
+#include <frethand/model.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <vector>
+
+namespace frethand {
+
+struct SynthesizerOptions {
+  double fps = 60.0;
+  bool ik = true;                   // IK refinement (--no-ik gives the paper's "before IK" numbers)
+  std::size_t note_capacity = 4096; // notes scheduled and not yet over, at most
+  IkRefineOptions refine;
+};
+
+// One synthesized frame, for engines: the 31-value pose, joint rotations relative to their
+// parents, and fingertip pad centres (index..little), all in the fretboard frame.
+struct SynthFrame {
+  double time = 0;
+  Pose pose{};         // after IK refinement (if on)
+  Pose network_pose{}; // the clamped network output
+  std::array<Quat, kJointCount> local_rotation{};
+  std::array<Vec3, kFingerCount> fingertip{};
+};
+
+class Synthesizer {
+public:
+  Synthesizer(const Model& model, const Fretboard& board, const HandSkeleton& hand,
+              const SynthesizerOptions& options = {})
+      : model_(&model), board_(board), hand_(hand), limits_(limits_from(model)), opt_(options),
+        workspace_(model, 1), refiner_(options.refine) {
+    const Architecture& a = model.architecture();
+    ng_ = a.n_goal_frames;
+    nm_ = a.n_motion_frames;
+    goals_.assign(static_cast<std::size_t>(ng_) * kGoalFeaturesPerFrame, 0.0f);
+    lookahead_.assign(static_cast<std::size_t>(std::max(ng_, opt_.refine.blend_frames + 1)),
+                      FretSet{});
+    wrist_.assign(static_cast<std::size_t>(std::max(nm_, 1)) * 6, 0.0f);
+    fingers_.assign(static_cast<std::size_t>(std::max(nm_, 1)) * 25, 0.0f);
+    notes_.reserve(opt_.note_capacity);
+  }
+
+  const Model& model() const { return *model_; }
+  const JointLimits& limits() const { return limits_; }
+  double fps() const { return opt_.fps; }
+  std::size_t frame_index() const { return frame_; }
+
+  // Schedules a note (absolute times in seconds). False when the note buffer is full or the
+  // note is not finite; notes that are over are dropped as time goes on.
+  bool schedule(const Note& n) {
+    if (!(std::isfinite(n.onset) && std::isfinite(n.duration)) || n.duration <= 0) return false;
+    if (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings) return true; // no goal
+    if (notes_.size() >= opt_.note_capacity) return false;
+    ScheduledNote s{n.onset, n.onset + n.duration, n.string, n.fret};
+    // Kept sorted by onset; live notes arrive in order, so this is an append.
+    auto at = std::upper_bound(
+        notes_.begin(), notes_.end(), s,
+        [](const ScheduledNote& a, const ScheduledNote& b) { return a.onset < b.onset; });
+    notes_.insert(at, s);
+    return true;
+  }
+  // Every note of a score; returns how many could not be scheduled.
+  std::size_t schedule(const Score& score) {
+    std::size_t rejected = 0;
+    for (const Note& n : score.notes) rejected += !schedule(n);
+    return rejected;
+  }
+
+  // Starts at frame 0 with the history filled with `initial` (paper §5.4: the initial pose
+  // repeated N_m frames).
+  void start(const Pose& initial) {
+    frame_ = 0;
+    Pose p = initial;
+    clamp_pose(p, limits_);
+    for (int k = 0; k < nm_; ++k) write_history(k, p);
+    previous_ = p;
+    refiner_.reset();
+  }
+
+  // The next frame. Never allocates, locks or throws.
+  const SynthFrame& step() {
+    const double t = static_cast<double>(frame_) / opt_.fps;
+    drop_finished(t);
+    fill_lookahead(t);
+
+    Inputs in;
+    in.goals = goals_.data();
+    std::array<float, 12> tips{};
+    if (model_->architecture().baseline()) {
+      const HandFrames prev = forward_kinematics(hand_, previous_);
+      for (int f = 1; f <= kFingerCount; ++f)
+        for (int i = 0; i < 3; ++i)
+          tips[(f - 1) * 3 + i] = static_cast<float>(prev.position[fingertip_joint(f)][i]);
+      in.tips = tips.data();
+      in.wrist = wrist_.data();
+      in.fingers = fingers_.data();
+    }
+    std::array<float, kPoseSize> out{};
+    Pose p = previous_;
+    if (model_->forward(in, workspace_, out.data()))
+      for (int i = 0; i < kPoseSize; ++i) p[i] = out[i];
+    clamp_pose(p, limits_); // also turns a NaN output into the rest value
+
+    frame_out_.time = t;
+    frame_out_.network_pose = p;
+    push_history(p);
+    previous_ = p;
+    if (opt_.ik)
+      refiner_.refine(p, lookahead_.data(), static_cast<int>(lookahead_.size()), board_, hand_,
+                      limits_);
+    clamp_pose(p, limits_);
+    frame_out_.pose = p;
+    const HandFrames frames = forward_kinematics(hand_, p);
+    for (int j = 0; j < kJointCount; ++j)
+      frame_out_.local_rotation[j] = matrix_to_quat(frames.local_rotation[j]);
+    for (int f = 1; f <= kFingerCount; ++f)
+      frame_out_.fingertip[f - 1] = frames.position[fingertip_joint(f)];
+    ++frame_;
+    return frame_out_;
+  }
+
+private:
+  struct ScheduledNote {
+    double onset, end;
+    int string, fret;
+  };
+
+  static JointLimits limits_from(const Model& m) {
+    JointLimits l = table2_limits();
+    if (m.lower().size() == kPoseSize && m.upper().size() == kPoseSize)
+      for (int i = 0; i < kPoseSize; ++i) l.lower[i] = m.lower()[i], l.upper[i] = m.upper()[i];
+    return l;
+  }
+
+  void drop_finished(double t) {
+    // Notes are sorted by onset; drop the leading run that is over (bounded by the buffer).
+    std::size_t n = 0;
+    while (n < notes_.size() && notes_[n].end <= t && notes_[n].onset <= t) ++n;
+    if (n) notes_.erase(notes_.begin(), notes_.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+
+  // Goal sets of frames t .. t + max(N_g, blend) - 1 and the network's goal features.
+  void fill_lookahead(double t) {
+    const std::size_t frames = lookahead_.size();
+    const double horizon = t + static_cast<double>(frames) / opt_.fps;
+    for (FretSet& g : lookahead_) g = FretSet{};
+    for (const ScheduledNote& n : notes_) {
+      if (n.onset >= horizon) break;
+      for (std::size_t k = 0; k < frames; ++k) {
+        const double tk = t + static_cast<double>(k) / opt_.fps;
+        if (n.onset <= tk && tk < n.end) lookahead_[k].add(n.string, n.fret);
+      }
+    }
+    for (int k = 0; k < ng_; ++k) {
+      float* xz = goals_.data() + static_cast<std::size_t>(k) * kGoalFeaturesPerFrame;
+      const FretSet& g = lookahead_[static_cast<std::size_t>(k)];
+      for (int s = 1; s <= kGoalStrings; ++s) {
+        const bool on = g.fret[s - 1] > 0 && s <= board_.string_count();
+        const Vec3 p = on ? board_.goal_point(s, g.fret[s - 1]) : Vec3(0.0);
+        xz[2 * (s - 1)] = static_cast<float>(p.x);
+        xz[2 * (s - 1) + 1] = static_cast<float>(p.z);
+      }
+    }
+  }
+
+  void write_history(int k, const Pose& p) {
+    for (int i = 0; i < 6; ++i)
+      wrist_[static_cast<std::size_t>(k) * 6 + i] = static_cast<float>(p[i]);
+    for (int i = 0; i < 25; ++i)
+      fingers_[static_cast<std::size_t>(k) * 25 + i] = static_cast<float>(p[6 + i]);
+  }
+  // Oldest frame first (model.hpp): shift by one frame and append.
+  void push_history(const Pose& p) {
+    if (nm_ <= 0) return;
+    std::copy(wrist_.begin() + 6, wrist_.end(), wrist_.begin());
+    std::copy(fingers_.begin() + 25, fingers_.end(), fingers_.begin());
+    write_history(nm_ - 1, p);
+  }
+
+  const Model* model_;
+  Fretboard board_;
+  HandSkeleton hand_;
+  JointLimits limits_;
+  SynthesizerOptions opt_;
+  Workspace workspace_;
+  IkRefiner refiner_;
+  int ng_ = 0, nm_ = 0;
+  std::vector<ScheduledNote> notes_;
+  std::vector<float> goals_, wrist_, fingers_;
+  std::vector<FretSet> lookahead_;
+  Pose previous_ = rest_pose();
+  SynthFrame frame_out_;
+  std::size_t frame_ = 0;
+};
+
+} // namespace frethand

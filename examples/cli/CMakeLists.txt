@@ -4,3 +4,8 @@ add_executable(frethand_cli main.cpp performance.cpp ${FRETHAND_CLI_COMMANDS})
 set_target_properties(frethand_cli PROPERTIES OUTPUT_NAME frethand)
 target_link_libraries(frethand_cli PRIVATE frethand::frethand frethand::io)
 frethand_warnings(frethand_cli)
+# Where `frethand play/eval` look for the shipped default model: the source tree, else the
+# install tree (share/frethand/models).
+target_compile_definitions(frethand_cli PRIVATE
+  FRETHAND_SOURCE_MODELS="${PROJECT_SOURCE_DIR}/weights_tool/models"
+  FRETHAND_INSTALLED_MODELS="${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/frethand/models")

@@ -1,7 +1,11 @@
 #include "performance.hpp"
 
+#include <frethand/initial_pose.hpp>
 #include <frethand/io/reader.hpp>
 #include <frethand/procedural.hpp>
+#include <frethand/synthesizer.hpp>
+
+#include <cmath>
 
 #include <cstdio>
 #include <cstdlib>
@@ -10,7 +14,9 @@ namespace frethand::cli {
 
 const char* const kPerformOptionsUsage =
     "  FILE               a tab file in any format `frethand notes` reads\n"
-    "  --performer NAME   procedural (fingering planner + IK, no weights)\n"
+    "  --performer NAME   neural (the paper's network) or procedural (fingering planner + IK)\n"
+    "  --model PATH       neural: a model file (default: the shipped Baseline)\n"
+    "  --no-ik            neural: no IK refinement (the paper's 'before IK')\n"
     "  --tempo BPM        tempo for files that carry none (ASCII tab)\n"
     "  --fps N            frame rate of the animation (default 60)\n"
     "  --track N          only track N (0-based); default: all stringed tracks\n";
@@ -38,11 +44,15 @@ int parse_perform_options(const Args& args, const char* command, PerformOptions&
       opt.output = args[++i];
     } else if (a == "--performer" && has_value) {
       opt.performer = args[++i];
-      if (opt.performer != "procedural") {
-        std::fprintf(stderr, "frethand %s: unknown performer '%s' (available: procedural)\n",
-                     command, opt.performer.c_str());
+      if (opt.performer != "procedural" && opt.performer != "neural") {
+        std::fprintf(stderr, "frethand %s: unknown performer '%s' (neural, procedural)\n", command,
+                     opt.performer.c_str());
         return kExitUsage;
       }
+    } else if (a == "--model" && has_value) {
+      opt.model = args[++i];
+    } else if (a == "--no-ik") {
+      opt.ik = false;
     } else if ((a == "--tempo" || a == "--fps" || a == "--track") && has_value &&
                number(args[i + 1], v)) {
       ++i;
@@ -77,6 +87,47 @@ int parse_perform_options(const Args& args, const char* command, PerformOptions&
   return kExitOk;
 }
 
+std::string default_model_path() {
+  // The build tree's shipped model, else the installed copy next to the executable.
+  const std::string source = FRETHAND_SOURCE_MODELS "/baseline.fhm";
+  if (std::FILE* f = std::fopen(source.c_str(), "rb")) {
+    std::fclose(f);
+    return source;
+  }
+  return FRETHAND_INSTALLED_MODELS "/baseline.fhm";
+}
+
+namespace {
+int perform_neural(const PerformOptions& opt, PerformedTake& take) {
+  const std::string path = opt.model.empty() ? default_model_path() : opt.model;
+  nn::Result<Model> model = Model::load(path);
+  if (!model) {
+    std::fprintf(stderr, "%s: %s\n", path.c_str(), model.error().message.c_str());
+    return kExitBadInput;
+  }
+  SynthesizerOptions so;
+  so.fps = opt.fps;
+  so.ik = opt.ik;
+  so.note_capacity = take.score.notes.size() + 1;
+  Synthesizer synth(model.value(), take.board, take.hand, so);
+  if (const std::size_t rejected = synth.schedule(take.score))
+    std::fprintf(stderr, "%s: warning: %zu notes could not be scheduled\n", opt.file.c_str(),
+                 rejected);
+  synth.start(initial_pose(take.score, take.board, take.hand));
+  const double end = take.score.end_time() + ProceduralOptions{}.tail;
+  const std::size_t frames = static_cast<std::size_t>(std::ceil(end * opt.fps)) + 1;
+  take.poses.resize(frames);
+  const bool progress = frames > 20000;
+  for (std::size_t k = 0; k < frames; ++k) {
+    take.poses[k] = synth.step().pose;
+    if (progress && k % 6000 == 0)
+      std::fprintf(stderr, "\r%s: frame %zu / %zu", opt.file.c_str(), k, frames);
+  }
+  if (progress) std::fprintf(stderr, "\r%s: %zu frames done          \n", opt.file.c_str(), frames);
+  return kExitOk;
+}
+} // namespace
+
 int perform(const PerformOptions& opt, PerformedTake& take) {
   io::ReadOptions read;
   read.track = opt.track;
@@ -95,6 +146,7 @@ int perform(const PerformOptions& opt, PerformedTake& take) {
   take.board.tuning = take.score.tuning;
   take.hand = HandSkeleton::from_hand_length();
   take.fps = opt.fps;
+  if (opt.performer == "neural") return perform_neural(opt, take);
   ProceduralOptions po;
   po.fps = opt.fps;
   Performance perf = perform_procedural(take.score, take.board, take.hand, po);

@@ -17,6 +17,8 @@ struct PerformOptions {
   std::string file;
   std::string output; // play only
   std::string performer = "procedural";
+  std::string model;    // neural: model file; empty = the shipped Baseline
+  bool ik = true;       // neural: IK refinement (paper §5.5)
   double tempo_bpm = 0; // > 0: overrides the tempo of tempo-less formats (ASCII tab)
   double fps = 60;
   int track = -1;

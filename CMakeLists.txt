@@ -15,6 +15,7 @@ option(FRETHAND_BUILD_EXAMPLES "Build the CLI and examples" ${FRETHAND_IS_TOP_LE
 option(FRETHAND_BUILD_IO "Build the tab readers and exporters (frethand::io; needs pugixml, zlib)" ON)
 option(FRETHAND_NATIVE "Compile our own targets for the build machine's CPU (-march=native: AVX2+FMA where present)" OFF)
 option(FRETHAND_INSTALL "Generate the install and export rules" ON)
+option(FRETHAND_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang only; see tests/fuzz/run_all.sh)" OFF)
 
 if(FRETHAND_IS_TOP_LEVEL)
   if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -40,8 +41,22 @@ target_include_directories(frethand INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(frethand INTERFACE Eigen3::Eigen glm::glm)
 
+if(FRETHAND_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FRETHAND_BUILD_FUZZERS needs clang (-DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  # Coverage instrumentation and sanitizers for everything the fuzzers reach.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(FRETHAND_BUILD_IO)
   add_subdirectory(src/io)
+endif()
+
+if(FRETHAND_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(FRETHAND_BUILD_EXAMPLES)

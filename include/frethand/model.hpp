@@ -205,16 +205,20 @@ public:
       const int nm = arch_.n_motion_frames;
       normalise(in.wrist, B, nm, wrist_mean_, wrist_std_, w + p.wrist_in);
       normalise(in.fingers, B, nm, finger_mean_, finger_std_, w + p.finger_in);
-      const float *wseq, *fseq;
-      if (arch_.cell == Architecture::Cell::gru) {
-        wseq = wrist_gru_.forward(w + p.wrist_in, B, w + p.wrist_rnn, fast);
-        fseq = finger_gru_.forward(w + p.finger_in, B, w + p.finger_rnn, fast);
-      } else {
-        wseq = wrist_lstm_.forward(w + p.wrist_in, B, w + p.wrist_rnn, fast);
-        fseq = finger_lstm_.forward(w + p.finger_in, B, w + p.finger_rnn, fast);
-      }
-      wrist_fc_.forward(wseq, wrist_fc_.in_rows(), B, block + seg_[2], ld, &act, fast);
-      finger_fc_.forward(fseq, finger_fc_.in_rows(), B, block + seg_[3], ld, &act, fast);
+      // The two stacks are independent: run in lockstep, one hides the other's latency.
+      std::pair<const float*, const float*> seq;
+      if (arch_.cell == Architecture::Cell::gru)
+        seq = nn::Gru::forward_pair(wrist_gru_, w + p.wrist_in, w + p.wrist_rnn, finger_gru_,
+                                    w + p.finger_in, w + p.finger_rnn, B, fast);
+      else
+        seq = nn::Lstm::forward_pair(wrist_lstm_, w + p.wrist_in, w + p.wrist_rnn, finger_lstm_,
+                                     w + p.finger_in, w + p.finger_rnn, B, fast);
+      const float *wseq = seq.first, *fseq = seq.second;
+      // Hand b's flattened sequence starts at b * N_m * Hp.
+      const int ldw = nm * nn::simd::padded(arch_.wrist_hidden);
+      const int ldf = nm * nn::simd::padded(arch_.finger_hidden);
+      wrist_fc_.forward(wseq, ldw, B, block + seg_[2], ld, &act, fast);
+      finger_fc_.forward(fseq, ldf, B, block + seg_[3], ld, &act, fast);
     }
     for (const nn::ResidualDenseBlock& r : rdb_) r.forward(block, ld, B, act, fast, w + p.scratch);
     decoder_.forward(block, ld, B, w + p.out, decoder_.out_rows(), nullptr, fast);

@@ -7,16 +7,17 @@
 //   tanh_fast     Lambert continued fraction 7/6, clamped at |x| = 4.97   <= 1.0e-4
 //   sigmoid_fast  0.5 + 0.5 tanh_fast(x / 2)                              <= 5.0e-5
 //   elu_fast      exp(x) - 1 with 2^f as a cubic                          <= 2.0e-4
+// GCC 12's AVX-512 intrinsics trip -W(maybe-)uninitialized inside Eigen's tanh and exp
+// (GCC PR 105593); the diagnostic points into Eigen, so Eigen is included inside the pragma.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 #include <Eigen/Core>
 
 #include <cstddef>
 #include <cstdint>
-
-// GCC 12's AVX-512 intrinsics trip -Wmaybe-uninitialized inside Eigen's exp (GCC PR 105593).
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
 
 namespace frethand::nn {
 
@@ -42,8 +43,10 @@ constexpr int padded(int n) { return (n + kLanes - 1) / kLanes * kLanes; }
 
 inline Packet relu(Packet x) { return pmax(x, pset1<Packet>(0.f)); }
 inline Packet tanh_exact(Packet x) { return Eigen::internal::ptanh(x); }
+// sigmoid(x) = (1 + tanh(x / 2)) / 2: branch-free, and within 1e-7 of PyTorch's sigmoid.
 inline Packet sigmoid_exact(Packet x) {
-  return Eigen::internal::scalar_logistic_op<float>().packetOp(x);
+  const Packet half = pset1<Packet>(0.5f);
+  return pmadd(half, tanh_exact(pmul(half, x)), half);
 }
 inline Packet elu_select(Packet x, Packet expm1) {
   const Packet positive = Eigen::internal::pcmp_lt(pset1<Packet>(0.f), x);

@@ -8,6 +8,7 @@
 // matrix product. Padded weight rows and columns are zero, so padded lanes stay finite.
 #include "frethand/nn/activations.hpp"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
@@ -68,28 +69,57 @@ namespace kernel {
 using simd::kLanes;
 using simd::Packet;
 
-// Y[:, j] (MR packets at rows m0) = bias + W * X[:, j] for NR columns j.
-template <int MR, int NR>
+// Y[:, j] (MR packets) = bias + W * X[:, j] for NR columns j. S > 1 splits the k loop over S
+// accumulator sets: a short mat-vec (few row packets, long k) is otherwise one long chain of
+// dependent FMAs (latency-bound); S chains run in parallel and are summed at the end.
+template <int MR, int NR, int S = 1>
 inline void tile(const float* w, int ldw, int k, const float* x, int ldx, float* y, int ldy,
                  const float* bias) noexcept {
-  Packet acc[MR][NR];
+  Packet acc[S][MR][NR];
   for (int i = 0; i < MR; ++i) {
     const Packet b = bias ? simd::pload<Packet>(bias + i * kLanes) : simd::pset1<Packet>(0.f);
-    for (int j = 0; j < NR; ++j) acc[i][j] = b;
+    for (int j = 0; j < NR; ++j) {
+      acc[0][i][j] = b;
+      for (int s = 1; s < S; ++s) acc[s][i][j] = simd::pset1<Packet>(0.f);
+    }
   }
-  for (int kk = 0; kk < k; ++kk) {
+  auto step = [&](int kk, Packet(&a)[MR][NR]) {
     Packet wv[MR];
     for (int i = 0; i < MR; ++i) wv[i] = simd::pload<Packet>(w + kk * ldw + i * kLanes);
     for (int j = 0; j < NR; ++j) {
       const Packet xv = simd::pset1<Packet>(x[kk + j * ldx]);
-      for (int i = 0; i < MR; ++i) acc[i][j] = simd::pmadd(wv[i], xv, acc[i][j]);
+      for (int i = 0; i < MR; ++i) a[i][j] = simd::pmadd(wv[i], xv, a[i][j]);
     }
-  }
+  };
+  int kk = 0;
+  for (; kk + S <= k; kk += S)
+    for (int s = 0; s < S; ++s) step(kk + s, acc[s]);
+  for (; kk < k; ++kk) step(kk, acc[0]);
+  for (int s = 1; s < S; ++s)
+    for (int i = 0; i < MR; ++i)
+      for (int j = 0; j < NR; ++j) acc[0][i][j] = simd::padd(acc[0][i][j], acc[s][i][j]);
   for (int j = 0; j < NR; ++j)
-    for (int i = 0; i < MR; ++i) simd::pstore(y + j * ldy + i * kLanes, acc[i][j]);
+    for (int i = 0; i < MR; ++i) simd::pstore(y + j * ldy + i * kLanes, acc[0][i][j]);
+}
+
+// Mat-vec tile of MR packets with about 12 accumulators in flight.
+template <int MR>
+inline void vec_tile(const float* w, int ldw, int k, const float* x, float* y,
+                     const float* b) noexcept {
+  constexpr int split = MR >= 8 ? 1 : (12 / MR > 8 ? 8 : 12 / MR);
+  tile<MR, 1, split>(w, ldw, k, x, 0, y, 0, b);
 }
 
 // All row packets of NR columns; the widest tile first, then the remainder in one tile.
+template <int MR, int NR>
+inline void any_tile(const float* w, int ldw, int k, const float* x, int ldx, float* y, int ldy,
+                     const float* b) noexcept {
+  if constexpr (NR == 1)
+    vec_tile<MR>(w, ldw, k, x, y, b);
+  else
+    tile<MR, NR>(w, ldw, k, x, ldx, y, ldy, b);
+}
+
 template <int MaxMR, int NR>
 inline void columns(const float* w, int packets, int k, const float* x, int ldx, float* y, int ldy,
                     const float* bias) noexcept {
@@ -97,8 +127,8 @@ inline void columns(const float* w, int packets, int k, const float* x, int ldx,
   const int ldw = packets * kLanes;
   int p = 0;
   for (; p + MaxMR <= packets; p += MaxMR)
-    tile<MaxMR, NR>(w + p * kLanes, ldw, k, x, ldx, y + p * kLanes, ldy,
-                    bias ? bias + p * kLanes : nullptr);
+    any_tile<MaxMR, NR>(w + p * kLanes, ldw, k, x, ldx, y + p * kLanes, ldy,
+                        bias ? bias + p * kLanes : nullptr);
   const int rest = packets - p;
   if (rest == 0) return;
   const float* b = bias ? bias + p * kLanes : nullptr;
@@ -106,13 +136,13 @@ inline void columns(const float* w, int packets, int k, const float* x, int ldx,
   y += p * kLanes;
   // Compile-time tile heights keep the accumulators in registers.
   switch (rest) {
-  case 1: return tile<1, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  case 2: return tile<2, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  case 3: return tile<3, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  case 4: return tile<4, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  case 5: return tile<5, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  case 6: return tile<6, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  default: return tile<7, NR>(w, ldw, k, x, ldx, y, ldy, b); // rest < MaxMR <= 8
+  case 1: return any_tile<1, NR>(w, ldw, k, x, ldx, y, ldy, b);
+  case 2: return any_tile<2, NR>(w, ldw, k, x, ldx, y, ldy, b);
+  case 3: return any_tile<3, NR>(w, ldw, k, x, ldx, y, ldy, b);
+  case 4: return any_tile<4, NR>(w, ldw, k, x, ldx, y, ldy, b);
+  case 5: return any_tile<5, NR>(w, ldw, k, x, ldx, y, ldy, b);
+  case 6: return any_tile<6, NR>(w, ldw, k, x, ldx, y, ldy, b);
+  default: return any_tile<7, NR>(w, ldw, k, x, ldx, y, ldy, b); // rest < MaxMR <= 8
   }
 }
 
@@ -138,11 +168,13 @@ inline void matmul(const float* w, int rows, int k, const float* x, int ldx, int
 struct PackedMatrix {
   AlignedFloats w, b;
   int rows = 0; // padded output rows
-  int k = 0;    // input rows read (height of the input layout)
+  int k = 0;    // input rows read (up to the last real row of the input layout)
 
   PackedMatrix() = default;
   PackedMatrix(const float* weight, const float* bias, const Layout& out, const Layout& in)
-      : w(static_cast<std::size_t>(out.rows) * in.rows), b(out.rows), rows(out.rows), k(in.rows) {
+      : w(static_cast<std::size_t>(out.rows) * in.rows), b(out.rows), rows(out.rows),
+        k(in.pos.empty() ? 0 : *std::max_element(in.pos.begin(), in.pos.end()) + 1) {
+    // k stops at the last real input row: trailing padding is never multiplied.
     for (int r = 0; r < out.size(); ++r) {
       for (int c = 0; c < in.size(); ++c)
         w.data()[static_cast<std::size_t>(in.pos[c]) * rows + out.pos[r]] =

@@ -11,7 +11,9 @@
 //  - gates are fused into one packed matrix per projection (rows gate * Hp + j).
 #include "frethand/nn/dense.hpp"
 
+#include <algorithm>
 #include <cstring>
+#include <utility>
 #include <vector>
 
 namespace frethand::nn {
@@ -63,6 +65,14 @@ public:
   const float* forward(const float* x, int batch, float* ws, bool fast) const noexcept {
     return fast ? run<true>(x, batch, ws) : run<false>(x, batch, ws);
   }
+  // Two independent stacks (the wrist and finger branches) in lockstep: the out-of-order core
+  // overlaps one stack's dependent steps with the other's. Returns both output sequences.
+  static std::pair<const float*, const float*>
+  forward_pair(const RecurrentStack& a, const float* xa, float* wa, const RecurrentStack& b,
+               const float* xb, float* wb, int batch, bool fast) noexcept {
+    return fast ? run_pair<true>(a, xa, wa, b, xb, wb, batch)
+                : run_pair<false>(a, xa, wa, b, xb, wb, batch);
+  }
   // After forward: layer l's last hidden state / cell state (LSTM) of hand b (PyTorch h_n, c_n).
   const float* last_hidden(const float* ws, int batch, int l, int b) const noexcept {
     const Offsets o = offsets(batch);
@@ -93,45 +103,72 @@ private:
     return o;
   }
 
-  template <bool Fast> const float* run(const float* x, int batch, float* ws) const noexcept {
+  // Layer 0's input projection for every frame of every hand (column b * n + t), zero cells.
+  void start(const float* x, int batch, float* ws) const noexcept {
     const Offsets o = offsets(batch);
-    const int ghp = gates * hp_, n = steps_, L = layers();
+    ih_[0].apply(x, input_, batch * steps_, ws + o.gi0, gates * hp_);
+    if (Cell::has_cell_state) std::memset(ws + o.cell, 0, sizeof(float) * layers() * hp_ * batch);
+  }
+
+  // Wavefront step s: layer l processes frame s - l, for every layer that has one.
+  template <bool Fast> void wavefront(int s, int batch, float* ws) const noexcept {
+    const Offsets o = offsets(batch);
+    const int ghp = gates * hp_, n = steps_;
     const int ld_seq = n * hp_; // between hands at a fixed frame
-    // Layer 0's input projection for every frame of every hand: column b * n + t.
-    ih_[0].apply(x, input_, batch * n, ws + o.gi0, ghp);
-    if (Cell::has_cell_state) std::memset(ws + o.cell, 0, sizeof(float) * L * hp_ * batch);
-    for (int s = 0; s < n + L - 1; ++s) {
-      for (int l = 0; l < L; ++l) {
-        const int t = s - l;
-        if (t < 0 || t >= n) continue;
-        float* seq = ws + o.seq + l * o.seq_size;
-        const float* gi = ws + o.gi0 + static_cast<std::size_t>(t) * ghp;
-        int ld_gi = n * ghp;
-        if (l > 0) {
-          float* g = ws + o.gi + static_cast<std::size_t>(l) * ghp * batch;
-          ih_[l].apply(seq - o.seq_size + t * hp_, ld_seq, batch, g, ghp);
-          gi = g;
-          ld_gi = ghp;
-        }
-        // At t = 0, h = 0: U h + b_hh is the bias, the same for every hand.
-        const float* gh = hh_[l].b.data();
-        const float* h_prev = zeros_.data();
-        int ld_gh = 0, ld_h = 0;
-        if (t > 0) {
-          float* g = ws + o.gh + static_cast<std::size_t>(l) * ghp * batch;
-          h_prev = seq + (t - 1) * hp_;
-          ld_h = ld_seq;
-          hh_[l].apply(h_prev, ld_h, batch, g, ghp);
-          gh = g;
-          ld_gh = ghp;
-        }
-        float* cell = ws + o.cell + static_cast<std::size_t>(l) * hp_ * batch;
-        for (int b = 0; b < batch; ++b)
-          Cell::template step<Fast>(hp_, gi + b * ld_gi, gh + b * ld_gh, h_prev + b * ld_h,
-                                    cell + b * hp_, seq + t * hp_ + b * ld_seq);
+    for (int l = 0; l < layers(); ++l) {
+      const int t = s - l;
+      if (t < 0 || t >= n) continue;
+      float* seq = ws + o.seq + l * o.seq_size;
+      const float* gi = ws + o.gi0 + static_cast<std::size_t>(t) * ghp;
+      int ld_gi = n * ghp;
+      if (l > 0) {
+        float* g = ws + o.gi + static_cast<std::size_t>(l) * ghp * batch;
+        ih_[l].apply(seq - o.seq_size + t * hp_, ld_seq, batch, g, ghp);
+        gi = g;
+        ld_gi = ghp;
       }
+      // At t = 0, h = 0: U h + b_hh is the bias, the same for every hand.
+      const float* gh = hh_[l].b.data();
+      const float* h_prev = zeros_.data();
+      int ld_gh = 0, ld_h = 0;
+      if (t > 0) {
+        float* g = ws + o.gh + static_cast<std::size_t>(l) * ghp * batch;
+        h_prev = seq + (t - 1) * hp_;
+        ld_h = ld_seq;
+        hh_[l].apply(h_prev, ld_h, batch, g, ghp);
+        gh = g;
+        ld_gh = ghp;
+      }
+      float* cell = ws + o.cell + static_cast<std::size_t>(l) * hp_ * batch;
+      for (int b = 0; b < batch; ++b)
+        Cell::template step<Fast>(hp_, gi + b * ld_gi, gh + b * ld_gh, h_prev + b * ld_h,
+                                  cell + b * hp_, seq + t * hp_ + b * ld_seq);
     }
-    return ws + o.seq + (L - 1) * o.seq_size;
+  }
+
+  const float* output(int batch, const float* ws) const noexcept {
+    const Offsets o = offsets(batch);
+    return ws + o.seq + (layers() - 1) * o.seq_size;
+  }
+  int wavefronts() const { return steps_ + layers() - 1; }
+
+  template <bool Fast> const float* run(const float* x, int batch, float* ws) const noexcept {
+    start(x, batch, ws);
+    for (int s = 0; s < wavefronts(); ++s) wavefront<Fast>(s, batch, ws);
+    return output(batch, ws);
+  }
+
+  template <bool Fast>
+  static std::pair<const float*, const float*>
+  run_pair(const RecurrentStack& a, const float* xa, float* wa, const RecurrentStack& b,
+           const float* xb, float* wb, int batch) noexcept {
+    a.start(xa, batch, wa);
+    b.start(xb, batch, wb);
+    for (int s = 0; s < std::max(a.wavefronts(), b.wavefronts()); ++s) {
+      if (s < a.wavefronts()) a.template wavefront<Fast>(s, batch, wa);
+      if (s < b.wavefronts()) b.template wavefront<Fast>(s, batch, wb);
+    }
+    return {a.output(batch, wa), b.output(batch, wb)};
   }
 
   int input_ = 0, hidden_ = 0, steps_ = 0, hp_ = 0;

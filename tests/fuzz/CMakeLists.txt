@@ -14,6 +14,9 @@ function(frethand_add_fuzzer name)
   frethand_warnings(${target})
 endfunction()
 
+# The neural runtime's model file loader (issue 5).
+frethand_add_fuzzer(model_file fuzz_model_file.cpp LIBS frethand::frethand)
+
 if(TARGET frethand_io)
   # The reader fuzzers reach the private headers of src/io (formats.hpp, zip.hpp, gpif.hpp).
   include_directories(${PROJECT_SOURCE_DIR}/src/io)

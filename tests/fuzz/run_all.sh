@@ -31,6 +31,7 @@ declare -A seeds=(
   [gpx]="$shared/corpus/guitarpro/gpx"
   [gp7]="$shared/corpus/guitarpro/gp"
   [gpif]="gpif-from:$shared/corpus/guitarpro/gp"
+  [model_file]="tests/fixtures/nn"
 )
 
 seed() { # seed TARGET_DIR SPEC...

@@ -7,8 +7,9 @@
 // <time-modification>. Each measure lasts its time signature (4/4 if none), as alphaTab lays bars;
 // an implicit (pickup) measure lasts what it holds. Tempo from <sound tempo> (or <metronome>),
 // stepwise at its position. Repeats are not expanded (each measure once, in written order).
-// Grace notes take a 32nd note of time just before their principal note (not timed by alphaTab
-// in the corpus; see docs/reader_differences.md).
+// Grace notes as alphaTab times them: one grace note lasts a 32nd, two a 64th each, three or
+// more a 128th each; <grace/> plays on the beat (delaying and shortening its principal note),
+// <grace slash="yes"/> or make-time before it (shortening the beat before in the same voice).
 #include "errors.hpp"
 #include "formats.hpp"
 #include "text.hpp"
@@ -29,7 +30,6 @@ constexpr int kMaxStrings = 16;
 constexpr int kMaxFret = 99;
 constexpr double kMaxDivisions = 1e6;
 constexpr double kMaxQuarters = 1e7; // ~ 58 days at 120 BPM: beyond any real score
-constexpr double kGraceQuarters = 0.125;
 
 class Doc {
 public:
@@ -253,19 +253,53 @@ private:
     return q;
   }
 
-  void read_note(const pugi::xml_node& n) {
-    const bool grace = static_cast<bool>(n.child("grace"));
-    const bool chord = static_cast<bool>(n.child("chord"));
-    double length = 0;
-    if (!grace) length = n.child("duration") ? duration_of(n) : typed_quarters(n);
-    double start = chord ? last_start_ : cursor_;
-    if (!chord) {
-      last_start_ = cursor_;
-      cursor_ += length;
+  // Places the pending grace notes before the principal beat that starts at `principal`
+  // (absolute quarters) in `voice`; returns how much later the principal beat starts.
+  double place_graces(int voice, double principal) {
+    if (grace_.beats.empty()) return 0;
+    const double n = static_cast<double>(grace_.beats.size());
+    const double each = n == 1 ? 1.0 / 8 : n == 2 ? 1.0 / 16 : 1.0 / 32;
+    double at = grace_.before_beat ? principal - n * each : principal;
+    for (const auto& beat : grace_.beats) {
+      for (const std::size_t i : beat) {
+        out_[i].start_q = at;
+        out_[i].end_q = at + each;
+      }
+      at += each;
     }
+    if (grace_.before_beat)
+      for (const std::size_t i : last_beat_[voice]) out_[i].end_q -= n * each;
+    const double shift = grace_.before_beat ? 0.0 : n * each;
+    grace_ = GraceGroup{};
+    return shift;
+  }
+
+  void read_note(const pugi::xml_node& n) {
+    const pugi::xml_node grace_node = n.child("grace");
+    const bool grace = static_cast<bool>(grace_node);
+    const bool chord = static_cast<bool>(n.child("chord"));
+    int voice = 0;
+    if (const pugi::xml_node v = n.child("voice"))
+      voice = static_cast<int>(parse_int(v.child_value(), 1, 1000).value_or(1)) - 1;
+    double length = 0, start = cursor_;
     if (grace) {
-      length = kGraceQuarters;
-      start = std::max(0.0, measure_start_ + start - kGraceQuarters) - measure_start_;
+      if (!chord || grace_.beats.empty()) {
+        if (grace_.beats.empty())
+          grace_.before_beat = std::strcmp(grace_node.attribute("slash").value(), "yes") == 0 ||
+                               grace_node.attribute("make-time");
+        grace_.beats.emplace_back();
+      }
+    } else {
+      length = n.child("duration") ? duration_of(n) : typed_quarters(n);
+      start = chord ? last_start_ : cursor_;
+      if (!chord) {
+        last_start_ = cursor_;
+        cursor_ += length;
+        beat_offset_ = place_graces(voice, measure_start_ + start);
+        last_beat_[voice].clear();
+      }
+      start += beat_offset_;
+      length = std::max(0.0, length - beat_offset_);
     }
     if (n.child("rest") || n.child("cue")) return;
 
@@ -286,8 +320,7 @@ private:
     note.string = static_cast<int>(doc_.integer(string_node, 1, strings, "<string>"));
     note.fret = static_cast<int>(doc_.integer(fret_node, 0, kMaxFret, "<fret>"));
     note.track = track_;
-    if (const pugi::xml_node v = n.child("voice"))
-      note.voice = static_cast<int>(parse_int(v.child_value(), 1, 1000).value_or(1)) - 1;
+    note.voice = voice;
     p.start_q = measure_start_ + start;
     p.end_q = p.start_q + length;
     read_techniques(n, notations, technical, note, grace);
@@ -302,17 +335,24 @@ private:
       tie_start |= std::strcmp(t.attribute("type").value(), "start") == 0;
       tie_stop |= std::strcmp(t.attribute("type").value(), "stop") == 0;
     }
+    if (grace) {
+      grace_.beats.back().push_back(out_.size());
+      out_.push_back(std::move(p));
+      return;
+    }
     if (tie_stop) {
       const auto open = open_ties_.find(key);
       if (open != open_ties_.end()) {
         PendingNote& origin = out_[open->second];
         origin.end_q = std::max(origin.end_q, p.end_q);
         origin.note.techniques |= Technique::tie_origin;
+        last_beat_[voice].push_back(open->second);
         if (!tie_start) open_ties_.erase(open);
         return;
       }
     }
     if (tie_start) open_ties_[key] = out_.size();
+    last_beat_[voice].push_back(out_.size());
     out_.push_back(std::move(p));
   }
 
@@ -384,6 +424,12 @@ private:
   double measure_start_ = 0; // quarters
   double cursor_ = 0;        // quarters from the measure start
   double last_start_ = 0;    // start of the previous non-chord note (for <chord/>)
+  double beat_offset_ = 0;   // on-beat grace time taken from the current beat
+  struct GraceGroup {
+    bool before_beat = false;
+    std::vector<std::vector<std::size_t>> beats; // indices into out_, one list per grace beat
+  } grace_;
+  std::map<int, std::vector<std::size_t>> last_beat_; // voice → notes of its last beat
 };
 
 Score read_document(const Doc& doc, const ReadOptions& options) {

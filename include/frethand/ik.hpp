@@ -185,24 +185,35 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
   if (search == IkSearch::closest && seed_err2[best] > tolerance * tolerance) {
     // Slots 2..4 hold the three best grid cells, sorted.
     for (; seeds < max_seeds; ++seeds) seed_err2[seeds] = 1e300;
+    // The grid's tips, built up axis by axis (R = Rx(twist) Ry(ab) Rz(fl)): a few dozen
+    // sin/cos instead of a few thousand.
     constexpr int grid = 6;
-    for (int a = 0; a < grid; ++a)
+    double g[3][grid];
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < grid; ++k) g[i][k] = box.lo[i] + (box.hi[i] - box.lo[i]) * k / (grid - 1);
+    const Mat3 twist_rotation = axis_rotation(0, twist);
+    Vec3 bent[grid][grid]; // [fl][pip]: Rz(fl) * planar(pip)
+    for (int c = 0; c < grid; ++c) {
+      const Vec3 planar_c = detail::planar_tip(s, finger, g[2][c]);
+      for (int b = 0; b < grid; ++b) bent[b][c] = axis_rotation(2, g[1][b]) * planar_c;
+    }
+    for (int a = 0; a < grid; ++a) {
+      const Mat3 r = twist_rotation * axis_rotation(1, g[0][a]);
       for (int b = 0; b < grid; ++b)
         for (int c = 0; c < grid; ++c) {
-          const int idx[3] = {a, b, c};
-          double g[3];
-          for (int i = 0; i < 3; ++i)
-            g[i] = box.lo[i] + (box.hi[i] - box.lo[i]) * idx[i] / (grid - 1);
-          const Vec3 rg = residual(g);
+          const Vec3 rg = r * bent[b][c] - u0;
           const double e2 = glm::dot(rg, rg);
           if (e2 >= seed_err2[max_seeds - 1]) continue;
-          std::copy(g, g + 3, seed[max_seeds - 1]);
+          seed[max_seeds - 1][0] = g[0][a];
+          seed[max_seeds - 1][1] = g[1][b];
+          seed[max_seeds - 1][2] = g[2][c];
           seed_err2[max_seeds - 1] = e2;
           for (int k = max_seeds - 1; k > 2 && seed_err2[k] < seed_err2[k - 1]; --k) {
             std::swap(seed_err2[k], seed_err2[k - 1]);
             std::swap(seed[k], seed[k - 1]);
           }
         }
+    }
     for (int k = 0; k < seeds; ++k) seed_err2[k] = refine(seed[k]);
     for (int k = 0; k < seeds; ++k)
       if (seed_err2[k] < seed_err2[best]) best = k;

@@ -30,7 +30,7 @@ inline FingerIkResult place_fingertip(const HandSkeleton& hand, const Fretboard&
                                       Vec3 target) {
   FingerIkResult r = solve_finger_ik(hand, limits, pose, finger, target);
   for (int retry = 0; retry < 4; ++retry) {
-    const double pen = finger_penetration(forward_kinematics(hand, pose), board, hand, {}, finger);
+    const double pen = finger_penetration(pose, finger, board, hand);
     if (pen < 1e-4) break;
     target.y += pen + 0.002;
     r = solve_finger_ik(hand, limits, pose, finger, target);
@@ -119,7 +119,7 @@ public:
         const bool on_wrong_string = cell.string != 0 && cell.fret != 0 && tip[f].y < clear;
         if (on_wrong_string)
           target.y = clear;
-        else if (finger_penetration(predicted, board, hand, {}, f) < 1e-4)
+        else if (finger_penetration(pose, f, board, hand) < 1e-4)
           continue;
       }
       const FingerIkResult r = place_fingertip(hand, board, limits, out, f, target);

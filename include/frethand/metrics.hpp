@@ -15,6 +15,7 @@
 #include <frethand/hand.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 
 namespace frethand {
@@ -64,26 +65,42 @@ inline FretSet detect_contacts(const HandFrames& frames, const Fretboard& board,
   return contacts;
 }
 
-// Deepest intrusion of a finger into the neck, metres (0 if none): the pad (a sphere of the pad
-// radius round the tip joint) and points along every finger bone (neck_depth).
-// `only_finger` 1..4 checks one finger, 0 all of index..little.
+// Deepest intrusion of one finger into the neck, metres (0 if none), from its MCP, PIP, DIP and
+// tip positions: points along every bone and the pad (a sphere of the pad radius round the tip).
+inline double chain_penetration(const std::array<Vec3, 4>& joints, const Fretboard& board,
+                                const HandSkeleton& hand, const ContactOptions& opt = {}) {
+  double deepest = 0.0;
+  for (int seg = 0; seg < 3; ++seg)
+    for (int k = 0; k <= 4; ++k)
+      deepest =
+          std::max(deepest, neck_depth(joints[seg] + (joints[seg + 1] - joints[seg]) * (k / 4.0),
+                                       board, opt));
+  return std::max(deepest, neck_depth(joints[3] - Vec3(0, hand.pad_radius, 0), board, opt));
+}
+
+// The deepest of index..little of a posed hand.
 inline double finger_penetration(const HandFrames& frames, const Fretboard& board,
-                                 const HandSkeleton& hand, const ContactOptions& opt = {},
-                                 int only_finger = 0) {
+                                 const HandSkeleton& hand, const ContactOptions& opt = {}) {
   double deepest = 0.0;
   for (int f = 1; f <= kFingerCount; ++f) {
-    if (only_finger != 0 && f != only_finger) continue;
-    for (int seg = 0; seg < 3; ++seg) {
-      const Vec3 a = frames.position[finger_joint(f, seg)];
-      const Vec3 b = frames.position[finger_joint(f, seg + 1)];
-      for (int k = 0; k <= 4; ++k)
-        deepest = std::max(deepest, neck_depth(a + (b - a) * (k / 4.0), board, opt));
-    }
-    // The pad's lowest point.
-    const Vec3 pad_bottom = frames.position[fingertip_joint(f)] - Vec3(0, hand.pad_radius, 0);
-    deepest = std::max(deepest, neck_depth(pad_bottom, board, opt));
+    const std::array<Vec3, 4> joints = {
+        frames.position[finger_joint(f, 0)], frames.position[finger_joint(f, 1)],
+        frames.position[finger_joint(f, 2)], frames.position[finger_joint(f, 3)]};
+    deepest = std::max(deepest, chain_penetration(joints, board, hand, opt));
   }
   return deepest;
+}
+
+// One finger of a pose, without the whole-hand FK (the IK loops call this per finger).
+inline double finger_penetration(const Pose& pose, int finger, const Fretboard& board,
+                                 const HandSkeleton& hand, const ContactOptions& opt = {}) {
+  const Mat3 r = euler_to_matrix(euler_at(pose, pose_index::wrist_rotation));
+  const Vec3 w = wrist_position(pose);
+  const FingerChain c = finger_chain(hand, finger, euler_at(pose, pose_index::mcp(finger)),
+                                     pose[pose_index::pip(finger)], pose[pose_index::dip(finger)]);
+  std::array<Vec3, 4> joints;
+  for (int k = 0; k < 4; ++k) joints[k] = w + r * c.position[k];
+  return chain_penetration(joints, board, hand, opt);
 }
 
 struct FrameCounts {

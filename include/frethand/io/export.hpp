@@ -1,11 +1,13 @@
 // Exporters (frethand::io): animation out of frethand. One function per format.
 #pragma once
 
+#include <frethand/engine_skeleton.hpp>
 #include <frethand/fretboard.hpp>
 #include <frethand/hand.hpp>
 #include <frethand/score.hpp>
 
 #include <ostream>
+#include <string>
 #include <vector>
 
 namespace frethand::io {
@@ -15,5 +17,34 @@ namespace frethand::io {
 //   | goal fret per string 1..6 (0 = none) | contacted fret per string 1..6 (metrics.hpp)
 void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, const Score& score,
                const Fretboard& board, const HandSkeleton& hand);
+
+// Options of the animation exporters (BVH, glTF). Both write the engine frame of
+// engine_skeleton.hpp (the fretboard frame mirrored to a right-handed one) with a root joint
+// "neck" at the origin; docs/skeleton.md describes hierarchy, rest pose, channels and markers.
+struct AnimationExportOptions {
+  SkeletonNaming naming = SkeletonNaming::frethand;
+  // BVH: length unit, e.g. 100 for tools that expect centimetres.
+  double bvh_units_per_metre = 1.0;
+  // glTF: STEP instead of LINEAR samplers for the joints (markers are always STEP).
+  bool gltf_step = false;
+  bool gltf_hand_mesh = true;      // boxes per bone, skinned
+  bool gltf_fretboard_mesh = true; // board slab, fret wires, strings
+  bool gltf_markers = true;        // per-string goal and contact spheres, animated
+};
+
+// BVH: ROOT neck (6 channels, always zero), wrist (position + rotation), every other joint
+// rotation only, Euler channels "Xrotation Yrotation Zrotation" in degrees. Throws
+// std::invalid_argument for fps <= 0, no poses or a non-finite pose value.
+void write_bvh(std::ostream& out, const std::vector<Pose>& poses, double fps,
+               const HandSkeleton& hand, const AnimationExportOptions& options = {});
+
+// glTF 2.0: PATH ending in .gltf (JSON + PATH's stem .bin beside it) or .glb (one binary file).
+// Nodes + skin for the 21 joints, one animation (wrist translation, every joint's rotation, and
+// the markers' translation/scale at the frame times). Throws std::invalid_argument for bad
+// arguments (as write_bvh, or another extension) and std::runtime_error when a file cannot be
+// written.
+void write_gltf(const std::string& path, const std::vector<Pose>& poses, double fps,
+                const Score& score, const Fretboard& board, const HandSkeleton& hand,
+                const AnimationExportOptions& options = {});
 
 } // namespace frethand::io

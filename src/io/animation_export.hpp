@@ -1,0 +1,25 @@
+// What the BVH and glTF exporters share beyond engine_skeleton.hpp: argument checks.
+#pragma once
+
+#include <frethand/hand.hpp>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace frethand::io::detail {
+
+// Malformed exporter input is a clear error: engines would read NaN as garbage or reject it.
+inline void check_animation_input(const std::vector<Pose>& poses, double fps, const char* who) {
+  if (!(fps > 0) || !std::isfinite(fps))
+    throw std::invalid_argument(std::string(who) + ": fps must be a positive number");
+  if (poses.empty()) throw std::invalid_argument(std::string(who) + ": no poses to export");
+  for (std::size_t k = 0; k < poses.size(); ++k)
+    for (int i = 0; i < kPoseSize; ++i)
+      if (!std::isfinite(poses[k][i]))
+        throw std::invalid_argument(std::string(who) + ": pose value " + std::to_string(i) +
+                                    " of frame " + std::to_string(k) + " is not finite");
+}
+
+} // namespace frethand::io::detail

@@ -1,0 +1,123 @@
+// BVH exporter: the fretting hand under a root "neck" joint (docs/skeleton.md).
+#include "animation_export.hpp"
+
+#include <frethand/engine_skeleton.hpp>
+#include <frethand/io/export.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace frethand::io {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / kPi;
+
+// The Euler XYZ triple of a rotation closest to the previous frame's: (a, b, c) and
+// (a + pi, pi - b, c + pi) are the same rotation, and each angle may move by 2 pi. BVH players
+// interpolate the numbers, so a jump from +179 to -179 degrees would spin the joint.
+Vec3 continuous_euler(const Mat3& r, const Vec3& previous) {
+  const Vec3 e = matrix_to_euler(r);
+  const Vec3 candidates[2] = {e, Vec3(e.x + kPi, kPi - e.y, e.z + kPi)};
+  Vec3 best{};
+  double best_distance = -1;
+  for (Vec3 c : candidates) {
+    for (int i = 0; i < 3; ++i) c[i] += 2 * kPi * std::round((previous[i] - c[i]) / (2 * kPi));
+    const Vec3 d = c - previous;
+    const double distance = glm::dot(d, d);
+    if (best_distance < 0 || distance < best_distance) best = c, best_distance = distance;
+  }
+  return best;
+}
+
+class BvhWriter {
+public:
+  BvhWriter(std::ostream& out, const HandSkeleton& hand, const AnimationExportOptions& options)
+      : out_(out), options_(options), offsets_(engine_bone_offsets(hand)),
+        pad_end_(hand.pad_radius * options.bvh_units_per_metre) {}
+
+  void hierarchy() {
+    out_ << "HIERARCHY\nROOT " << kNeckJointName << "\n{\n";
+    line(1, "OFFSET 0.000000 0.000000 0.000000");
+    line(1, "CHANNELS 6 Xposition Yposition Zposition Xrotation Yrotation Zrotation");
+    joint(wrist, 1);
+    out_ << "}\n";
+  }
+
+  void motion(const std::vector<Pose>& poses, double fps, const HandSkeleton& hand) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", 1.0 / fps);
+    out_ << "MOTION\nFrames: " << poses.size() << "\nFrame Time: " << buf << '\n';
+    std::array<Vec3, kJointCount> previous{};
+    for (const Pose& p : poses) {
+      const EngineLocalPose local = engine_local_pose(forward_kinematics(hand, p), offsets_);
+      out_ << "0 0 0 0 0 0"; // the neck
+      const Vec3 w = local.translation[wrist] * options_.bvh_units_per_metre;
+      number(w.x), number(w.y), number(w.z);
+      for (int j = 0; j < kJointCount; ++j) {
+        previous[j] = continuous_euler(local.rotation[j], previous[j]);
+        for (int i = 0; i < 3; ++i) number(previous[j][i] * kRadToDeg);
+      }
+      out_ << '\n';
+    }
+  }
+
+private:
+  void line(int depth, const std::string& text) {
+    out_ << std::string(2 * depth, ' ') << text << '\n';
+  }
+  // Six decimals; values that round to zero print as 0.000000, not -0.000000.
+  static double tidy(double v) { return std::abs(v) < 5e-7 ? 0.0 : v; }
+  void offset(int depth, const Vec3& v) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "OFFSET %.6f %.6f %.6f", tidy(v.x), tidy(v.y), tidy(v.z));
+    line(depth, buf);
+  }
+  void number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, " %.6f", tidy(v));
+    out_ << buf;
+  }
+
+  // Joints are written depth-first in Joint order, which is also the MOTION column order.
+  void joint(int j, int depth) {
+    line(depth, std::string("JOINT ") + joint_name(j, options_.naming));
+    line(depth, "{");
+    offset(depth + 1, offsets_[j] * options_.bvh_units_per_metre);
+    line(depth + 1, j == wrist ? "CHANNELS 6 Xposition Yposition Zposition Xrotation Yrotation "
+                                 "Zrotation"
+                               : "CHANNELS 3 Xrotation Yrotation Zrotation");
+    bool leaf = true;
+    for (int c = j + 1; c < kJointCount; ++c)
+      if (kParent[c] == j) joint(c, depth + 1), leaf = false;
+    if (leaf) {
+      // The fingertip pad's far end: the tip joint is the pad centre (hand.hpp).
+      line(depth + 1, "End Site");
+      line(depth + 1, "{");
+      offset(depth + 2, Vec3(pad_end_, 0, 0));
+      line(depth + 1, "}");
+    }
+    line(depth, "}");
+  }
+
+  std::ostream& out_;
+  const AnimationExportOptions& options_;
+  std::array<Vec3, kJointCount> offsets_;
+  double pad_end_;
+};
+
+} // namespace
+
+void write_bvh(std::ostream& out, const std::vector<Pose>& poses, double fps,
+               const HandSkeleton& hand, const AnimationExportOptions& options) {
+  detail::check_animation_input(poses, fps, "write_bvh");
+  if (!(options.bvh_units_per_metre > 0) || !std::isfinite(options.bvh_units_per_metre))
+    throw std::invalid_argument("write_bvh: bvh_units_per_metre must be a positive number");
+  BvhWriter writer(out, hand, options);
+  writer.hierarchy();
+  writer.motion(poses, fps, hand);
+}
+
+} // namespace frethand::io

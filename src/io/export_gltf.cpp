@@ -1,0 +1,739 @@
+// glTF 2.0 exporter (.gltf + .bin, .glb): skeleton nodes + skin, one animation, optional hand
+// and fretboard meshes, per-string goal/contact marker nodes (docs/skeleton.md).
+#include "animation_export.hpp"
+
+#include <frethand/engine_skeleton.hpp>
+#include <frethand/goals.hpp>
+#include <frethand/io/export.hpp>
+#include <frethand/metrics.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace frethand::io {
+
+namespace {
+
+// glTF enums (glTF 2.0 §5).
+constexpr int kFloat = 5126, kUnsignedByte = 5121, kUnsignedShort = 5123, kUnsignedInt = 5125;
+constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
+constexpr int kModeLines = 1, kModeTriangles = 4;
+
+// A streaming JSON writer: enough for glTF (objects, arrays, strings, numbers, booleans).
+class JsonWriter {
+public:
+  void begin_object() { open('{'); }
+  void end_object() { close('}'); }
+  void begin_array() { open('['); }
+  void end_array() { close(']'); }
+  void key(const char* k) {
+    separate();
+    string(k);
+    text_ += ':';
+    after_key_ = true;
+  }
+  void value(const std::string& s) {
+    separate();
+    string(s);
+  }
+  void value(const char* s) { value(std::string(s)); }
+  void value(bool b) {
+    separate();
+    text_ += b ? "true" : "false";
+  }
+  void value(int v) { integer(static_cast<long long>(v)); }
+  void value(std::size_t v) { integer(static_cast<long long>(v)); }
+  // %.17g: min/max bounds must equal the stored float values exactly (the validator checks).
+  void value(double v) {
+    separate();
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    text_ += buf;
+  }
+  template <class T> void numbers(const T& values) {
+    begin_array();
+    for (double v : values) value(v);
+    end_array();
+  }
+  template <class V> void field(const char* k, const V& v) { key(k), value(v); }
+  // "k": {...} with body() writing the members.
+  template <class F> void object(const char* k, F body) {
+    key(k);
+    begin_object();
+    body();
+    end_object();
+  }
+  // "k": [{...}, ...] with one object per item, each(item) writing its members.
+  template <class Items, class F> void objects(const char* k, const Items& items, F each) {
+    key(k);
+    begin_array();
+    for (const auto& item : items) {
+      begin_object();
+      each(item);
+      end_object();
+    }
+    end_array();
+  }
+  const std::string& text() const { return text_; }
+
+private:
+  void integer(long long v) {
+    separate();
+    text_ += std::to_string(v);
+  }
+  void separate() {
+    if (after_key_) {
+      after_key_ = false;
+      return;
+    }
+    if (!first_.empty()) {
+      if (!first_.back()) text_ += ',';
+      first_.back() = false;
+    }
+  }
+  void open(char c) {
+    separate();
+    text_ += c;
+    first_.push_back(true);
+  }
+  void close(char c) {
+    text_ += c;
+    first_.pop_back();
+  }
+  void string(const std::string& s) {
+    text_ += '"';
+    for (const char ch : s) {
+      const auto u = static_cast<unsigned char>(ch);
+      if (ch == '"' || ch == '\\') {
+        text_ += '\\';
+        text_ += ch;
+      } else if (u < 0x20) {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\u%04x", u);
+        text_ += buf;
+      } else {
+        text_ += ch;
+      }
+    }
+    text_ += '"';
+  }
+  std::string text_;
+  std::vector<bool> first_;
+  bool after_key_ = false;
+};
+
+struct BufferView {
+  std::size_t offset = 0, length = 0;
+  int target = 0; // 0: none (animation and skin data)
+};
+struct Accessor {
+  int view = 0;
+  int component_type = kFloat;
+  std::size_t count = 0;
+  const char* type = "SCALAR";
+  std::vector<double> min, max; // empty: not written
+};
+struct Primitive {
+  std::vector<std::pair<const char*, int>> attributes;
+  int indices = -1;
+  int material = -1;
+  int mode = kModeTriangles;
+};
+struct Material {
+  const char* name;
+  std::array<double, 4> color;
+  double metallic, roughness;
+  bool blend;
+};
+struct Node {
+  std::string name;
+  std::vector<int> children;
+  Vec3 translation{0.0};
+  Quat rotation{1, 0, 0, 0};
+  Vec3 scale{1.0};
+  int mesh = -1, skin = -1;
+};
+struct Sampler {
+  int input, output;
+  const char* interpolation;
+};
+struct Channel {
+  int sampler, node;
+  const char* path;
+};
+
+// Triangles of a closed convex shape, each wound counter-clockwise seen from outside (glTF's
+// front face), i.e. its normal points away from a point inside the shape.
+struct TriangleMesh {
+  std::vector<Vec3> positions;
+  std::vector<std::uint32_t> indices;
+  void triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, const Vec3& inside) {
+    const Vec3 n = glm::cross(positions[b] - positions[a], positions[c] - positions[a]);
+    if (glm::dot(n, positions[a] - inside) < 0) std::swap(b, c);
+    indices.insert(indices.end(), {a, b, c});
+  }
+  // corner[i]: bit 0, 1, 2 of i choose the end along the box's first, second, third edge.
+  void box(const std::array<Vec3, 8>& corner) {
+    const auto base = static_cast<std::uint32_t>(positions.size());
+    Vec3 centre(0.0);
+    for (const Vec3& c : corner) positions.push_back(c), centre += c / 8.0;
+    for (int axis = 0; axis < 3; ++axis)
+      for (int side = 0; side < 2; ++side) {
+        const int b = 1 << ((axis + 1) % 3), c = 1 << ((axis + 2) % 3), a = side << axis;
+        const std::uint32_t q[4] = {base + a, base + (a | b), base + (a | b | c), base + (a | c)};
+        triangle(q[0], q[1], q[2], centre);
+        triangle(q[0], q[2], q[3], centre);
+      }
+  }
+};
+
+TriangleMesh uv_sphere(double radius) {
+  constexpr int rings = 6, segments = 10;
+  TriangleMesh m;
+  m.positions.push_back(Vec3(0, radius, 0));
+  for (int r = 1; r < rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      const double polar = kPi * r / rings, azimuth = 2 * kPi * s / segments;
+      m.positions.push_back(radius * Vec3(std::sin(polar) * std::cos(azimuth), std::cos(polar),
+                                          std::sin(polar) * std::sin(azimuth)));
+    }
+  m.positions.push_back(Vec3(0, -radius, 0));
+  const auto ring = [&](int r, int s) {
+    return static_cast<std::uint32_t>(1 + (r - 1) * segments + (s % segments));
+  };
+  const auto bottom = static_cast<std::uint32_t>(m.positions.size() - 1);
+  const Vec3 centre(0.0);
+  for (int s = 0; s < segments; ++s) {
+    m.triangle(0, ring(1, s), ring(1, s + 1), centre);
+    m.triangle(bottom, ring(rings - 1, s), ring(rings - 1, s + 1), centre);
+    for (int r = 1; r + 1 < rings; ++r) {
+      m.triangle(ring(r, s), ring(r + 1, s), ring(r + 1, s + 1), centre);
+      m.triangle(ring(r, s), ring(r + 1, s + 1), ring(r, s + 1), centre);
+    }
+  }
+  return m;
+}
+
+void put_u32(std::vector<unsigned char>& out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<unsigned char>(v >> (8 * i)));
+}
+void put_f32(std::vector<unsigned char>& out, float f) {
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &f, sizeof bits);
+  put_u32(out, bits); // glTF is little-endian whatever the host is
+}
+
+// Everything of one glTF asset, then its JSON and binary buffer.
+class GltfBuilder {
+public:
+  GltfBuilder(const std::vector<Pose>& poses, double fps, const Score& score,
+              const Fretboard& board, const HandSkeleton& hand,
+              const AnimationExportOptions& options)
+      : poses_(poses), fps_(fps), score_(score), board_(board), hand_(hand), options_(options),
+        offsets_(engine_bone_offsets(hand)) {}
+
+  void build() {
+    nodes_.push_back(Node{kNeckJointName, {}, Vec3(0.0), Quat(1, 0, 0, 0), Vec3(1.0), -1, -1});
+    skeleton();
+    nodes_[0].children.push_back(joint_node(wrist));
+    if (options_.gltf_fretboard_mesh) fretboard();
+    animation();
+    if (options_.gltf_hand_mesh) hand_mesh();
+  }
+
+  std::string json(const std::string& buffer_uri) const;
+  const std::vector<unsigned char>& bin() const { return bin_; }
+
+private:
+  static int joint_node(int joint) { return 1 + joint; }
+
+  // ---- binary data ----
+  int view(const std::vector<unsigned char>& bytes, int target) {
+    while (bin_.size() % 4) bin_.push_back(0); // every accessor's data 4-byte aligned
+    views_.push_back(BufferView{bin_.size(), bytes.size(), target});
+    bin_.insert(bin_.end(), bytes.begin(), bytes.end());
+    return static_cast<int>(views_.size() - 1);
+  }
+  int accessor(Accessor a) {
+    accessors_.push_back(std::move(a));
+    return static_cast<int>(accessors_.size() - 1);
+  }
+  // Floats of `components` per element; bounds (of the stored floats) when asked.
+  int floats(const std::vector<double>& values, int components, const char* type, int target,
+             bool bounds) {
+    std::vector<unsigned char> bytes;
+    std::vector<double> lo(bounds ? components : 0, 0.0), hi(lo);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      const float f = static_cast<float>(values[i]);
+      put_f32(bytes, f);
+      if (!bounds) continue;
+      const std::size_t c = i % components;
+      if (i < static_cast<std::size_t>(components) || f < lo[c]) lo[c] = f;
+      if (i < static_cast<std::size_t>(components) || f > hi[c]) hi[c] = f;
+    }
+    return accessor(Accessor{view(bytes, target), kFloat, values.size() / components, type,
+                             std::move(lo), std::move(hi)});
+  }
+  int vec3s(const std::vector<Vec3>& v, int target, bool bounds) {
+    std::vector<double> flat;
+    for (const Vec3& p : v) flat.insert(flat.end(), {p.x, p.y, p.z});
+    return floats(flat, 3, "VEC3", target, bounds);
+  }
+  int indices(const std::vector<std::uint32_t>& idx) {
+    std::vector<unsigned char> bytes;
+    for (std::uint32_t i : idx) put_u32(bytes, i);
+    return accessor(
+        Accessor{view(bytes, kElementArrayBuffer), kUnsignedInt, idx.size(), "SCALAR", {}, {}});
+  }
+  int material(const Material& m) {
+    materials_.push_back(m);
+    return static_cast<int>(materials_.size() - 1);
+  }
+  int mesh(const char* name, std::vector<Primitive> primitives) {
+    meshes_.push_back({name, std::move(primitives)});
+    return static_cast<int>(meshes_.size() - 1);
+  }
+  Primitive triangles(const TriangleMesh& m, int mat) {
+    Primitive p;
+    p.attributes.push_back({"POSITION", vec3s(m.positions, kArrayBuffer, true)});
+    p.indices = indices(m.indices);
+    p.material = mat;
+    return p;
+  }
+
+  // ---- skeleton: joint nodes in the bind pose, inverse bind matrices ----
+  // The bind (and static node) pose: rest_pose()'s wrist placement, every finger angle zero
+  // (straight fingers, the thumb on its rest frame).
+  static Pose bind_pose() {
+    const Pose rest = rest_pose();
+    Pose p{};
+    for (int i = 0; i < 6; ++i) p[i] = rest[i];
+    return p;
+  }
+
+  void skeleton() {
+    const HandFrames bind = forward_kinematics(hand_, bind_pose());
+    const EngineLocalPose local = engine_local_pose(bind, offsets_);
+    std::vector<double> ibm;
+    for (int j = 0; j < kJointCount; ++j) {
+      Node n;
+      n.name = joint_name(j, options_.naming);
+      n.translation = local.translation[j];
+      n.rotation = matrix_to_quat(local.rotation[j]);
+      for (int c = j + 1; c < kJointCount; ++c)
+        if (kParent[c] == j) n.children.push_back(joint_node(c));
+      nodes_.push_back(n);
+      // Inverse of the joint's world transform [R p; 0 1] is [R^T  -R^T p; 0 1].
+      bind_rotation_[j] = mirror_to_engine(bind.rotation[j]);
+      bind_position_[j] = mirror_to_engine(bind.position[j]);
+      const Mat3 rt = glm::transpose(bind_rotation_[j]);
+      const Vec3 t = -(rt * bind_position_[j]);
+      for (int col = 0; col < 3; ++col)
+        ibm.insert(ibm.end(), {rt[col][0], rt[col][1], rt[col][2], 0.0});
+      ibm.insert(ibm.end(), {t.x, t.y, t.z, 1.0});
+    }
+    inverse_bind_ = floats(ibm, 16, "MAT4", 0, false);
+  }
+
+  // ---- meshes ----
+  void hand_mesh() {
+    const double k = hand_.hand_length / 0.193;
+    TriangleMesh m;
+    std::vector<int> bone_of_vertex;
+    const auto bind_box = [&](int joint, const Vec3& from, const Vec3& to, double half_v,
+                              double half_w) {
+      // A box round the segment from..to (joint frame), half widths along two perpendiculars.
+      const Vec3 u = glm::normalize(to - from);
+      const Vec3 helper = std::abs(u.y) < 0.9 ? Vec3(0, 1, 0) : Vec3(0, 0, 1);
+      const Vec3 w = glm::normalize(glm::cross(u, helper)), v = glm::cross(w, u);
+      std::array<Vec3, 8> corner;
+      for (int i = 0; i < 8; ++i) {
+        const Vec3 local =
+            (i & 1 ? to : from) + (i & 2 ? half_v : -half_v) * v + (i & 4 ? half_w : -half_w) * w;
+        corner[i] = bind_rotation_[joint] * local + bind_position_[joint];
+      }
+      m.box(corner);
+      bone_of_vertex.resize(m.positions.size(), joint);
+    };
+    // Palm: wrist to knuckles, as wide as the knuckle row.
+    double front = 0, side_lo = 0, side_hi = 0;
+    for (int f = 1; f <= kFingerCount; ++f) {
+      const Vec3 o = offsets_[finger_joint(f, 0)];
+      front = std::max(front, o.x);
+      side_lo = std::min(side_lo, o.z), side_hi = std::max(side_hi, o.z);
+    }
+    const double margin = 0.009 * k;
+    bind_box(wrist, Vec3(-margin, 0, 0.5 * (side_lo + side_hi)),
+             Vec3(front, 0, 0.5 * (side_lo + side_hi)), 0.011 * k,
+             0.5 * (side_hi - side_lo) + margin);
+    // Fingers and thumb: one box per bone, on the joint the bone starts at.
+    for (int j = 0; j < kJointCount; ++j) {
+      const int parent = kParent[j];
+      if (j == wrist || parent == wrist) continue;
+      const bool tip = (j == thumb_tip) || (j >= index_mcp && (j - index_mcp) % 4 == 3);
+      const int segment = j <= thumb_tip ? j - thumb_cmc : (j - index_mcp) % 4;
+      const double half = (j <= thumb_tip ? 0.0095 : 0.0085 - 0.0008 * segment) * k;
+      const Vec3 end =
+          offsets_[j] + (tip ? glm::normalize(offsets_[j]) * hand_.pad_radius : Vec3(0.0));
+      bind_box(parent, Vec3(0.0), end, half, half);
+    }
+    std::vector<unsigned char> joints;
+    std::vector<double> weights;
+    for (int b : bone_of_vertex) {
+      joints.insert(joints.end(), {static_cast<unsigned char>(b), 0, 0, 0});
+      weights.insert(weights.end(), {1.0, 0.0, 0.0, 0.0});
+    }
+    Primitive p = triangles(m, material({"skin", {0.87, 0.67, 0.55, 1}, 0.0, 0.7, false}));
+    p.attributes.push_back(
+        {"JOINTS_0",
+         accessor(Accessor{
+             view(joints, kArrayBuffer), kUnsignedByte, bone_of_vertex.size(), "VEC4", {}, {}})});
+    p.attributes.push_back({"WEIGHTS_0", floats(weights, 4, "VEC4", kArrayBuffer, false)});
+    // A skinned mesh node sits at the scene root without a transform (glTF §5.25 note).
+    Node n;
+    n.name = "hand_mesh";
+    n.mesh = mesh("hand", {p});
+    n.skin = 0;
+    nodes_.push_back(n);
+    hand_mesh_node_ = static_cast<int>(nodes_.size() - 1);
+  }
+
+  // Board slab (top = the fretboard surface), fret wires (the nut is wire 0) and strings.
+  void fretboard() {
+    const double end = board_.fret_position(board_.fret_count) + 0.01;
+    const double thickness = 0.02;
+    const auto half_width = [&](double z) {
+      return 0.5 * board_.nut_width + 0.5 * (board_.string_spread(z) - board_.nut_string_spread);
+    };
+    std::array<Vec3, 8> corner;
+    for (int i = 0; i < 8; ++i) {
+      const double z = i & 4 ? end : 0.0;
+      corner[i] =
+          mirror_to_engine(Vec3((i & 1 ? 1 : -1) * half_width(z), i & 2 ? 0.0 : -thickness, z));
+    }
+    TriangleMesh slab;
+    slab.box(corner);
+    std::vector<Vec3> lines;
+    for (int n = 0; n <= board_.fret_count; ++n) {
+      const double z = board_.fret_position(n);
+      lines.push_back(mirror_to_engine(Vec3(-half_width(z), board_.fret_height, z)));
+      lines.push_back(mirror_to_engine(Vec3(half_width(z), board_.fret_height, z)));
+    }
+    const double bridge = board_.scale_length;
+    for (int s = 1; s <= board_.string_count(); ++s) {
+      lines.push_back(mirror_to_engine(Vec3(board_.string_x(s, 0), board_.string_height, 0)));
+      lines.push_back(
+          mirror_to_engine(Vec3(board_.string_x(s, bridge), board_.string_height, bridge)));
+    }
+    Primitive wires;
+    wires.attributes.push_back({"POSITION", vec3s(lines, kArrayBuffer, true)});
+    wires.material = material({"metal", {0.75, 0.75, 0.72, 1}, 1.0, 0.35, false});
+    wires.mode = kModeLines;
+    Node n;
+    n.name = "fretboard";
+    n.mesh = mesh(
+        "fretboard",
+        {triangles(slab, material({"rosewood", {0.23, 0.13, 0.08, 1}, 0.0, 0.8, false})), wires});
+    nodes_.push_back(n);
+    nodes_[0].children.push_back(static_cast<int>(nodes_.size() - 1));
+  }
+
+  // ---- animation ----
+  int sampler(int output, const char* interpolation) {
+    samplers_.push_back(Sampler{time_accessor_, output, interpolation});
+    return static_cast<int>(samplers_.size() - 1);
+  }
+
+  void animation() {
+    std::vector<double> times(poses_.size());
+    for (std::size_t k = 0; k < poses_.size(); ++k) times[k] = static_cast<double>(k) / fps_;
+    time_accessor_ = floats(times, 1, "SCALAR", 0, true);
+    const char* joint_interpolation = options_.gltf_step ? "STEP" : "LINEAR";
+
+    const std::size_t frames = poses_.size();
+    std::vector<Vec3> wrist_track(frames);
+    std::vector<std::vector<double>> rotation_track(kJointCount);
+    const int strings = board_.string_count();
+    std::vector<std::vector<Vec3>> marker_position(2 * strings, std::vector<Vec3>(frames));
+    std::vector<std::vector<Vec3>> marker_scale(2 * strings, std::vector<Vec3>(frames));
+    const GoalTrack goals(score_, fps_);
+    std::array<Quat, kJointCount> previous;
+    for (std::size_t k = 0; k < frames; ++k) {
+      const HandFrames frames_k = forward_kinematics(hand_, poses_[k]);
+      const EngineLocalPose local = engine_local_pose(frames_k, offsets_);
+      wrist_track[k] = local.translation[wrist];
+      for (int j = 0; j < kJointCount; ++j) {
+        Quat q = matrix_to_quat(local.rotation[j]);
+        // q and -q are one rotation; LINEAR interpolation needs the nearer of the two.
+        if (k > 0 && glm::dot(q, previous[j]) < 0) q = -q;
+        previous[j] = q;
+        rotation_track[j].insert(rotation_track[j].end(), {q.x, q.y, q.z, q.w});
+      }
+      const FretSet contacts = detect_contacts(frames_k, board_, hand_);
+      const FretSet* sets[2] = {&goals.at(k), &contacts};
+      for (int kind = 0; kind < 2; ++kind)
+        for (int s = 1; s <= strings; ++s) {
+          const int fret = sets[kind]->fret[s - 1];
+          const std::size_t m = kind * strings + (s - 1);
+          // Hidden markers keep their last place, so STEP keys never fly across the board.
+          marker_position[m][k] = fret > 0 ? mirror_to_engine(board_.goal_point(s, fret))
+                                  : k > 0  ? marker_position[m][k - 1]
+                                           : mirror_to_engine(board_.goal_point(s, 1));
+          marker_scale[m][k] = Vec3(fret > 0 ? 1.0 : 0.0);
+        }
+    }
+    channels_.push_back(Channel{sampler(vec3s(wrist_track, 0, false), joint_interpolation),
+                                joint_node(wrist), "translation"});
+    for (int j = 0; j < kJointCount; ++j)
+      channels_.push_back(
+          Channel{sampler(floats(rotation_track[j], 4, "VEC4", 0, false), joint_interpolation),
+                  joint_node(j), "rotation"});
+    if (!options_.gltf_markers) return;
+
+    const int goal_mesh = mesh(
+        "goal_marker",
+        {triangles(uv_sphere(0.006), material({"goal", {0.15, 0.35, 1.0, 0.45}, 0.0, 0.5, true}))});
+    const int contact_mesh = mesh(
+        "contact_marker",
+        {triangles(uv_sphere(0.004), material({"contact", {1.0, 0.1, 0.1, 1}, 0.0, 0.5, false}))});
+    for (int m = 0; m < 2 * strings; ++m) {
+      const bool goal = m < strings;
+      Node n;
+      n.name = std::string(goal ? "goal_s" : "contact_s") + std::to_string(m % strings + 1);
+      n.mesh = goal ? goal_mesh : contact_mesh;
+      n.translation = marker_position[m][0];
+      n.scale = marker_scale[m][0];
+      nodes_.push_back(n);
+      const int node = static_cast<int>(nodes_.size() - 1);
+      nodes_[0].children.push_back(node);
+      channels_.push_back(
+          Channel{sampler(vec3s(marker_position[m], 0, false), "STEP"), node, "translation"});
+      channels_.push_back(
+          Channel{sampler(vec3s(marker_scale[m], 0, false), "STEP"), node, "scale"});
+    }
+  }
+
+  void write_extras(JsonWriter& j) const;
+
+  const std::vector<Pose>& poses_;
+  double fps_;
+  const Score& score_;
+  const Fretboard& board_;
+  const HandSkeleton& hand_;
+  const AnimationExportOptions& options_;
+  std::array<Vec3, kJointCount> offsets_;
+  std::array<Mat3, kJointCount> bind_rotation_{};
+  std::array<Vec3, kJointCount> bind_position_{};
+  int inverse_bind_ = -1, time_accessor_ = -1, hand_mesh_node_ = -1;
+
+  std::vector<unsigned char> bin_;
+  std::vector<BufferView> views_;
+  std::vector<Accessor> accessors_;
+  std::vector<Material> materials_;
+  std::vector<std::pair<std::string, std::vector<Primitive>>> meshes_;
+  std::vector<Node> nodes_;
+  std::vector<Sampler> samplers_;
+  std::vector<Channel> channels_;
+};
+
+// What a viewer needs beyond the nodes (three.js puts scene extras into scene.userData).
+void GltfBuilder::write_extras(JsonWriter& j) const {
+  j.object("extras", [&] {
+    j.object("frethand", [&] {
+      j.field("format_version", 1);
+      j.field("fps", fps_);
+      j.field("frames", poses_.size());
+      j.field("strings", board_.string_count());
+      j.field("skeleton", skeleton_naming_name(options_.naming));
+      j.field("frame", "engine: +x string 1 to string N, +y up from the fretboard, +z bridge "
+                       "to nut (the fretboard frame with z negated)");
+      if (!options_.gltf_markers) return;
+      j.field("markers", "scale 1 shown, 0 hidden, STEP keys at the frame times; translation = "
+                         "goal point of (string, fret)");
+      for (const char* kind : {"goal", "contact"}) {
+        j.key((std::string(kind) + "_markers").c_str());
+        j.begin_array();
+        for (int s = 1; s <= board_.string_count(); ++s)
+          j.value(std::string(kind) + "_s" + std::to_string(s));
+        j.end_array();
+      }
+    });
+  });
+}
+
+std::string GltfBuilder::json(const std::string& buffer_uri) const {
+  JsonWriter j;
+  const int one[1] = {0};
+  j.begin_object();
+  j.object("asset", [&] {
+    j.field("version", "2.0");
+    j.field("generator", "frethand");
+  });
+  j.field("scene", 0);
+  j.objects("scenes", one, [&](int) {
+    j.field("name", "frethand");
+    j.key("nodes");
+    j.numbers(hand_mesh_node_ >= 0 ? std::vector<int>{0, hand_mesh_node_} : std::vector<int>{0});
+    write_extras(j);
+  });
+  j.objects("nodes", nodes_, [&](const Node& n) {
+    j.field("name", n.name);
+    if (!n.children.empty()) j.key("children"), j.numbers(n.children);
+    if (n.mesh >= 0) j.field("mesh", n.mesh);
+    if (n.skin >= 0) {
+      j.field("skin", n.skin); // a skinned mesh node carries no transform
+      return;
+    }
+    const Vec3 &t = n.translation, &s = n.scale;
+    const Quat& r = n.rotation;
+    j.key("translation"), j.numbers(std::array<double, 3>{t.x, t.y, t.z});
+    j.key("rotation"), j.numbers(std::array<double, 4>{r.x, r.y, r.z, r.w});
+    j.key("scale"), j.numbers(std::array<double, 3>{s.x, s.y, s.z});
+  });
+  j.objects("skins", one, [&](int) {
+    j.field("name", "left_hand");
+    j.field("inverseBindMatrices", inverse_bind_);
+    j.field("skeleton", 0);
+    std::vector<int> joints;
+    for (int k = 0; k < kJointCount; ++k) joints.push_back(joint_node(k));
+    j.key("joints"), j.numbers(joints);
+  });
+  if (!meshes_.empty()) {
+    j.objects("meshes", meshes_, [&](const auto& m) {
+      j.field("name", m.first);
+      j.objects("primitives", m.second, [&](const Primitive& p) {
+        j.object("attributes", [&] {
+          for (const auto& [attribute, acc] : p.attributes) j.field(attribute, acc);
+        });
+        if (p.indices >= 0) j.field("indices", p.indices);
+        j.field("material", p.material);
+        j.field("mode", p.mode);
+      });
+    });
+    j.objects("materials", materials_, [&](const Material& m) {
+      j.field("name", m.name);
+      j.object("pbrMetallicRoughness", [&] {
+        j.key("baseColorFactor"), j.numbers(m.color);
+        j.field("metallicFactor", m.metallic);
+        j.field("roughnessFactor", m.roughness);
+      });
+      if (m.blend) j.field("alphaMode", "BLEND");
+      j.field("doubleSided", true);
+    });
+  }
+  j.objects("animations", one, [&](int) {
+    j.field("name", "performance");
+    j.objects("samplers", samplers_, [&](const Sampler& s) {
+      j.field("input", s.input);
+      j.field("output", s.output);
+      j.field("interpolation", s.interpolation);
+    });
+    j.objects("channels", channels_, [&](const Channel& c) {
+      j.field("sampler", c.sampler);
+      j.object("target", [&] {
+        j.field("node", c.node);
+        j.field("path", c.path);
+      });
+    });
+  });
+  j.objects("accessors", accessors_, [&](const Accessor& a) {
+    j.field("bufferView", a.view);
+    j.field("componentType", a.component_type);
+    j.field("count", a.count);
+    j.field("type", a.type);
+    if (!a.min.empty()) j.key("min"), j.numbers(a.min), j.key("max"), j.numbers(a.max);
+  });
+  j.objects("bufferViews", views_, [&](const BufferView& v) {
+    j.field("buffer", 0);
+    j.field("byteOffset", v.offset);
+    j.field("byteLength", v.length);
+    if (v.target) j.field("target", v.target);
+  });
+  j.objects("buffers", one, [&](int) {
+    j.field("byteLength", bin_.size());
+    if (!buffer_uri.empty()) j.field("uri", buffer_uri);
+  });
+  j.end_object();
+  return j.text();
+}
+
+// A relative URI reference for a file name (RFC 3986: unreserved characters kept).
+std::string uri_for_file_name(const std::string& name) {
+  std::string out;
+  for (const char ch : name) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (std::isalnum(u) || ch == '-' || ch == '.' || ch == '_' || ch == '~') {
+      out += ch;
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", u);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+void write_file(const std::filesystem::path& path, const std::vector<unsigned char>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) throw std::runtime_error("write_gltf: cannot write " + path.string());
+}
+
+// GLB container (glTF 2.0 §4.4): header, JSON chunk padded with spaces, BIN chunk with zeros.
+std::vector<unsigned char> glb(std::string json, std::vector<unsigned char> bin) {
+  while (json.size() % 4) json += ' ';
+  while (bin.size() % 4) bin.push_back(0);
+  std::vector<unsigned char> out;
+  put_u32(out, 0x46546C67u); // "glTF"
+  put_u32(out, 2);
+  put_u32(out, static_cast<std::uint32_t>(12 + 8 + json.size() + 8 + bin.size()));
+  put_u32(out, static_cast<std::uint32_t>(json.size()));
+  put_u32(out, 0x4E4F534Au); // "JSON"
+  out.insert(out.end(), json.begin(), json.end());
+  put_u32(out, static_cast<std::uint32_t>(bin.size()));
+  put_u32(out, 0x004E4942u); // "BIN\0"
+  out.insert(out.end(), bin.begin(), bin.end());
+  return out;
+}
+
+} // namespace
+
+void write_gltf(const std::string& path, const std::vector<Pose>& poses, double fps,
+                const Score& score, const Fretboard& board, const HandSkeleton& hand,
+                const AnimationExportOptions& options) {
+  detail::check_animation_input(poses, fps, "write_gltf");
+  std::filesystem::path file(path);
+  std::string ext = file.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".gltf" && ext != ".glb")
+    throw std::invalid_argument("write_gltf: " + path + ": the name must end in .gltf or .glb");
+  if (board.string_count() < 1 || board.string_count() > kMaxStrings)
+    throw std::invalid_argument("write_gltf: the fretboard must have 1.." +
+                                std::to_string(kMaxStrings) + " strings");
+  GltfBuilder builder(poses, fps, score, board, hand, options);
+  builder.build();
+  if (ext == ".glb") {
+    const std::string json = builder.json("");
+    write_file(file, glb(json, builder.bin()));
+    return;
+  }
+  std::filesystem::path bin_path = file;
+  bin_path.replace_extension(".bin");
+  write_file(bin_path, builder.bin());
+  const std::string json = builder.json(uri_for_file_name(bin_path.filename().string()));
+  write_file(file, std::vector<unsigned char>(json.begin(), json.end()));
+}
+
+} // namespace frethand::io

@@ -341,4 +341,18 @@ TEST_CASE("GPIF: dangling ids and reference bombs end in one ParseError line") {
   } catch (const io::ParseError& e) {
     CHECK(std::string(e.what()).find("more than a million beats") != std::string::npos);
   }
+  // 2000 listed tracks by 600 bars: every staff would be padded to every bar.
+  std::string tracks, bars600 = "<MasterBars>";
+  for (int i = 0; i < 2000; ++i) tracks += "0 ";
+  for (int i = 0; i < 600; ++i) bars600 += "<MasterBar><Time>4/4</Time></MasterBar>";
+  const std::string wide_xml = "<GPIF><MasterTrack><Tracks>" + tracks +
+                               "</Tracks></MasterTrack><Tracks><Track id=\"0\"/></Tracks>" +
+                               bars600 + "</MasterBars></GPIF>";
+  try {
+    io::read_gpif("w.gp", Bytes(wide_xml.begin(), wide_xml.end()));
+    FAIL("no error");
+  } catch (const io::ParseError& e) {
+    CHECK(std::string(e.what()).find("600 bars of 2000 staves is more than a score holds") !=
+          std::string::npos);
+  }
 }

@@ -38,8 +38,10 @@ void apply_slide_flags(GpNote& note, long flags) {
 namespace {
 
 // Tie, legato and slide partners are looked for at most this many bars away (alphaTab's
-// Note._maxOffsetForSameLineSearch).
+// Note._maxOffsetForSameLineSearch), and (our bound, so that a hostile bar of a million beats
+// cannot make this quadratic) at most this many beats away.
 constexpr int kPartnerSearchBars = 3;
+constexpr int kPartnerSearchBeats = 4096;
 
 struct BeatRef {
   int bar = -1, voice = -1, beat = -1;
@@ -61,9 +63,11 @@ bool is_rest(const GpBeat& b) { return b.empty || b.notes.empty(); }
 class StaffPass {
 public:
   StaffPass(GpStaff& staff, const std::vector<std::int64_t>& bar_lengths) : s_(staff) {
-    // Every staff has every bar and every voice at least one beat, as alphaTab's consolidate().
+    // Every staff has every bar and every voice at least one beat, as alphaTab's consolidate()
+    // (which pads with bar 1's voice count; Guitar Pro writes at most 4 voices, and a padded
+    // voice holds one empty beat, so more would change nothing).
     const std::size_t voices =
-        s_.bars.empty() ? 1 : std::max<std::size_t>(1, s_.bars[0].voices.size());
+        s_.bars.empty() ? 1 : std::clamp<std::size_t>(s_.bars[0].voices.size(), 1, 4);
     while (s_.bars.size() < bar_lengths.size()) s_.bars.emplace_back().voices.resize(voices);
     for (GpBar& bar : s_.bars)
       for (GpVoice& v : bar.voices)
@@ -138,7 +142,9 @@ private:
         GpNote& n = beats[i].notes[self];
         if (!n.tie_destination) continue;
         n.tie_destination = false; // unless an origin turns up
-        for (BeatRef p = previous({b, v, i}); p.valid() && p.bar >= b - kPartnerSearchBars;
+        int steps = 0;
+        for (BeatRef p = previous({b, v, i});
+             p.valid() && p.bar >= b - kPartnerSearchBars && ++steps <= kPartnerSearchBeats;
              p = previous(p)) {
           const int k = note_on_string(p, n.string);
           if (k < 0) continue;
@@ -160,7 +166,9 @@ private:
         const bool slide = n.slide_out == SlideOut::shift || n.slide_out == SlideOut::legato;
         if (!n.hopo_origin && !slide) continue;
         const GpNote* target = nullptr;
-        for (BeatRef q = next({b, v, i}); q.valid() && q.bar <= b + kPartnerSearchBars;
+        int steps = 0;
+        for (BeatRef q = next({b, v, i});
+             q.valid() && q.bar <= b + kPartnerSearchBars && ++steps <= kPartnerSearchBeats;
              q = next(q)) {
           const int k = note_on_string(q, n.string);
           if (k >= 0) {

@@ -12,6 +12,7 @@
 
 #include <pugixml.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -28,6 +29,7 @@ using gp::GpNote;
 constexpr std::size_t kMaxBeats = 1u << 20;
 constexpr std::size_t kMaxNotes = 1u << 22;
 constexpr long kMaxStrings = 32;
+constexpr std::size_t kMaxBeatNotes = 64; // a chord on every string, twice over
 
 // alphaTab's _parseIntSafe / _parseFloatSafe: a leading number, else the fallback.
 long int_or(const char* text, long fallback) {
@@ -38,7 +40,7 @@ long int_or(const char* text, long fallback) {
 double float_or(const char* text, double fallback) {
   char* end = nullptr;
   const double v = std::strtod(text, &end);
-  return end == text || !(v == v) ? fallback : v;
+  return end == text || !std::isfinite(v) ? fallback : v;
 }
 std::vector<std::string> split(const char* text) {
   std::vector<std::string> out;
@@ -109,6 +111,12 @@ public:
       read_master_bar(m);
     if (anacrusis_ && !song_.master_bars.empty()) song_.master_bars.front().anacrusis = true;
     read_tempo_automations();
+    // build_score gives every staff every bar: bound that before it happens.
+    std::size_t staves = 0;
+    for (const gp::GpTrack& t : song_.tracks) staves += t.staves.size();
+    if (staves * song_.master_bars.size() > kMaxBeats)
+      fail(root_, "score.gpif: " + std::to_string(song_.master_bars.size()) + " bars of " +
+                      std::to_string(staves) + " staves is more than a score holds");
     return std::move(song_);
   }
 
@@ -240,6 +248,8 @@ private:
     if (grace == "BeforeBeat") beat.grace = gp::Grace::before_beat;
     for (const std::string& nid : split(node.child_value("Notes"))) {
       if (nid == "-1") continue;
+      if (beat.notes.size() == kMaxBeatNotes)
+        fail(node, "score.gpif: a beat with more than " + std::to_string(kMaxBeatNotes) + " notes");
       beat.notes.push_back(read_note(lookup(notes_, nid, node, "note"), staff, beat));
     }
     return beat;

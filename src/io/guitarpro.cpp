@@ -7,6 +7,7 @@
 #include "gp_model.hpp"
 
 #include <cstring>
+#include <set>
 
 namespace frethand::io {
 namespace {
@@ -85,7 +86,7 @@ private:
     in_.skip(in_.u8(what), what);
   }
   void skip_string_int_byte(const char* what) {
-    const std::int32_t n = in_.i32(what) - 1;
+    const std::int64_t n = std::int64_t{in_.i32(what)} - 1;
     in_.skip(1, what);
     if (n < 0) in_.fail(std::string("negative length of ") + what);
     in_.skip(static_cast<std::size_t>(n), what);
@@ -97,7 +98,11 @@ private:
       bar.numerator = song_.master_bars.back().numerator;
       bar.denominator = song_.master_bars.back().denominator;
     }
-    if (initial_tempo > 0) bar.tempos.push_back({static_cast<double>(initial_tempo), 0});
+    tempo_values_.emplace_back();
+    if (initial_tempo > 0) {
+      bar.tempos.push_back({static_cast<double>(initial_tempo), 0});
+      tempo_values_.back().insert(initial_tempo);
+    }
     const std::uint8_t flags = in_.u8("bar flags");
     if (flags & 0x01) bar.numerator = in_.u8("time signature");
     if (flags & 0x02) bar.denominator = in_.u8("time signature");
@@ -277,8 +282,7 @@ private:
     if (tempo < 0) return;
     // alphaTab keeps one automation per value and bar (all sit at position 0 while reading).
     auto& tempos = song_.master_bars[bar_index].tempos;
-    for (const gp::GpTempo& t : tempos)
-      if (t.bpm == tempo && t.ratio == 0) return;
+    if (!tempo_values_[bar_index].insert(tempo).second) return;
     beat.tempo_slot = static_cast<int>(tempos.size());
     tempos.push_back({static_cast<double>(tempo), 0});
   }
@@ -376,6 +380,7 @@ private:
   ByteCursor in_;
   int version_ = 0;
   gp::GpSong song_;
+  std::vector<std::set<std::int32_t>> tempo_values_; // per master bar
 };
 
 Score read_gp3_to_5(const std::string& path, const Bytes& bytes) {

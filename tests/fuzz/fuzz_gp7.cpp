@@ -1,0 +1,15 @@
+// libFuzzer target: arbitrary bytes through the Guitar Pro 7/8 .gp reader (zip, then GPIF).
+// Anything but a Score or a ParseError (a crash, a sanitizer report, another exception, a hang) is
+// a finding.
+#include "formats.hpp"
+
+#include <cstddef>
+#include <cstdint>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  try {
+    (void)frethand::io::read_gp7("fuzz.gp", frethand::io::Bytes(data, data + size), {});
+  } catch (const frethand::io::ParseError&) {
+  }
+  return 0;
+}

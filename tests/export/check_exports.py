@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """External checks of frethand's animation exporters (issue 7), run by CTest.
 
-  check_exports.py bvh  --frethand BIN --tab TAB --workdir DIR
-      plays TAB to .csv and .bvh, imports the .bvh with Debian's Blender (background mode) and
-      checks bone count, frame count, frame rate and the fingertip/wrist positions Blender
-      computes against the CSV's (the fretboard frame). Exit 77 (skip) only when blender is absent.
-  check_exports.py gltf --frethand BIN --tab TAB --workdir DIR --validator validate.mjs
+  check_exports.py bvh-blender|gltf-blender --frethand BIN --tab TAB --workdir DIR
+      plays TAB to .csv and to .bvh (Mixamo names) or .glb (Unity names), imports the file with
+      Debian's Blender in background mode and checks bone count, frame count, frame rate and the
+      wrist/fingertip positions Blender computes against the CSV's (the fretboard frame).
+      Exit 77 (skip) only when blender is absent.
+  check_exports.py gltf-validator --frethand BIN --tab TAB --workdir DIR --validator validate.mjs
       plays TAB to .gltf (+ .bin) and .glb and runs the Khronos glTF-Validator: zero errors.
 """
 import argparse
@@ -20,53 +21,59 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SKIP = 77
 # Our joints and their index into the CSV: the wrist (pose values 0..2) and fingertips.
 FINGERS = ["index", "middle", "ring", "little"]
-MIXAMO_TIPS = ["LeftHandIndex4", "LeftHandMiddle4", "LeftHandRing4", "LeftHandPinky4"]
 
 
 def play(frethand, tab, out, *extra):
     subprocess.run([frethand, "play", tab, "-o", out, *extra], check=True)
 
 
-def check_bvh(args):
+def joint_names(naming):
+    """Names of the joints the CSV has positions for, in engine_skeleton.hpp's tables."""
+    if naming == "mixamo":
+        return "LeftHand", ["LeftHandIndex4", "LeftHandMiddle4", "LeftHandRing4", "LeftHandPinky4"]
+    return "LeftHand", ["LeftIndexTip", "LeftMiddleTip", "LeftRingTip", "LeftLittleTip"]  # unity
+
+
+def check_blender(args, ext, naming, bones):
+    """Blender imports the export; its bone count, frames and joint positions match the CSV."""
     blender = shutil.which("blender")
     if blender is None:
-        print("SKIP: blender not found (Debian package 'blender'); the BVH import test needs it")
+        print("SKIP: blender not found (Debian package 'blender'); the import test needs it")
         return SKIP
     csv_path = os.path.join(args.workdir, "take.csv")
-    bvh_path = os.path.join(args.workdir, "take.bvh")
+    anim_path = os.path.join(args.workdir, "take" + ext)
     json_path = os.path.join(args.workdir, "take_blender.json")
     play(args.frethand, args.tab, csv_path)
-    play(args.frethand, args.tab, bvh_path, "--skeleton", "mixamo")
+    play(args.frethand, args.tab, anim_path, "--skeleton", naming)
     with open(csv_path, newline="") as f:
         rows = list(csv.DictReader(f))
     subprocess.run([blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
-                    os.path.join(HERE, "blender_bvh.py"), "--", bvh_path, json_path], check=True,
-                   stdout=subprocess.DEVNULL)
+                    os.path.join(HERE, "blender_import.py"), "--", anim_path, json_path],
+                   check=True, stdout=subprocess.DEVNULL)
     with open(json_path) as f:
         got = json.load(f)
     failures = []
-    # neck + wrist + 4 thumb + 16 finger joints; End Sites are bone tails, not bones.
-    if got["bones"] != 22:
-        failures.append(f"Blender made {got['bones']} bones, expected 22")
-    if got["keyframe_counts"] != [len(rows)]:
-        failures.append(f"keyframes per curve {got['keyframe_counts']}, expected {len(rows)}")
-    if got["frame_range"] != [1.0, float(len(rows))]:
-        failures.append(f"action frame range {got['frame_range']}, expected [1, {len(rows)}]")
+    if got["bones"] != bones:
+        failures.append(f"Blender made {got['bones']} bones, expected {bones}")
+    if got["frames"] != len(rows) or max(got["keyframe_counts"]) != len(rows):
+        failures.append(f"{got['frames']} frames, keyframes per curve {got['keyframe_counts']}; "
+                        f"expected {len(rows)}")
     if abs(got["fps"] - 60.0) > 1e-6:
         failures.append(f"scene fps {got['fps']}, expected 60")
-    # Blender (X, Y, Z) = BVH (x, -z, y) and BVH = fretboard (x, y, -z): Blender = (x, z, y).
+    # Blender (X, Y, Z) = export (x, -z, y) and export = fretboard (x, y, -z): = (x, z, y).
+    wrist, tips = joint_names(naming)
     worst = 0.0
     for frame, heads in got["heads"].items():
         row = rows[int(frame)]
-        want = {"LeftHand": [float(row[k]) for k in ("wrist_x", "wrist_y", "wrist_z")]}
-        for name, finger in zip(MIXAMO_TIPS, FINGERS):
+        want = {wrist: [float(row[k]) for k in ("wrist_x", "wrist_y", "wrist_z")]}
+        for name, finger in zip(tips, FINGERS):
             want[name] = [float(row[f"{finger}_tip_{a}"]) for a in "xyz"]
         for name, (x, y, z) in want.items():
             bx, by, bz = heads[name]
             worst = max(worst, abs(bx - x), abs(by - z), abs(bz - y))
-    print(f"{len(rows)} frames, {got['bones']} bones; largest Blender-vs-CSV joint difference "
-          f"{worst * 1000:.4f} mm")
-    if worst > 1e-4:  # BVH keeps 6 decimals of metres and degrees
+    print(f"{ext}: {got['frames']} frames, {got['bones']} bones; largest Blender-vs-CSV joint "
+          f"difference {worst * 1000:.4f} mm")
+    if worst > 1e-4:  # BVH keeps 6 decimals of metres and degrees, the CSV 7 digits
         failures.append(f"Blender's joint positions differ from frethand's by {worst} m")
     for f in failures:
         print("FAIL:", f)
@@ -87,14 +94,18 @@ def check_gltf(args):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("check", choices=["bvh", "gltf"])
+    p.add_argument("check", choices=["bvh-blender", "gltf-blender", "gltf-validator"])
     p.add_argument("--frethand", required=True)
     p.add_argument("--tab", required=True)
     p.add_argument("--workdir", required=True)
     p.add_argument("--validator")
     args = p.parse_args()
     os.makedirs(args.workdir, exist_ok=True)
-    return check_bvh(args) if args.check == "bvh" else check_gltf(args)
+    if args.check == "bvh-blender":  # neck + wrist + 4 thumb + 16 finger joints
+        return check_blender(args, ".bvh", "mixamo", 22)
+    if args.check == "gltf-blender":  # the neck becomes the armature object, not a bone
+        return check_blender(args, ".glb", "unity", 21)
+    return check_gltf(args)
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ for (const file of process.argv.slice(2)) {
   console.log(
     `${file}: ${i.numErrors} errors, ${i.numWarnings} warnings, ${i.numInfos} infos, ` +
       `${i.numHints} hints (${report.info.animationCount} animation, ` +
-      `${report.info.nodeCount ?? "?"} nodes, ${report.info.totalVertexCount} vertices)`
+      `${report.info.totalVertexCount} vertices)`
   );
   for (const m of i.messages) {
     const level = ["error", "warning", "info", "hint"][m.severity];

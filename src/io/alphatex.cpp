@@ -26,7 +26,8 @@ namespace frethand::io {
 namespace {
 
 constexpr long kTicksPerQuarter = 960;
-constexpr std::size_t kMaxBeats = 2'000'000; // after multipliers: far beyond any real file
+constexpr std::size_t kMaxBeats =
+    2'000'000; // beats + notes after multipliers: far beyond any real file
 constexpr long kMaxMultiplier = 10'000;
 constexpr int kMaxStrings = 16;
 constexpr int kMaxFret = 99;
@@ -600,7 +601,9 @@ private:
     }
     TexBar& target = bar();
     for (long i = 0; i < repeat; ++i) {
-      if (++beat_count_ > kMaxBeats) fail_at(at, "too many beats");
+      // Beats and notes after multipliers are bounded, so a small file cannot demand gigabytes.
+      beat_count_ += 1 + b.notes.size();
+      if (beat_count_ > kMaxBeats) fail_at(at, "too many beats and notes");
       target.beats.push_back(b);
     }
   }

@@ -29,6 +29,7 @@ namespace {
 
 constexpr std::size_t kMinStrings = 4, kMaxStrings = 12;
 constexpr std::size_t kMaxRepeat = 64;
+constexpr std::size_t kMaxNotes = 1'000'000; // after repeats: bounds memory for hostile files
 constexpr double kDefaultBpm = 120;
 
 struct Line {
@@ -405,6 +406,8 @@ Score read_ascii_tab(const std::string& path, const Bytes& bytes, const ReadOpti
     for (const RawNote& n : notes) starts.push_back(reader.slot(n.column));
     std::sort(starts.begin(), starts.end());
     const std::size_t length = reader.slots();
+    if (timed.size() + notes.size() * static_cast<std::size_t>(repeat.value_or(1)) > kMaxNotes)
+      fail_at_line(path, block.front().number, 1, "too many notes (more than 1000000)");
     for (long r = 0; r < repeat.value_or(1); ++r) {
       for (const RawNote& n : notes) {
         const std::size_t start = reader.slot(n.column);

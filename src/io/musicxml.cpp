@@ -158,6 +158,7 @@ private:
           const auto part = parse_int(std::string_view(text).substr(from, plus - from), 1, 256);
           if (!part) doc_.fail(beats, "bad <beats> '" + text + "'");
           sum += static_cast<int>(*part);
+          if (sum > 4096) doc_.fail(beats, "time signature too long");
           from = plus + 1;
         }
         beats_ = sum;

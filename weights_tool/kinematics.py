@@ -1,0 +1,207 @@
+"""Python twins of the C++ geometry the training needs (DESIGN §1: "kept equal to the C++ one by
+shared test fixtures, never by trust"):
+
+* differentiable fingertip FK of include/frethand/hand.hpp (Euler X-Y-Z of rotation.hpp), for the
+  IK and goal losses of paper §5.3; checked against the C++ FK by tests/fk_twin_test.cpp;
+* the fretboard (fretboard.hpp) and goal features (goals.hpp);
+* contact detection and the note-accuracy F1 (metrics.hpp, paper §6.2) for the per-epoch
+  validation; checked against the C++ contact columns of `frethand play` CSV files.
+"""
+
+import math
+
+import numpy as np
+import torch
+
+N_FINGERS = 4  # fretting fingers index..little
+N_STRINGS = 6
+
+
+def deg(d):
+    return d * math.pi / 180.0
+
+
+def euler_xyz_matrix(e):
+    """R = Rx(a) Ry(b) Rz(c) for e[..., 3] = (a, b, c); rotation.hpp's euler_to_matrix."""
+    ca, sa = torch.cos(e[..., 0]), torch.sin(e[..., 0])
+    cb, sb = torch.cos(e[..., 1]), torch.sin(e[..., 1])
+    cc, sc = torch.cos(e[..., 2]), torch.sin(e[..., 2])
+    rows = [
+        torch.stack([cb * cc, -cb * sc, sb], -1),
+        torch.stack([ca * sc + sa * sb * cc, ca * cc - sa * sb * sc, -sa * cb], -1),
+        torch.stack([sa * sc - ca * sb * cc, sa * cc + ca * sb * sc, ca * cb], -1),
+    ]
+    return torch.stack(rows, -2)
+
+
+def rot_z(angle):
+    c, s = torch.cos(angle), torch.sin(angle)
+    z, o = torch.zeros_like(angle), torch.ones_like(angle)
+    return torch.stack([torch.stack([c, -s, z], -1), torch.stack([s, c, z], -1),
+                        torch.stack([z, z, o], -1)], -2)
+
+
+class Skeleton:
+    """HandSkeleton::from_hand_length (hand.hpp): knuckle offsets and finger bone lengths."""
+
+    RATIO = ((0.251, 0.196, 0.0, 0.158), (0.374, 0.265, 0.143, 0.097),
+             (0.373, 0.277, 0.170, 0.108), (0.336, 0.259, 0.165, 0.107),
+             (0.295, 0.206, 0.117, 0.093))
+    KNUCKLE_Z = (0.026, 0.008, -0.010, -0.027)
+
+    def __init__(self, hand_length=0.193):
+        k = hand_length / 0.193
+        self.pad_radius = 0.007 * k
+        self.mcp_offset = []
+        self.bone = []
+        for f in range(1, 5):
+            meta = self.RATIO[f][0] * hand_length
+            z = self.KNUCKLE_Z[f - 1] * k
+            self.mcp_offset.append((math.sqrt(meta * meta - z * z), 0.0, z))
+            self.bone.append((self.RATIO[f][1] * hand_length, self.RATIO[f][2] * hand_length,
+                              self.RATIO[f][3] * hand_length - self.pad_radius))
+
+
+def fingertips(pose, skeleton=None):
+    """Index..little fingertip (pad centre) positions [..., 4, 3] in the fretboard frame from
+    pose vectors [..., 31] (DESIGN §3 order); differentiable; forward_kinematics of hand.hpp."""
+    s = skeleton or Skeleton()
+    wrist_rot = euler_xyz_matrix(pose[..., 3:6])
+    tips = []
+    for f in range(N_FINGERS):
+        m = 11 + 5 * f
+        r = euler_xyz_matrix(pose[..., m:m + 3])
+        p = pose.new_tensor(s.mcp_offset[f]).expand(pose.shape[:-1] + (3,))
+        for k, joint in enumerate((None, m + 3, m + 4)):
+            if joint is not None:
+                r = r @ rot_z(pose[..., joint])
+            p = p + r[..., :, 0] * s.bone[f][k]  # r * (len, 0, 0)
+        tips.append(pose[..., 0:3] + (wrist_rot @ p.unsqueeze(-1)).squeeze(-1))
+    return torch.stack(tips, -2)
+
+
+class Fretboard:
+    """fretboard.hpp defaults (25.5" electric, 6 strings)."""
+
+    scale_length = 0.6477
+    fret_count = 24
+    nut_string_spread = 0.0353
+    bridge_string_spread = 0.0525
+    fret_height = 0.0012
+    string_height = 0.0030
+    string_diameter = 0.0007
+    goal_fraction_behind_fret = 0.3
+
+    def fret_position(self, n):
+        return self.scale_length * (1.0 - 2.0 ** (-np.asarray(n, dtype=np.float64) / 12.0))
+
+    def spread(self, z):
+        return self.nut_string_spread + (self.bridge_string_spread - self.nut_string_spread) * (
+            z / self.scale_length)
+
+    def string_x(self, s, z):
+        return -0.5 * self.spread(z) + (s - 1) * self.spread(z) / (N_STRINGS - 1)
+
+    def goal_features(self, goal_frets):
+        """[T, 6] goal fret per string (0 = none) -> [T, 12] (x, z) per string (goals.hpp)."""
+        g = np.asarray(goal_frets, dtype=np.int64)
+        out = np.zeros(g.shape[:-1] + (2 * N_STRINGS,), dtype=np.float64)
+        for s in range(N_STRINGS):
+            fret = g[..., s]
+            front = self.fret_position(fret)
+            back = self.fret_position(np.maximum(fret - 1, 0))
+            z = front - self.goal_fraction_behind_fret * (front - back)
+            on = fret > 0
+            out[..., 2 * s] = np.where(on, self.string_x(s + 1, z), 0.0)
+            out[..., 2 * s + 1] = np.where(on, z, 0.0)
+        return out
+
+    def fret_zone(self, z):
+        z = np.asarray(z, dtype=np.float64)
+        inside = (z > 0.0) & (z <= self.fret_position(self.fret_count))
+        n = -12.0 * np.log2(1.0 - np.clip(z, 0.0, self.scale_length * 0.999999) / self.scale_length)
+        zone = np.maximum(np.ceil(n - 1e-12), 1).astype(np.int64)
+        return np.where(inside & (zone <= self.fret_count), zone, 0)
+
+
+def detect_contacts(tips, board=None, pad_radius=Skeleton().pad_radius, threshold=0.002,
+                    neck_thickness=0.022):
+    """[T, 4, 3] fingertips -> [T, 6] contacted fret per string, highest fret wins (metrics.hpp
+    detect_contacts with the default ContactOptions)."""
+    b = board or Fretboard()
+    tips = np.asarray(tips, dtype=np.float64)
+    x, y, z = tips[..., 0], tips[..., 1], tips[..., 2]
+    bottom = y - pad_radius
+    touching = (bottom <= b.string_height + threshold) & (bottom >= -neck_thickness)
+    zc = np.maximum(z, 0.0)
+    spacing = b.spread(zc) / (N_STRINGS - 1)
+    index = (x - b.string_x(1, zc)) / spacing
+    # std::lround rounds halves away from zero; index >= 0 after the clamp.
+    nearest = np.floor(np.clip(index, 0.0, N_STRINGS - 1.0) + 0.5).astype(np.int64) + 1
+    on_string = np.abs(x - b.string_x(nearest, zc)) <= 0.5 * spacing
+    fret = b.fret_zone(z)
+    ok = touching & on_string & (fret > 0)
+    out = np.zeros(tips.shape[:-2] + (N_STRINGS,), dtype=np.int64)
+    for f in range(tips.shape[-2]):
+        for s in range(1, N_STRINGS + 1):
+            hit = ok[..., f] & (nearest[..., f] == s)
+            out[..., s - 1] = np.where(hit, np.maximum(out[..., s - 1], fret[..., f]), out[..., s - 1])
+    return out
+
+
+class NoteAccuracy:
+    """metrics.hpp NoteAccuracy: per-frame P/R/F1 averaged over scored frames, plus micro F1."""
+
+    def __init__(self):
+        self.tp = self.fp = self.fn = 0
+        self.frames = 0
+        self.sum_p = self.sum_r = self.sum_f1 = 0.0
+
+    def add(self, goals, contacts):
+        """goals, contacts: [T, strings] fret per string (0 = none)."""
+        g = np.asarray(goals)
+        c = np.asarray(contacts)
+        hit = (g > 0) & (c == g)
+        tp = hit.sum(-1)
+        fn = ((g > 0) & ~hit).sum(-1)
+        fp = ((c > 0) & ~hit).sum(-1)
+        self.tp += int(tp.sum())
+        self.fp += int(fp.sum())
+        self.fn += int(fn.sum())
+        scored = tp + fp + fn > 0
+        p = np.where(tp + fp > 0, tp / np.maximum(tp + fp, 1), 0.0)
+        r = np.where(tp + fn > 0, tp / np.maximum(tp + fn, 1), 0.0)
+        f1 = np.where(p + r > 0, 2 * p * r / np.maximum(p + r, 1e-300), 0.0)
+        self.frames += int(scored.sum())
+        self.sum_p += float(p[scored].sum())
+        self.sum_r += float(r[scored].sum())
+        self.sum_f1 += float(f1[scored].sum())
+
+    def _mean(self, s):
+        return s / self.frames if self.frames else 0.0
+
+    def precision(self):
+        return self._mean(self.sum_p)
+
+    def recall(self):
+        return self._mean(self.sum_r)
+
+    def f1(self):
+        return self._mean(self.sum_f1)
+
+    def micro_f1(self):
+        p = self.tp / (self.tp + self.fp) if self.tp + self.fp else 0.0
+        r = self.tp / (self.tp + self.fn) if self.tp + self.fn else 0.0
+        return 2 * p * r / (p + r) if p + r else 0.0
+
+
+def cpp_table2_limits():
+    """hand.hpp table2_limits(): paper Table 2 with its two documented departures (wrist box in
+    our fretboard frame, MCP abduction +-30 deg). The network clamps to these (DESIGN §1)."""
+    full = deg(360)
+    lower = [-0.15, -0.15, -0.10] + [-full] * 8
+    upper = [0.05, 0.05, 0.60] + [full] * 8
+    for _ in range(N_FINGERS):
+        lower += [deg(-30), deg(-30), deg(-44), 0.0, 0.0]
+        upper += [deg(19), deg(30), deg(89), deg(98), deg(79)]
+    return torch.tensor(lower, dtype=torch.float64), torch.tensor(upper, dtype=torch.float64)

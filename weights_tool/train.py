@@ -1,0 +1,369 @@
+"""Training of the fretting-hand network (paper §5.3-5.4) on synthetic takes.
+
+    /usr/bin/python3 -m weights_tool train CONFIG.json
+
+Config keys (see weights_tool/configs/*.json): arch (network.Arch fields), data {dir, generate
+{seed, counts}, cli}, out, epochs, batch, lr, weight_decay, grad_clip, dropout_encoder,
+dropout_rnn, eps_start, eps_decay (per epoch), eps_floor, loss_weights (L1..L5), max_steps
+(optional cap, smoke runs), max_train_seconds (stop after the epoch that passes it),
+val_max_frames / eval_max_frames (first frames of each take scored per epoch / at the end),
+seed.
+
+Scheduled sampling (§5.4): batches are consecutive frames of takes in order (`lanes` takes side
+by side, see lane_batches), the takes' order shuffled per epoch. For each batch, with probability eps the history (wrist, fingers, fingertips of the previous
+frames) is the ground truth, else the model's own previous outputs. The previous outputs come
+from a per-take buffer holding the latest clamped prediction of every frame (this epoch's for
+frames of earlier batches, the previous epoch's inside the current batch, ground truth before
+any prediction), so a batch of 512 frames is one parallel forward pass instead of 512 sequential
+ones. Validation is fully autoregressive: frame by frame, every take from its first pose,
+history = previous clamped outputs, F1 of metrics.hpp via kinematics.py.
+"""
+
+import csv
+import json
+import math
+import os
+import random
+import time
+from dataclasses import asdict
+
+import numpy as np
+import torch
+
+from . import data as datamod
+from . import kinematics as kin
+from . import network as netmod
+
+POSITION, ROTATION, FINGERS = slice(0, 3), slice(3, 6), slice(6, 31)
+
+
+def _stats(x, floor):
+    """Mean and std over frames, std floored: the teacher holds some DOFs still (thumb, MCP
+    twist), and the file format needs std > 0."""
+    x = np.concatenate([a.reshape(-1, a.shape[-1]) for a in x])
+    return (torch.tensor(x.mean(0), dtype=torch.float32),
+            torch.tensor(np.maximum(x.std(0), floor), dtype=torch.float32))
+
+
+def set_normalisation(net, takes):
+    n = net.norm
+    n.goal_mean, n.goal_std = _stats([t.goals for t in takes], 1e-3)
+    if net.arch.variant == netmod.BASELINE:
+        n.tip_mean, n.tip_std = _stats([t.tips.reshape(len(t), -1) for t in takes], 1e-3)
+        n.wrist_mean, n.wrist_std = _stats([t.poses[:, 0:6] for t in takes], 1e-3)
+        n.finger_mean, n.finger_std = _stats([t.poses[:, 6:31] for t in takes], 1e-3)
+    n.out_mean, n.out_std = _stats([t.poses for t in takes], 1e-3)
+    lower, upper = kin.cpp_table2_limits()
+    net.limits.lower, net.limits.upper = lower.float(), upper.float()
+
+
+class TakeTensors:
+    """One take as float32 tensors, padded so that windows are plain index arithmetic:
+    goals get N_g zero frames after the end; history arrays get N_m copies of frame 0 before
+    the start (the paper's inference start: an initial pose repeated N_m frames)."""
+
+    def __init__(self, take, n_goal, n_motion):
+        f = lambda a: torch.tensor(a, dtype=torch.float32)
+        self.n = len(take)
+        self.n_motion = n_motion
+        self.goals = torch.cat([f(take.goals), torch.zeros(n_goal, take.goals.shape[1])])
+        self.poses = f(take.poses)
+        self.tips = f(take.tips.reshape(self.n, 12))
+        self.goal_xz = f(take.goals.reshape(self.n, 6, 2))
+        self.goal_on = torch.tensor(take.goal_frets > 0)
+        self.goal_frets = take.goal_frets
+        self.gt_hist = self._pad(self.poses, self.tips)
+        self.pred_hist = self.gt_hist.clone()  # scheduled-sampling buffer (poses | tips)
+
+    def _pad(self, poses, tips):
+        h = torch.cat([poses, tips], 1)
+        return torch.cat([h[:1].expand(self.n_motion, -1), h])
+
+    def inputs(self, idx, hist, n_goal):
+        """Network inputs for frames idx (LongTensor) with history array hist [N_m + T, 43]."""
+        g = self.goals[idx[:, None] + torch.arange(n_goal)]
+        h = hist[idx[:, None] + torch.arange(self.n_motion)]  # frames t-N_m .. t-1
+        return g, h[:, -1, 31:43], h[:, :, 0:6], h[:, :, 6:31]
+
+
+def goal_loss(tips, goal_xz, goal_on):
+    """L5 (§5.3): for each valid goal the distance (x, z on the fretboard) to the nearest
+    fingertip, averaged over the valid goals of the batch."""
+    diff = tips[:, None, :, :][..., [0, 2]] - goal_xz[:, :, None, :]
+    d = torch.sqrt((diff * diff).sum(-1) + 1e-12)  # eps: finite gradient at distance 0
+    nearest = d.min(-1).values  # [B, 6]
+    on = goal_on.float()
+    return (nearest * on).sum() / on.sum().clamp(min=1.0)
+
+
+def losses(pred, truth, truth_tips, goal_xz, goal_on):
+    tips = kin.fingertips(pred)
+    mse = torch.nn.functional.mse_loss
+    return torch.stack([
+        mse(pred[:, FINGERS], truth[:, FINGERS]),      # L1 finger rotations
+        mse(pred[:, ROTATION], truth[:, ROTATION]),    # L2 wrist rotation
+        mse(pred[:, POSITION], truth[:, POSITION]),    # L3 wrist position
+        mse(tips.reshape(-1, 12), truth_tips),         # L4 IK loss
+        goal_loss(tips, goal_xz, goal_on),             # L5 goal loss
+    ])
+
+
+def clamp(net, pose):
+    return torch.maximum(torch.minimum(pose, net.limits.upper), net.limits.lower)
+
+
+@torch.no_grad()
+def autoregressive(net, takes, max_frames=None):
+    """Runs every take frame by frame from its first pose (history = own clamped outputs),
+    all takes side by side. Returns (NoteAccuracy, [poses per take])."""
+    net.eval()
+    a = net.arch
+    lengths = [min(t.n, max_frames or t.n) for t in takes]
+    steps = max(lengths)
+    hist = torch.stack([t.gt_hist[:t.n_motion]
+                        for t in takes]).clone()
+    out = torch.zeros(len(takes), steps, 31)
+    for k in range(steps):
+        # A take that has ended repeats its last frame; those outputs are dropped below.
+        goals = torch.stack([t.goals[min(k, t.n - 1):min(k, t.n - 1) + a.n_goal_frames]
+                             for t in takes])
+        if a.variant == netmod.BASELINE:
+            y = net(goals, hist[:, -1, 31:43], hist[:, :, 0:6], hist[:, :, 6:31])
+        else:
+            y = net(goals)
+        y = clamp(net, y)
+        out[:, k] = y
+        if a.variant == netmod.BASELINE:
+            new = torch.cat([y, kin.fingertips(y).reshape(-1, 12)], 1)
+            hist = torch.cat([hist[:, 1:], new[:, None]], 1)
+    acc = kin.NoteAccuracy()
+    poses = []
+    for i, t in enumerate(takes):
+        p = out[i, :lengths[i]].double()
+        acc.add(t.goal_frets[:lengths[i]], kin.detect_contacts(kin.fingertips(p).numpy()))
+        poses.append(p.numpy())
+    net.train()
+    return acc, poses
+
+
+def lane_batches(takes, order, batch, lanes):
+    """Batches of `batch` frames from `lanes` takes side by side: each lane walks its take in
+    frame order, batch // lanes frames per batch, then takes the next take of `order`. Every
+    batch thus holds consecutive frames of several takes (no discontinuity inside a lane, §5.4)
+    instead of 512 frames of one hand position, which makes each step's gradient far less
+    one-sided. Yields [(take index, frame indices)]."""
+    chunk = max(1, batch // lanes)
+    queue, active = list(order), [None] * lanes
+    while True:
+        parts = []
+        for lane in range(lanes):
+            while active[lane] is None or active[lane][1] >= takes[active[lane][0]].n:
+                active[lane] = [queue.pop(0), 0] if queue else None
+                if active[lane] is None:
+                    break
+            if active[lane] is None:
+                continue
+            ti, start = active[lane]
+            end = min(start + chunk, takes[ti].n)
+            parts.append((ti, torch.arange(start, end)))
+            active[lane][1] = end
+        if not parts:
+            return
+        yield parts
+
+
+def plot(rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    ep = [r["epoch"] for r in rows]
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for key in ("loss", "L1", "L2", "L3", "L4", "L5"):
+        ax1.semilogy(ep, [max(r[key], 1e-12) for r in rows], label=key)
+    ax1.set_xlabel("epoch")
+    ax1.set_title("training loss (weighted terms, epoch mean)")
+    ax1.legend(fontsize=7)
+    ax2.plot(ep, [r["val_f1"] for r in rows], label="validation F1 (autoregressive)")
+    ax2.plot(ep, [r["eps"] for r in rows], "--", label="scheduled-sampling eps")
+    ax2.set_xlabel("epoch")
+    ax2.set_ylim(0, 1)
+    ax2.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def load_config(path, out=None, data_dir=None, cli=None):
+    """Paths in a config are relative to the repository root (the working directory of
+    `python3 -m weights_tool`); out, data_dir and cli override the config's."""
+    with open(path) as f:
+        cfg = json.load(f)
+    cfg["out"] = os.path.abspath(out or cfg["out"])
+    cfg["data"]["dir"] = os.path.abspath(data_dir or cfg["data"]["dir"])
+    if cli:
+        cfg["data"]["cli"] = cli
+    return cfg
+
+
+def train(config_path, out=None, data_dir=None, cli=None):
+    cfg = load_config(config_path, out, data_dir, cli)
+    torch.set_num_threads(1)
+    torch.manual_seed(cfg.get("seed", 0))
+    rng = random.Random(cfg.get("seed", 0))
+    out = cfg["out"]
+    os.makedirs(out, exist_ok=True)
+    t_start = time.time()
+
+    d = cfg["data"]
+    if not os.path.exists(os.path.join(d["dir"], "index.json")):
+        g = d["generate"]
+        datamod.generate(d["dir"], g["seed"], g["counts"], cli=d.get("cli", datamod.DEFAULT_CLI))
+    takes = datamod.load(d["dir"])
+    t_data = time.time() - t_start
+
+    arch = netmod.Arch(**cfg["arch"])
+    net = netmod.Network(arch, cfg.get("dropout_encoder", 0.0), cfg.get("dropout_rnn", 0.0))
+    a = net.arch
+    set_normalisation(net, takes["train"])
+    n_motion = max(a.n_motion_frames, 1)
+    tt = {s: [TakeTensors(t, a.n_goal_frames, n_motion) for t in v] for s, v in takes.items()}
+    opt = torch.optim.AdamW(net.parameters(), lr=cfg.get("lr", 1e-4),
+                            weight_decay=cfg.get("weight_decay", 1e-3))
+    weights = torch.tensor(cfg.get("loss_weights", [1, 1, 1, 1, 1]), dtype=torch.float32)
+    baseline = a.variant == netmod.BASELINE
+    best_f1, rows, step = -1.0, [], 0
+    max_steps = cfg.get("max_steps")
+    val_frames = cfg.get("val_max_frames")
+    train_takes = tt["train"]
+    summary = {"config": cfg, "train_frames": sum(t.n for t in train_takes),
+               "validation_frames": sum(t.n for t in tt["validation"]),
+               "test_frames": sum(t.n for t in tt["test"]),
+               "parameters": sum(p.numel() for p in net.parameters()),
+               "multiply_adds_per_frame": netmod.multiply_adds(a), "data_seconds": t_data}
+    print(json.dumps({k: v for k, v in summary.items() if k != "config"}), flush=True)
+
+    for epoch in range(cfg["epochs"]):
+        t0 = time.time()
+        eps = max(cfg.get("eps_floor", 0.05), cfg.get("eps_start", 1.0) - epoch * cfg["eps_decay"])
+        order = list(range(len(train_takes)))
+        rng.shuffle(order)  # takes in a new order each epoch; frames always in take order
+        sums, n_batches = torch.zeros(5), 0
+        for parts in lane_batches(train_takes, order, cfg.get("batch", 512), cfg.get("lanes", 8)):
+            gt = not baseline or rng.random() < eps  # one draw per batch (§5.4)
+            cols = [[] for _ in range(8)]
+            for ti, idx in parts:
+                t = train_takes[ti]
+                for c, v in zip(cols, t.inputs(idx, t.gt_hist if gt else t.pred_hist,
+                                               a.n_goal_frames) +
+                                (t.poses[idx], t.tips[idx], t.goal_xz[idx], t.goal_on[idx])):
+                    c.append(v)
+            g, tips, wrist, fingers, poses, true_tips, goal_xz, goal_on = (torch.cat(c)
+                                                                          for c in cols)
+            pred = net(g, tips, wrist, fingers) if baseline else net(g)
+            terms = losses(pred, poses, true_tips, goal_xz, goal_on)
+            loss = (weights * terms).sum()
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.get("grad_clip", 10.0))
+            opt.step()
+            if baseline:
+                # Clamp only after the loss (§5.4); the clamped outputs feed later history.
+                with torch.no_grad():
+                    y = clamp(net, pred.detach())
+                    hist = torch.cat([y, kin.fingertips(y).reshape(-1, 12)], 1)
+                    at = 0
+                    for ti, idx in parts:
+                        train_takes[ti].pred_hist[idx + n_motion] = hist[at:at + len(idx)]
+                        at += len(idx)
+            sums += (weights * terms).detach()
+            n_batches += 1
+            step += 1
+            if max_steps and step >= max_steps:
+                break
+        t_train = time.time() - t0
+        acc, _ = autoregressive(net, tt["validation"], val_frames)
+        mean = (sums / max(n_batches, 1)).tolist()
+        row = {"epoch": epoch, "eps": eps, "loss": sum(mean), "steps": step,
+               **{f"L{i + 1}": v for i, v in enumerate(mean)},
+               "val_f1": acc.f1(), "val_precision": acc.precision(), "val_recall": acc.recall(),
+               "val_micro_f1": acc.micro_f1(), "train_s": t_train,
+               "val_s": time.time() - t0 - t_train, "elapsed_s": time.time() - t_start}
+        rows.append(row)
+        if acc.f1() > best_f1:
+            best_f1 = acc.f1()
+            torch.save({"arch": asdict(a), "state_dict": net.state_dict(), "epoch": epoch,
+                        "val_f1": best_f1}, os.path.join(out, "best.pt"))
+        torch.save({"arch": asdict(a), "state_dict": net.state_dict(), "epoch": epoch},
+                   os.path.join(out, "last.pt"))
+        with open(os.path.join(out, "curves.csv"), "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+        plot(rows, os.path.join(out, "curves.png"))
+        print(json.dumps({k: (round(v, 6) if isinstance(v, float) else v)
+                          for k, v in row.items()}), flush=True)
+        if max_steps and step >= max_steps:
+            break
+        if time.time() - t_start > cfg.get("max_train_seconds", math.inf):
+            print(f"stopping after epoch {epoch}: max_train_seconds reached", flush=True)
+            break
+
+    best = torch.load(os.path.join(out, "best.pt"))
+    net.load_state_dict(best["state_dict"])
+    result = {}
+    for split in ("validation", "test"):
+        acc, _ = autoregressive(net, tt[split], cfg.get("eval_max_frames"))
+        result[split] = {"f1": acc.f1(), "precision": acc.precision(), "recall": acc.recall(),
+                         "micro_f1": acc.micro_f1()}
+    summary.update(best_epoch=best["epoch"], epochs_run=len(rows), steps=step,
+                   wall_seconds=time.time() - t_start, before_ik=result)
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=1)
+    print(json.dumps({"best_epoch": best["epoch"], "before_ik": result,
+                      "wall_seconds": summary["wall_seconds"]}), flush=True)
+    return summary
+
+
+def checkpoint_network(path, activation=None):
+    """A Network from a training checkpoint ({arch, state_dict}) or, with arch inferred from the
+    tensor shapes, from a plain state_dict (activation: ReLU unless given)."""
+    obj = torch.load(path, map_location="cpu")
+    if isinstance(obj, dict) and "state_dict" in obj:
+        arch, sd = netmod.Arch(**obj["arch"]), obj["state_dict"]
+    else:
+        sd = obj
+        arch = infer_arch(sd)
+        if activation is not None:
+            arch.activation = activation
+    net = netmod.Network(arch)
+    net.load_state_dict(sd)
+    return net.eval()
+
+
+def infer_arch(sd):
+    """Architecture of a plain state_dict from its tensor shapes (activation is not stored in
+    the weights: ReLU, the reference configuration, unless the caller says otherwise)."""
+    def shape(name):
+        return tuple(sd[name].shape)
+
+    a = netmod.Arch()
+    a.goal_features = shape("norm.goal_mean")[0]
+    a.goal_width1, n_in = shape("goal.0.weight")
+    a.n_goal_frames = n_in // a.goal_features
+    a.goal_width2 = shape("goal.1.weight")[0]
+    a.variant = netmod.BASELINE if "tip.0.weight" in sd else netmod.NOTES_ONLY
+    if a.variant == netmod.BASELINE:
+        a.tip_width1, a.tip_width2 = shape("tip.0.weight")[0], shape("tip.1.weight")[0]
+        a.rnn_layers = sum(1 for k in sd if k.startswith("wrist.rnn.weight_ih_l"))
+        gates_h = shape("wrist.rnn.weight_hh_l0")
+        a.wrist_hidden = gates_h[1]
+        a.cell = netmod.GRU if gates_h[0] == 3 * gates_h[1] else netmod.LSTM
+        a.wrist_width, flat = shape("wrist.fc.weight")
+        a.n_motion_frames = flat // a.wrist_hidden
+        a.finger_hidden = shape("finger.rnn.weight_hh_l0")[1]
+        a.finger_width = shape("finger.fc.weight")[0]
+    a.rdb_blocks = sum(1 for k in sd if k.startswith("rdb.") and k.endswith(".fuse.weight"))
+    if a.rdb_blocks:
+        a.rdb_layers = sum(1 for k in sd if k.startswith("rdb.0.layers.") and k.endswith("weight"))
+        a.rdb_growth = shape("rdb.0.layers.0.weight")[0]
+    return a

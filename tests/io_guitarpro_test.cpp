@@ -32,10 +32,10 @@ Bytes slurp(const std::filesystem::path& p) {
   return Bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-std::filesystem::path corpus_file(const std::string& name) {
+std::filesystem::path corpus_file(const std::string& name, bool required = true) {
   for (const auto& e : std::filesystem::recursive_directory_iterator(kCorpus))
     if (e.path().filename() == name) return e.path();
-  FAIL("corpus file " << name << " is missing");
+  if (required) FAIL("corpus file " << name << " is missing");
   return {};
 }
 
@@ -50,20 +50,43 @@ Score read_as(const std::string& name, const Bytes& bytes) {
 }
 
 struct Expected {
+  std::string name;
+  Bytes input;       // the file alphaTab read (a corpus file, maybe patched, or our GPIF)
+  bool gpif = false; // input is score.gpif XML, read with read_gpif
   std::vector<int> tuning;
   double tempo = 0;
   std::vector<Note> notes;
 };
 
-Expected expected_for(const std::string& name) {
-  std::ifstream in(kExpected / (name + ".notes"));
-  REQUIRE_MESSAGE(in, "missing expectations for " << name << " (run make_expectations.py)");
+Expected expected_from(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  REQUIRE_MESSAGE(in, "cannot open " << file);
   Expected e;
+  e.name = file.stem().string(); // "effects.gp3.notes" -> "effects.gp3"
   std::string line;
+  std::vector<std::pair<std::size_t, int>> patches;
+  std::filesystem::path source = corpus_file(e.name, false);
   while (std::getline(in, line)) {
     std::istringstream s(line);
     std::string tag;
     s >> tag;
+    if (tag == "base") {
+      std::string rel;
+      s >> rel;
+      source = std::filesystem::path(FRETHAND_SHARED_DIR) / "corpus" / rel;
+    }
+    if (tag == "gpif") {
+      std::string rel;
+      s >> rel;
+      source = kExpected / rel;
+      e.gpif = true;
+    }
+    if (tag == "patch") {
+      std::size_t at = 0;
+      int value = 0;
+      s >> at >> value;
+      patches.emplace_back(at, value);
+    }
     if (tag == "tuning")
       for (int m; s >> m;) e.tuning.push_back(m);
     if (tag == "tempo") s >> e.tempo;
@@ -75,7 +98,21 @@ Expected expected_for(const std::string& name) {
       e.notes.push_back(n);
     }
   }
+  e.input = slurp(source);
+  for (const auto& [at, value] : patches) {
+    REQUIRE(at < e.input.size());
+    e.input[at] = static_cast<std::uint8_t>(value);
+  }
   return e;
+}
+
+std::vector<Expected> all_expected() {
+  std::vector<Expected> out;
+  for (const auto& f : std::filesystem::directory_iterator(kExpected))
+    if (f.path().extension() == ".notes") out.push_back(expected_from(f.path()));
+  std::sort(out.begin(), out.end(),
+            [](const Expected& a, const Expected& b) { return a.name < b.name; });
+  return out;
 }
 
 // Our notes as alphaTab lists them: dead notes dropped, in (track, onset, string, fret) order.
@@ -116,11 +153,14 @@ const char* const kFiles[] = {"effects.gp3",
 
 } // namespace
 
-TEST_CASE("every corpus Guitar Pro file gives alphaTab's notes") {
-  for (const char* name : kFiles) {
+TEST_CASE("every corpus Guitar Pro file, patched variant and GPIF fixture gives alphaTab's notes") {
+  const std::vector<Expected> all = all_expected();
+  CHECK(all.size() == 19); // 16 corpus files, 2 patched, 1 GPIF
+  for (const Expected& e : all) {
+    const std::string& name = e.name;
     CAPTURE(name);
-    const Score s = io::read_score(corpus_file(name).string());
-    const Expected e = expected_for(name);
+    const Score s =
+        e.gpif ? io::read_gpif(name, e.input) : io::read_score_from_bytes(name, e.input);
     CHECK(s.tuning == e.tuning);
     CHECK(s.initial_bpm() == doctest::Approx(e.tempo));
     const std::vector<Note> ours = sounding(s);
@@ -136,6 +176,43 @@ TEST_CASE("every corpus Guitar Pro file gives alphaTab's notes") {
       CHECK(ours[i].finger == e.notes[i].finger);
     }
   }
+}
+
+TEST_CASE("tempo changes: GP3-5 mix tables and GPIF automations, as alphaTab places them") {
+  // effects.gp3 with its song tempo patched to 150 and its bar-22 mix-table tempo to 90.
+  for (const char* name : {"effects-tempo.gp3", "effects-tempo.gp5"}) {
+    CAPTURE(name);
+    const Expected e = expected_from(kExpected / (std::string(name) + ".notes"));
+    const Score s = io::read_score_from_bytes(name, e.input);
+    REQUIRE(s.tempo_map.size() == 2);
+    CHECK(s.tempo_map[0].bpm == 150);
+    CHECK(s.tempo_map[1].bpm == 90);
+    CHECK(s.tempo_map[1].quarter_position == 84); // bar 22 of 4/4 (alphaTab: tick 80640)
+    CHECK(s.tempo_map[1].time == doctest::Approx(84 * 60.0 / 150));
+  }
+  // features.gpif: "100 2" (quarter) at bar 1, "60 1" (eighths: 30 quarters a minute) half way
+  // through bar 2 (3/4), "80 3" (dotted quarters: 120) at bar 3; a grace note before the first
+  // beat moves everything 1/8 quarter later, and bar 1's tempo with it.
+  const Expected e = expected_from(kExpected / "features.gpif.notes");
+  const Score s = io::read_gpif("features.gpif", e.input);
+  REQUIRE(s.tempo_map.size() == 3);
+  CHECK(s.tempo_map[0].bpm == 100);
+  CHECK(s.tempo_map[1].bpm == 30);
+  CHECK(s.tempo_map[1].quarter_position == doctest::Approx(4 + 1.5 + 0.125));
+  CHECK(s.tempo_map[2].bpm == 120);
+  CHECK(s.tempo_map[2].quarter_position == doctest::Approx(4 + 3 + 0.125));
+  // Tracks: a 6-string guitar, a 4-string bass (tuning from its <Staff>), drums (no tuning).
+  REQUIRE(s.track_names == std::vector<std::string>{"Guitar", "Bass", "Drums"});
+  CHECK(s.track_tunings[1] == std::vector<int>{43, 38, 33, 28});
+  CHECK(s.track_tunings[2].empty());
+  // The bass's whole note tied into the next bar is one note of 1 + 3/4 bars.
+  const auto bass =
+      std::find_if(s.notes.begin(), s.notes.end(), [](const Note& n) { return n.track == 1; });
+  REQUIRE(bass != s.notes.end());
+  CHECK(bass->string == 4);
+  CHECK(has(bass->techniques, Technique::tie_origin));
+  // The muted note is kept as a dead note (alphaTab drops it).
+  CHECK(count(s, Technique::dead_note, false) == 1);
 }
 
 TEST_CASE("tunings of any string count; fingers in the GP3-5 byte and GPIF letter encodings") {

@@ -208,14 +208,11 @@ private:
 
   void read_bar(const pugi::xml_node& node, gp::GpStaff& staff) {
     gp::GpBar& bar = staff.bars.emplace_back();
-    const pugi::xml_node voices = node.child("Voices");
-    if (!voices) {
-      bar.voices.emplace_back(); // build_score gives it one empty beat
-      return;
-    }
-    for (const std::string& vid : split(voices.child_value())) {
-      if (vid == "-1") continue;
+    for (const std::string& vid : split(node.child_value("Voices"))) {
+      // An unused voice slot ("-1") is an empty voice (build_score gives it one empty beat);
+      // alphaTab keeps it, so voice indexes match the file's slots.
       gp::GpVoice& voice = bar.voices.emplace_back();
+      if (vid == "-1") continue;
       const pugi::xml_node v = lookup(voices_, vid, node, "voice");
       for (const std::string& bid : split(v.child_value("Beats"))) {
         if (bid == "-1") continue;

@@ -86,12 +86,21 @@ class TakeTensors:
         return g, h[:, -1, 31:43], h[:, :, 0:6], h[:, :, 6:31]
 
 
+# Height of the fingertip joint (the pad centre) when its pad presses a string onto the fret:
+# the pressed string's top (fretboard.hpp pressed_height) plus the pad radius (hand.hpp).
+PRESSED_TIP_HEIGHT = (kin.Fretboard.fret_height + kin.Fretboard.string_diameter +
+                      kin.Skeleton().pad_radius)
+
+
 def goal_loss(tips, goal_xz, goal_on):
-    """L5 (§5.3): for each valid goal the distance (x, z on the fretboard) to the nearest
-    fingertip, averaged over the valid goals of the batch."""
-    diff = tips[:, None, :, :][..., [0, 2]] - goal_xz[:, :, None, :]
-    d = torch.sqrt((diff * diff).sum(-1) + 1e-12)  # eps: finite gradient at distance 0
-    nearest = d.min(-1).values  # [B, 6]
+    """L5 (§5.3): absolute differences between each fingertip and each valid goal, the nearest
+    fingertip's summed over x, y, z, averaged over the valid goals of the batch. A goal is the
+    point of the board to press (goals.hpp, x and z) raised to PRESSED_TIP_HEIGHT, so the loss
+    also asks the nearest finger to come down onto the string."""
+    goal = torch.stack([goal_xz[..., 0], torch.full_like(goal_xz[..., 0], PRESSED_TIP_HEIGHT),
+                        goal_xz[..., 1]], -1)
+    d = (tips[:, None, :, :] - goal[:, :, None, :]).abs().sum(-1)  # [B, 6 goals, 4 fingers]
+    nearest = d.min(-1).values
     on = goal_on.float()
     return (nearest * on).sum() / on.sum().clamp(min=1.0)
 

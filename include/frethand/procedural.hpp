@@ -45,8 +45,9 @@ struct ProceduralOptions {
   double hover_height = 0.012; // pad bottom above the unpressed string top, for free fingers
   double max_fingertip_speed = 1.5;
   double max_wrist_speed = 1.0;
-  double shift_time = 0.12; // nominal duration of a wrist shift
-  double tail = 0.5;        // seconds rendered after the last note ends
+  double shift_time = 0.12;     // nominal duration of a wrist shift
+  double min_shift_time = 0.05; // the fastest wrist shift
+  double tail = 0.5;            // seconds rendered after the last note ends
   FingeringCosts fingering;
 };
 
@@ -381,7 +382,14 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
     const double land = events[e].onset - 0.5 * o.press_time;
     if (e > 0) {
       const double dist = glm::length(wrist[e].position - wrist[e - 1].position);
-      const double earliest = events[e - 1].onset;
+      // Move once the previous event's fingers start to lift, so they are not dragged off
+      // their goals, unless that leaves less than the fastest hand move.
+      double lift = events[e].onset;
+      for (const EventNote& n : events[e - 1].notes)
+        lift = std::min(lift, score.notes[n.note].onset + score.notes[n.note].duration);
+      lift -= o.contact_lead + lift_cross * o.lift_time;
+      const double earliest =
+          std::max(events[e - 1].onset, std::min(lift, land - o.min_shift_time));
       const double duration =
           std::max(o.shift_time * std::min(1.0, dist / 0.02), dist / o.max_wrist_speed);
       const double start = std::max(earliest, land - duration);
@@ -403,14 +411,28 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
   const double end = score.end_time() + o.tail;
   const std::size_t frames = static_cast<std::size_t>(std::ceil(end * o.fps)) + 1;
   perf.poses.resize(frames);
+  // A finger whose segments meet the edge of the neck cannot always be freed by lifting its
+  // tip; then the wrist backs away from the board (up and to the treble side), a few mm at a
+  // time, and the correction fades once it is no longer needed.
+  const Vec3 away = glm::normalize(Vec3(-0.6, 0.8, 0.0));
+  Vec3 clearance(0.0);
   for (std::size_t k = 0; k < frames; ++k) {
     const double t = static_cast<double>(k) / o.fps;
-    Pose p = with_wrist(base, WristPose{sample_path(wrist_path, t), sample_path(roll_path, t).x});
-    for (int f = 1; f <= kFingerCount; ++f) {
-      // A score with no fretted notes: the fingers hover at position 4, over the middle strings.
-      Vec3 target = plan[f].path.empty() ? hover_point(board, hand, o, 3, 3 + f)
-                                         : sample_path(plan[f].path, t);
-      place_fingertip(hand, board, limits, p, f, target);
+    const WristPose w{sample_path(wrist_path, t), sample_path(roll_path, t).x};
+    clearance *= 0.85;
+    Pose p{};
+    for (int attempt = 0; attempt < 6; ++attempt) {
+      p = with_wrist(base, WristPose{w.position + clearance, w.roll});
+      double deepest = 0;
+      for (int f = 1; f <= kFingerCount; ++f) {
+        // A score with no fretted notes: the fingers hover at position 4, over the middle strings.
+        const Vec3 target = plan[f].path.empty() ? hover_point(board, hand, o, 3, 3 + f)
+                                                 : sample_path(plan[f].path, t);
+        place_fingertip(hand, board, limits, p, f, target);
+        deepest = std::max(deepest, finger_penetration(p, f, board, hand));
+      }
+      if (deepest < 3e-4) break;
+      clearance += away * 0.002;
     }
     clamp_pose(p, limits);
     perf.poses[k] = p;

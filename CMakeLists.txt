@@ -15,6 +15,7 @@ option(FRETHAND_BUILD_EXAMPLES "Build the CLI and examples" ${FRETHAND_IS_TOP_LE
 option(FRETHAND_BUILD_IO "Build the tab readers and exporters (frethand::io; needs pugixml, zlib)" ON)
 option(FRETHAND_NATIVE "Compile our own targets for the build machine's CPU (-march=native: AVX2+FMA where present)" OFF)
 option(FRETHAND_INSTALL "Generate the install and export rules" ON)
+option(FRETHAND_BUILD_C_API "Build the C ABI libraries frethand::c_static and frethand::c_shared (c_api.h)" ON)
 option(FRETHAND_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang only; see tests/fuzz/run_all.sh)" OFF)
 
 if(FRETHAND_IS_TOP_LEVEL)
@@ -53,6 +54,10 @@ endif()
 
 if(FRETHAND_BUILD_IO)
   add_subdirectory(src/io)
+endif()
+
+if(FRETHAND_BUILD_C_API)
+  add_subdirectory(src/c_api)
 endif()
 
 if(FRETHAND_BUILD_FUZZERS)

@@ -44,3 +44,12 @@ if(TARGET frethand_io)
   frethand_add_test(export export_test.cpp LIBS frethand::io nlohmann_json::nlohmann_json)
   add_subdirectory(export)
 endif()
+if(TARGET frethand_c_example AND TARGET frethand_io)
+  # C ABI (issue 8): the C example (static) against the C++ API, the shared library by dlopen.
+  frethand_add_test(c_api c_api_test.cpp LIBS frethand::c_static frethand::io ${CMAKE_DL_LIBS})
+  target_compile_definitions(frethand_test_c_api PRIVATE
+    FRETHAND_C_EXAMPLE="$<TARGET_FILE:frethand_c_example>"
+    FRETHAND_C_SHARED_LIB="$<TARGET_FILE:frethand_c_shared>"
+    FRETHAND_VERSION_STRING="${PROJECT_VERSION}")
+  add_dependencies(frethand_test_c_api frethand_c_example frethand_c_shared)
+endif()

@@ -1,0 +1,199 @@
+/* frethand C ABI: the neural fretting-hand runtime (synthesizer.hpp) for game engines and other
+ * hosts that load native code through C (Unity P/Invoke, Unreal modules, Godot GDExtension).
+ * C99; libraries frethand::c_static (libfrethand_c.a, position-independent, for linking into a
+ * plugin) and frethand::c_shared (libfrethand_c.so). A P/Invoke binding:
+ * examples/unity/Frethand.cs.
+ *
+ * Use:
+ *   frethand_model* model;  frethand_model_load_file("baseline.fhm", &model);
+ *   frethand_synth* synth;  frethand_synth_create(model, NULL, &synth);
+ *   frethand_synth_schedule_note(synth, 2, 5, 0.0, 0.25);   (string 2, fret 5 at 0 s for 0.25 s)
+ *   frethand_synth_start(synth);
+ *   every frame: frethand_synth_step(synth, pose, 31, rotations, 84, tips, 12, &time);
+ *   frethand_synth_destroy(synth);  frethand_model_destroy(model);
+ *
+ * Errors: every function that can fail returns a frethand_status; FRETHAND_OK is 0. On failure
+ * the outputs are left unchanged and frethand_last_error() holds one line of text saying why.
+ * No C++ exception crosses this interface.
+ *
+ * Threads:
+ *  - A model is immutable once loaded: any number of threads may create synthesizers from the
+ *    same model and run them at the same time. A synthesizer keeps its model alive, so the two
+ *    may be destroyed in either order; frethand_model_destroy must not run concurrently with a
+ *    frethand_synth_create on that same model handle.
+ *  - A synthesizer is one hand's state and is not synchronised: use each one from one thread at
+ *    a time (one synthesizer per thread, or your own lock around it).
+ *  - frethand_last_error() is per thread: it reports the last failure on the calling thread.
+ *
+ * Real time: frethand_synth_step and frethand_synth_schedule_note (within the note capacity)
+ * neither allocate, lock nor throw. Loading, creating, starting and loading tabs allocate.
+ *
+ * Frames (hand.hpp, docs/skeleton.md, engine_skeleton.hpp):
+ *  - pose: the 31 pose values in the fretboard frame of DESIGN §3, exactly what the C++ API's
+ *    SynthFrame::pose holds (as float): wrist position (m) | wrist Euler X-Y-Z (rad) | thumb base
+ *    Euler 3, thumb PIP, thumb DIP | index, middle, ring, little: MCP Euler 3, PIP, DIP.
+ *  - rotations and fingertips: the engine frame the BVH/glTF exporters write. The fretboard frame
+ *    is physically a mirror image of a right-handed frame; the engine frame reflects it once by
+ *    M = diag(1, 1, -1), giving a right-handed frame: x across the neck (string 1 -> last
+ *    string), y up from the fretboard surface, z from the bridge towards the nut, in metres.
+ *    Joint frames: x along the bone (distal), y palmar, z = x cross y. Joint rotations are local
+ *    (relative to the parent joint's frame; the wrist's parent is the neck frame itself) as
+ *    unit quaternions in (x, y, z, w) order, the glTF convention; they are the exporters'
+ *    M R M, i.e. the fretboard-frame quaternion (w, x, y, z) becomes (-x, -y, z, w).
+ *    The wrist joint's translation in the engine frame is (pose[0], pose[1], -pose[2]); every
+ *    other joint's translation is its constant bone offset (frethand_synth_bone_offsets).
+ *    Unity (left-handed) takes a right-handed value by negating x: position (-x, y, z),
+ *    rotation (x, -y, -z, w); Frethand.cs does this.
+ */
+#ifndef FRETHAND_C_API_H
+#define FRETHAND_C_API_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#if defined(_WIN32)
+#if defined(FRETHAND_C_BUILDING)
+#define FRETHAND_C_EXPORT __declspec(dllexport)
+#elif defined(FRETHAND_C_DLL)
+#define FRETHAND_C_EXPORT __declspec(dllimport)
+#else
+#define FRETHAND_C_EXPORT
+#endif
+#elif defined(__GNUC__)
+#define FRETHAND_C_EXPORT __attribute__((visibility("default")))
+#else
+#define FRETHAND_C_EXPORT
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Sizes of the step outputs, in floats. */
+#define FRETHAND_POSE_SIZE 31
+#define FRETHAND_JOINT_COUNT 21
+#define FRETHAND_ROTATION_FLOATS (4 * FRETHAND_JOINT_COUNT)
+#define FRETHAND_FINGERTIP_FLOATS 12 /* index, middle, ring, little: x, y, z each */
+#define FRETHAND_BONE_OFFSET_FLOATS (3 * FRETHAND_JOINT_COUNT)
+#define FRETHAND_MAX_STRINGS 8
+
+/* Incremented when a function, a struct or a meaning changes incompatibly. */
+#define FRETHAND_C_ABI_VERSION 1
+
+typedef enum frethand_status {
+  FRETHAND_OK = 0,
+  FRETHAND_ERROR_NULL_ARGUMENT = 1,    /* a required pointer is NULL */
+  FRETHAND_ERROR_INVALID_ARGUMENT = 2, /* a value out of range (string, fret, time, fps, ...) */
+  FRETHAND_ERROR_BUFFER_SIZE = 3,      /* an output array is smaller than needed */
+  FRETHAND_ERROR_IO = 4,               /* a file cannot be opened or read */
+  FRETHAND_ERROR_BAD_MODEL = 5,        /* not a valid model file (docs/model_format.md) */
+  FRETHAND_ERROR_BAD_TAB = 6,          /* a tab file that cannot be read (format, truncation) */
+  FRETHAND_ERROR_STATE = 7,            /* step before start */
+  FRETHAND_ERROR_CAPACITY = 8,         /* the note buffer is full (options.note_capacity) */
+  FRETHAND_ERROR_OUT_OF_MEMORY = 9,
+  FRETHAND_ERROR_UNSUPPORTED = 10, /* built without the tab readers (FRETHAND_BUILD_IO=OFF) */
+  FRETHAND_ERROR_INTERNAL = 11
+} frethand_status;
+
+/* Joint-name sets of engine_skeleton.hpp: frethand, Unity Humanoid, UE5 Manny, Mixamo. */
+typedef enum frethand_naming {
+  FRETHAND_NAMING_FRETHAND = 0,
+  FRETHAND_NAMING_UNITY = 1,
+  FRETHAND_NAMING_UE5 = 2,
+  FRETHAND_NAMING_MIXAMO = 3
+} frethand_naming;
+
+typedef struct frethand_model frethand_model;
+typedef struct frethand_synth frethand_synth;
+
+typedef struct frethand_synth_options {
+  double fps;             /* frames per second, 1..1000; default 60 */
+  double hand_length;     /* metres, 0.12..0.26; default 0.193 (bone ratios of hand.hpp) */
+  int32_t ik;             /* nonzero: IK refinement (paper §5.5); default 1 */
+  uint32_t note_capacity; /* notes scheduled and not yet over, at most; 1..1048576, default 4096 */
+} frethand_synth_options;
+
+/* "0.1.0": the library's version. */
+FRETHAND_C_EXPORT const char* frethand_version(void);
+/* FRETHAND_C_ABI_VERSION of the library (compare with the header's). */
+FRETHAND_C_EXPORT int frethand_abi_version(void);
+/* The last failure's text on the calling thread ("" if none yet); valid until the next failing
+ * call on this thread. */
+FRETHAND_C_EXPORT const char* frethand_last_error(void);
+/* "FRETHAND_OK", "FRETHAND_ERROR_IO", ... for a frethand_status; "unknown status" for other
+ * values. (Enum parameters are passed as int so that any value a caller sends is defined.) */
+FRETHAND_C_EXPORT const char* frethand_status_name(int status);
+
+/* ---- models (weights file, docs/model_format.md) ---- */
+FRETHAND_C_EXPORT frethand_status frethand_model_load_file(const char* path, frethand_model** out);
+/* From memory; the bytes may be released once this returns. */
+FRETHAND_C_EXPORT frethand_status frethand_model_load_memory(const void* data, size_t size,
+                                                             frethand_model** out);
+/* NULL is allowed. Synthesizers created from the model keep working. */
+FRETHAND_C_EXPORT void frethand_model_destroy(frethand_model* model);
+
+/* ---- synthesizers: one hand each ---- */
+FRETHAND_C_EXPORT void frethand_synth_options_default(frethand_synth_options* options);
+/* options NULL: the defaults. The guitar is a 25.5" six-string in standard tuning until
+ * frethand_synth_set_tuning or frethand_synth_load_tab changes it. */
+FRETHAND_C_EXPORT frethand_status frethand_synth_create(const frethand_model* model,
+                                                        const frethand_synth_options* options,
+                                                        frethand_synth** out);
+/* NULL is allowed. */
+FRETHAND_C_EXPORT void frethand_synth_destroy(frethand_synth* synth);
+
+/* The guitar's strings as MIDI notes, string 1 (highest-pitched) first, 1..FRETHAND_MAX_STRINGS
+ * of them. Resets the synthesizer: scheduled notes are dropped and it must be started again. */
+FRETHAND_C_EXPORT frethand_status frethand_synth_set_tuning(frethand_synth* synth,
+                                                            const int32_t* midi_notes,
+                                                            size_t count);
+
+/* Schedules a note: string 1..string count (1 = highest-pitched), fret 0..24 (0 = open: no
+ * fretting-hand goal), onset and duration in seconds from frame 0 (duration > 0). Notes may be
+ * scheduled before start and while stepping (live input); they should arrive in onset order. */
+FRETHAND_C_EXPORT frethand_status frethand_synth_schedule_note(frethand_synth* synth,
+                                                               int32_t string, int32_t fret,
+                                                               double onset, double duration);
+
+/* Reads a tab file in any format `frethand notes` reads (ASCII tab, MusicXML/.mxl, GP3-5, GPX,
+ * GP7/8, JAMS, alphaTex) and replaces the synthesizer's notes and tuning with it, as the CLI
+ * does. tempo_bpm > 0 sets the tempo of tempo-less formats (0: the file's or 120); track -1 is
+ * every stringed track, else a 0-based track index. end_time (may be NULL) receives the end of
+ * the last note in seconds. The synthesizer must be started afterwards. */
+FRETHAND_C_EXPORT frethand_status frethand_synth_load_tab(frethand_synth* synth, const char* path,
+                                                          double tempo_bpm, int32_t track,
+                                                          double* end_time);
+
+/* Starts at frame 0 (time 0) with the paper's initial pose (§5.4): the teacher's pose for the
+ * first scheduled note or chord, the rest pose if none. Restarting replays the same notes. */
+FRETHAND_C_EXPORT frethand_status frethand_synth_start(frethand_synth* synth);
+/* Starts at frame 0 from a given 31-value pose (clamped to the model's limits). */
+FRETHAND_C_EXPORT frethand_status frethand_synth_start_from_pose(frethand_synth* synth,
+                                                                 const float* pose, size_t count);
+
+/* The next frame (frame k is at time k / fps). Each output may be NULL (not wanted); a non-NULL
+ * output's count is its capacity in floats and must be at least FRETHAND_POSE_SIZE,
+ * FRETHAND_ROTATION_FLOATS (joint order of hand.hpp, x y z w each) or FRETHAND_FINGERTIP_FLOATS.
+ * time (may be NULL) receives the frame's time in seconds. Frames and conventions: top of file. */
+FRETHAND_C_EXPORT frethand_status frethand_synth_step(frethand_synth* synth, float* pose,
+                                                      size_t pose_count, float* rotations,
+                                                      size_t rotation_count, float* fingertips,
+                                                      size_t fingertip_count, double* time);
+
+/* ---- skeleton, for building the engine's bone hierarchy ---- */
+/* Parent of a joint (hand.hpp order, 0 = wrist whose parent is the neck: -1); -1 if out of range.
+ */
+FRETHAND_C_EXPORT int frethand_joint_parent(int joint);
+/* The joint's name in a naming set (a frethand_naming); NULL if either is out of range. Static
+ * storage. */
+FRETHAND_C_EXPORT const char* frethand_joint_name(int joint, int naming);
+/* Every joint's constant offset from its parent in the parent's engine frame (x, y, z metres;
+ * the wrist's entry is 0: its translation is animated), for the synthesizer's hand size. */
+FRETHAND_C_EXPORT frethand_status frethand_synth_bone_offsets(const frethand_synth* synth,
+                                                              float* offsets, size_t count);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FRETHAND_C_API_H */

@@ -1,0 +1,365 @@
+// The C ABI of include/frethand/c_api.h over Synthesizer (synthesizer.hpp). Every entry point is
+// noexcept: exceptions end in guarded() and become a status plus thread-local text. The error
+// text lives in a fixed thread-local buffer, so reporting a failure on the frame path does not
+// allocate either.
+#include <frethand/c_api.h>
+#include <frethand/engine_skeleton.hpp>
+#include <frethand/initial_pose.hpp>
+#include <frethand/synthesizer.hpp>
+#ifdef FRETHAND_C_HAS_IO
+#include <frethand/io/reader.hpp>
+#endif
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <new>
+#include <optional>
+
+using namespace frethand;
+
+struct frethand_model {
+  std::shared_ptr<const Model> model;
+};
+
+struct frethand_synth {
+  std::shared_ptr<const Model> model; // keeps the model alive whatever the caller destroys first
+  frethand_synth_options options{};
+  Fretboard board;
+  HandSkeleton hand;
+  Score score; // the notes the next start plays (and takes its initial pose from, §5.4)
+  std::optional<Synthesizer> running;
+};
+
+namespace {
+
+thread_local char last_error_text[512] = "";
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+frethand_status
+fail(frethand_status status, const char* format, ...) noexcept {
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(last_error_text, sizeof last_error_text, format, args);
+  va_end(args);
+  return status;
+}
+
+template <class Body> frethand_status guarded(const char* where, Body&& body) noexcept {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    return fail(FRETHAND_ERROR_OUT_OF_MEMORY, "%s: out of memory", where);
+#ifdef FRETHAND_C_HAS_IO
+  } catch (const io::ParseError& e) {
+    return fail(FRETHAND_ERROR_BAD_TAB, "%s", e.what());
+#endif
+  } catch (const std::exception& e) {
+    return fail(FRETHAND_ERROR_INTERNAL, "%s: %s", where, e.what());
+  } catch (...) {
+    return fail(FRETHAND_ERROR_INTERNAL, "%s: unknown exception", where);
+  }
+}
+
+frethand_status null_argument(const char* where, const char* name) noexcept {
+  return fail(FRETHAND_ERROR_NULL_ARGUMENT, "%s: %s is NULL", where, name);
+}
+
+// A non-NULL output of `count` floats must hold `need`.
+bool too_small(const void* out, size_t count, size_t need) { return out && count < need; }
+frethand_status buffer_size(const char* where, const char* name, size_t count,
+                            size_t need) noexcept {
+  return fail(FRETHAND_ERROR_BUFFER_SIZE, "%s: %s holds %zu floats, needs %zu", where, name, count,
+              need);
+}
+
+frethand_status loaded(nn::Result<Model> result, const char* what, frethand_model** out) {
+  if (!result) {
+    const nn::Error& e = result.error();
+    const frethand_status s = e.code == nn::Errc::io ? FRETHAND_ERROR_IO : FRETHAND_ERROR_BAD_MODEL;
+    // File errors name the file already.
+    if (e.message.find(what) != std::string::npos) return fail(s, "%s", e.message.c_str());
+    return fail(s, "%s: %s", what, e.message.c_str());
+  }
+  auto handle = std::make_unique<frethand_model>();
+  handle->model = std::make_shared<const Model>(std::move(result).value());
+  *out = handle.release();
+  return FRETHAND_OK;
+}
+
+bool valid_options(const frethand_synth_options& o) {
+  return o.fps >= 1 && o.fps <= 1000 && o.hand_length >= 0.12 && o.hand_length <= 0.26 &&
+         o.note_capacity >= 1 && o.note_capacity <= (1u << 20);
+}
+
+// The engine frame of engine_skeleton.hpp: p' = M p, R' = M R M with M = diag(1, 1, -1); for a
+// quaternion (w, x, y, z) M R M is (w, -x, -y, z) (the axis becomes -M a).
+void engine_quaternion(const Quat& q, float* xyzw) {
+  xyzw[0] = static_cast<float>(-q.x);
+  xyzw[1] = static_cast<float>(-q.y);
+  xyzw[2] = static_cast<float>(q.z);
+  xyzw[3] = static_cast<float>(q.w);
+}
+void engine_point(const Vec3& p, float* xyz) {
+  const Vec3 e = mirror_to_engine(p);
+  for (int i = 0; i < 3; ++i) xyz[i] = static_cast<float>(e[i]);
+}
+
+// Builds the hand from synth->score and starts it from `initial` (or the §5.4 initial pose).
+void start(frethand_synth& s, const Pose* initial) {
+  SynthesizerOptions so;
+  so.fps = s.options.fps;
+  so.ik = s.options.ik != 0;
+  so.note_capacity = std::max<std::size_t>(s.options.note_capacity, s.score.notes.size() + 1);
+  const auto by_onset = [](const Note& a, const Note& b) {
+    return std::tie(a.onset, a.string) < std::tie(b.onset, b.string);
+  };
+  if (!std::is_sorted(s.score.notes.begin(), s.score.notes.end(), by_onset)) s.score.sort_notes();
+  s.running.reset();
+  s.running.emplace(*s.model, s.board, s.hand, so);
+  s.running->schedule(s.score); // the notes were checked when they were scheduled or read
+  s.running->start(initial ? *initial : initial_pose(s.score, s.board, s.hand));
+}
+
+} // namespace
+
+extern "C" {
+
+const char* frethand_version(void) { return FRETHAND_VERSION_STRING; }
+int frethand_abi_version(void) { return FRETHAND_C_ABI_VERSION; }
+const char* frethand_last_error(void) { return last_error_text; }
+
+const char* frethand_status_name(int status) {
+  switch (status) {
+  case FRETHAND_OK: return "FRETHAND_OK";
+  case FRETHAND_ERROR_NULL_ARGUMENT: return "FRETHAND_ERROR_NULL_ARGUMENT";
+  case FRETHAND_ERROR_INVALID_ARGUMENT: return "FRETHAND_ERROR_INVALID_ARGUMENT";
+  case FRETHAND_ERROR_BUFFER_SIZE: return "FRETHAND_ERROR_BUFFER_SIZE";
+  case FRETHAND_ERROR_IO: return "FRETHAND_ERROR_IO";
+  case FRETHAND_ERROR_BAD_MODEL: return "FRETHAND_ERROR_BAD_MODEL";
+  case FRETHAND_ERROR_BAD_TAB: return "FRETHAND_ERROR_BAD_TAB";
+  case FRETHAND_ERROR_STATE: return "FRETHAND_ERROR_STATE";
+  case FRETHAND_ERROR_CAPACITY: return "FRETHAND_ERROR_CAPACITY";
+  case FRETHAND_ERROR_OUT_OF_MEMORY: return "FRETHAND_ERROR_OUT_OF_MEMORY";
+  case FRETHAND_ERROR_UNSUPPORTED: return "FRETHAND_ERROR_UNSUPPORTED";
+  case FRETHAND_ERROR_INTERNAL: return "FRETHAND_ERROR_INTERNAL";
+  }
+  return "unknown status";
+}
+
+frethand_status frethand_model_load_file(const char* path, frethand_model** out) {
+  constexpr const char* where = "frethand_model_load_file";
+  if (!path) return null_argument(where, "path");
+  if (!out) return null_argument(where, "out");
+  return guarded(where, [&] { return loaded(Model::load(std::string(path)), path, out); });
+}
+
+frethand_status frethand_model_load_memory(const void* data, size_t size, frethand_model** out) {
+  constexpr const char* where = "frethand_model_load_memory";
+  if (!data && size) return null_argument(where, "data");
+  if (!out) return null_argument(where, "out");
+  return guarded(where, [&] { return loaded(Model::load(data, size), "model bytes", out); });
+}
+
+void frethand_model_destroy(frethand_model* model) { delete model; }
+
+void frethand_synth_options_default(frethand_synth_options* options) {
+  if (!options) return;
+  const SynthesizerOptions defaults;
+  options->fps = defaults.fps;
+  options->hand_length = HandSkeleton{}.hand_length;
+  options->ik = defaults.ik;
+  options->note_capacity = static_cast<uint32_t>(defaults.note_capacity);
+}
+
+frethand_status frethand_synth_create(const frethand_model* model,
+                                      const frethand_synth_options* options, frethand_synth** out) {
+  constexpr const char* where = "frethand_synth_create";
+  if (!model) return null_argument(where, "model");
+  if (!out) return null_argument(where, "out");
+  frethand_synth_options o;
+  frethand_synth_options_default(&o);
+  if (options) o = *options;
+  if (!valid_options(o))
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT,
+                "%s: options out of range (fps 1..1000, hand_length 0.12..0.26 m, note_capacity "
+                "1..1048576)",
+                where);
+  return guarded(where, [&] {
+    auto s = std::make_unique<frethand_synth>();
+    s->model = model->model;
+    s->options = o;
+    s->hand = HandSkeleton::from_hand_length(o.hand_length);
+    *out = s.release();
+    return FRETHAND_OK;
+  });
+}
+
+void frethand_synth_destroy(frethand_synth* synth) { delete synth; }
+
+frethand_status frethand_synth_set_tuning(frethand_synth* synth, const int32_t* midi_notes,
+                                          size_t count) {
+  constexpr const char* where = "frethand_synth_set_tuning";
+  if (!synth) return null_argument(where, "synth");
+  if (!midi_notes) return null_argument(where, "midi_notes");
+  if (count < 1 || count > FRETHAND_MAX_STRINGS)
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT, "%s: %zu strings, allowed 1..%d", where, count,
+                FRETHAND_MAX_STRINGS);
+  for (size_t i = 0; i < count; ++i)
+    if (midi_notes[i] < 0 || midi_notes[i] > 127)
+      return fail(FRETHAND_ERROR_INVALID_ARGUMENT, "%s: string %zu has MIDI note %d (0..127)",
+                  where, i + 1, static_cast<int>(midi_notes[i]));
+  return guarded(where, [&] {
+    synth->board.tuning.assign(midi_notes, midi_notes + count);
+    synth->score = Score{};
+    synth->score.tuning = synth->board.tuning;
+    synth->running.reset();
+    return FRETHAND_OK;
+  });
+}
+
+frethand_status frethand_synth_schedule_note(frethand_synth* synth, int32_t string, int32_t fret,
+                                             double onset, double duration) {
+  constexpr const char* where = "frethand_synth_schedule_note";
+  if (!synth) return null_argument(where, "synth");
+  if (string < 1 || string > synth->board.string_count())
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT, "%s: string %d, this guitar has 1..%d", where,
+                static_cast<int>(string), synth->board.string_count());
+  if (fret < 0 || fret > synth->board.fret_count)
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT, "%s: fret %d, allowed 0..%d", where,
+                static_cast<int>(fret), synth->board.fret_count);
+  if (!(std::isfinite(onset) && std::isfinite(duration) && duration > 0))
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT,
+                "%s: onset and duration must be finite and the duration > 0", where);
+  Note n;
+  n.string = string;
+  n.fret = fret;
+  n.onset = onset;
+  n.duration = duration;
+  if (synth->running) // live: into the running hand's fixed-size buffer, no allocation
+    return synth->running->schedule(n)
+               ? FRETHAND_OK
+               : fail(FRETHAND_ERROR_CAPACITY, "%s: %u notes are already scheduled", where,
+                      static_cast<unsigned>(synth->options.note_capacity));
+  return guarded(where, [&] {
+    synth->score.notes.push_back(n);
+    return FRETHAND_OK;
+  });
+}
+
+frethand_status frethand_synth_load_tab(frethand_synth* synth, const char* path, double tempo_bpm,
+                                        int32_t track, double* end_time) {
+  constexpr const char* where = "frethand_synth_load_tab";
+  if (!synth) return null_argument(where, "synth");
+  if (!path) return null_argument(where, "path");
+#ifdef FRETHAND_C_HAS_IO
+  if (!(tempo_bpm == 0 || (tempo_bpm >= 1 && tempo_bpm <= 2000)) || track < -1)
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT,
+                "%s: tempo_bpm must be 0 or 1..2000 and track -1 or a track index", where);
+  if (std::FILE* f = std::fopen(path, "rb"))
+    std::fclose(f);
+  else
+    return fail(FRETHAND_ERROR_IO, "%s: cannot open %s: %s", where, path, std::strerror(errno));
+  return guarded(where, [&] {
+    io::ReadOptions read;
+    read.track = track;
+    read.tempo_bpm = tempo_bpm;
+    Score score = io::read_score(path, read);
+    if (score.string_count() < 1 || score.string_count() > FRETHAND_MAX_STRINGS)
+      return fail(FRETHAND_ERROR_BAD_TAB, "%s: %d strings: frethand plays 1..%d", path,
+                  score.string_count(), FRETHAND_MAX_STRINGS);
+    synth->board.tuning = score.tuning;
+    synth->score = std::move(score);
+    synth->running.reset();
+    if (end_time) *end_time = synth->score.end_time();
+    return FRETHAND_OK;
+  });
+#else
+  (void)tempo_bpm, (void)track, (void)end_time;
+  return fail(FRETHAND_ERROR_UNSUPPORTED, "%s: built without the tab readers", where);
+#endif
+}
+
+frethand_status frethand_synth_start(frethand_synth* synth) {
+  constexpr const char* where = "frethand_synth_start";
+  if (!synth) return null_argument(where, "synth");
+  return guarded(where, [&] {
+    start(*synth, nullptr);
+    return FRETHAND_OK;
+  });
+}
+
+frethand_status frethand_synth_start_from_pose(frethand_synth* synth, const float* pose,
+                                               size_t count) {
+  constexpr const char* where = "frethand_synth_start_from_pose";
+  if (!synth) return null_argument(where, "synth");
+  if (!pose) return null_argument(where, "pose");
+  if (count != FRETHAND_POSE_SIZE)
+    return fail(FRETHAND_ERROR_BUFFER_SIZE, "%s: pose has %zu floats, must be %d", where, count,
+                FRETHAND_POSE_SIZE);
+  Pose initial;
+  for (int i = 0; i < kPoseSize; ++i) initial[i] = pose[i];
+  return guarded(where, [&] {
+    start(*synth, &initial);
+    return FRETHAND_OK;
+  });
+}
+
+frethand_status frethand_synth_step(frethand_synth* synth, float* pose, size_t pose_count,
+                                    float* rotations, size_t rotation_count, float* fingertips,
+                                    size_t fingertip_count, double* time) {
+  constexpr const char* where = "frethand_synth_step";
+  if (!synth) return null_argument(where, "synth");
+  if (too_small(pose, pose_count, FRETHAND_POSE_SIZE))
+    return buffer_size(where, "pose", pose_count, FRETHAND_POSE_SIZE);
+  if (too_small(rotations, rotation_count, FRETHAND_ROTATION_FLOATS))
+    return buffer_size(where, "rotations", rotation_count, FRETHAND_ROTATION_FLOATS);
+  if (too_small(fingertips, fingertip_count, FRETHAND_FINGERTIP_FLOATS))
+    return buffer_size(where, "fingertips", fingertip_count, FRETHAND_FINGERTIP_FLOATS);
+  if (!synth->running)
+    return fail(FRETHAND_ERROR_STATE, "%s: not started (frethand_synth_start)", where);
+  return guarded(where, [&] {
+    const SynthFrame& f = synth->running->step();
+    if (pose)
+      for (int i = 0; i < kPoseSize; ++i) pose[i] = static_cast<float>(f.pose[i]);
+    if (rotations)
+      for (int j = 0; j < kJointCount; ++j)
+        engine_quaternion(f.local_rotation[j], rotations + 4 * j);
+    if (fingertips)
+      for (int k = 0; k < kFingerCount; ++k) engine_point(f.fingertip[k], fingertips + 3 * k);
+    if (time) *time = f.time;
+    return FRETHAND_OK;
+  });
+}
+
+int frethand_joint_parent(int joint) {
+  if (joint <= wrist || joint >= kJointCount) return -1;
+  return kParent[joint];
+}
+
+const char* frethand_joint_name(int joint, int naming) {
+  if (joint < 0 || joint >= kJointCount || naming < 0 || naming >= kSkeletonNamingCount)
+    return nullptr;
+  return frethand::joint_name(joint, static_cast<SkeletonNaming>(naming));
+}
+
+frethand_status frethand_synth_bone_offsets(const frethand_synth* synth, float* offsets,
+                                            size_t count) {
+  constexpr const char* where = "frethand_synth_bone_offsets";
+  if (!synth) return null_argument(where, "synth");
+  if (!offsets) return null_argument(where, "offsets");
+  if (count < FRETHAND_BONE_OFFSET_FLOATS)
+    return buffer_size(where, "offsets", count, FRETHAND_BONE_OFFSET_FLOATS);
+  const std::array<Vec3, kJointCount> o = engine_bone_offsets(synth->hand);
+  for (int j = 0; j < kJointCount; ++j)
+    for (int i = 0; i < 3; ++i) offsets[3 * j + i] = static_cast<float>(o[j][i]);
+  return FRETHAND_OK;
+}
+
+} // extern "C"

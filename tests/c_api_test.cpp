@@ -1,0 +1,589 @@
+// The C ABI (c_api.h, issue 8) against the C++ API it wraps: the C example (a C99 program
+// linked with libfrethand_c.a) plays tabs bit-identically to Synthesizer; the shared library
+// works through dlopen; misuse gets status codes; the frame path does not allocate.
+#if defined(__GNUC__) && !defined(__clang__)
+// The replacement operator new below takes its memory from malloc; GCC does not see that.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+#include <frethand/c_api.h>
+#include <frethand/engine_skeleton.hpp>
+#include <frethand/initial_pose.hpp>
+#include <frethand/io/reader.hpp>
+#include <frethand/synthesizer.hpp>
+
+#include <dlfcn.h>
+#include <doctest/doctest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <new>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+using namespace frethand;
+
+// ---- allocation counting for the whole test executable (libfrethand_c.a is linked in) ----
+// The basic forms are replaced; the array and nothrow forms call them by default ([new.delete]).
+namespace {
+std::atomic<long> g_allocations{0};
+void* counted_malloc(std::size_t n, std::size_t align) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t size = n ? (n + align - 1) / align * align : align;
+  return align > alignof(std::max_align_t) ? std::aligned_alloc(align, size) : std::malloc(size);
+}
+} // namespace
+void* operator new(std::size_t n) {
+  if (void* p = counted_malloc(n, 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  if (void* p = counted_malloc(n, static_cast<std::size_t>(a))) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace {
+
+const std::string kModel = FRETHAND_SOURCE_DIR "/bench/models/reference_baseline.fhm";
+const std::string kNotesOnly = FRETHAND_SOURCE_DIR "/bench/models/reference_notes_only.fhm";
+const std::string kCorpus = FRETHAND_SHARED_DIR "/corpus";
+constexpr double kTail = 0.5; // the example and `frethand play` render 0.5 s past the last note
+
+std::vector<unsigned char> bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE_MESSAGE(in, "cannot read " << path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The C++ API, exactly as examples/cli/performance.cpp plays a tab.
+std::vector<SynthFrame> cpp_performance(const std::string& tab, const std::string& model_path,
+                                        bool ik = true) {
+  const Score score = io::read_score(tab);
+  Fretboard board;
+  board.tuning = score.tuning;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  nn::Result<Model> model = Model::load(model_path);
+  REQUIRE(model);
+  SynthesizerOptions so;
+  so.ik = ik;
+  so.note_capacity = score.notes.size() + 1;
+  Synthesizer synth(model.value(), board, hand, so);
+  CHECK(synth.schedule(score) == 0);
+  synth.start(initial_pose(score, board, hand));
+  const auto frames = static_cast<std::size_t>(std::ceil((score.end_time() + kTail) * so.fps)) + 1;
+  std::vector<SynthFrame> out;
+  for (std::size_t k = 0; k < frames; ++k) out.push_back(synth.step());
+  return out;
+}
+
+// The rows of the C example's CSV (header dropped), every field as a float.
+std::vector<std::vector<float>> run_c_example(const std::string& args,
+                                              const std::string& env = "") {
+  const std::string command = env + " " + FRETHAND_C_EXAMPLE + " " + args;
+  std::FILE* p = popen(command.c_str(), "r");
+  REQUIRE(p);
+  std::string text;
+  char buf[1 << 16];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) text.append(buf, n);
+  REQUIRE_MESSAGE(pclose(p) == 0, command);
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  CHECK(line.rfind("frame,time,pose_0,", 0) == 0);
+  std::vector<std::vector<float>> rows;
+  while (std::getline(in, line)) {
+    std::vector<float> row;
+    for (const char* c = line.c_str(); *c; ++c) {
+      char* end = nullptr;
+      row.push_back(std::strtof(c, &end)); // %.9g round-trips a float exactly
+      c = end;
+      if (!*c) break;
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+constexpr std::size_t kRowSize =
+    2 + FRETHAND_POSE_SIZE + FRETHAND_ROTATION_FLOATS + FRETHAND_FINGERTIP_FLOATS;
+
+// Engine-frame joint rotations computed independently of the ABI's quaternion shortcut: FK
+// matrices of the pose, reflected by the exporters' mirror_to_engine, then glm's quat_cast.
+void check_engine_rotations(const HandSkeleton& hand, const Pose& pose, const float* xyzw) {
+  const HandFrames f = forward_kinematics(hand, pose);
+  for (int j = 0; j < kJointCount; ++j) {
+    const Quat q = glm::quat_cast(mirror_to_engine(f.local_rotation[j]));
+    const double dot =
+        q.x * xyzw[4 * j] + q.y * xyzw[4 * j + 1] + q.z * xyzw[4 * j + 2] + q.w * xyzw[4 * j + 3];
+    CHECK(std::abs(dot) == doctest::Approx(1.0).epsilon(1e-6)); // q and -q are one rotation
+  }
+}
+
+void check_frame(const SynthFrame& cpp, const float* pose, const float* rotations,
+                 const float* tips, const HandSkeleton& hand) {
+  for (int i = 0; i < kPoseSize; ++i) REQUIRE(pose[i] == static_cast<float>(cpp.pose[i]));
+  check_engine_rotations(hand, cpp.pose, rotations);
+  const HandFrames f = forward_kinematics(hand, cpp.pose);
+  for (int k = 0; k < kFingerCount; ++k) {
+    const Vec3 tip = f.position[fingertip_joint(k + 1)];
+    CHECK(tips[3 * k] == static_cast<float>(tip.x));
+    CHECK(tips[3 * k + 1] == static_cast<float>(tip.y));
+    CHECK(tips[3 * k + 2] == static_cast<float>(-tip.z)); // M = diag(1, 1, -1)
+  }
+}
+
+struct Handles {
+  frethand_model* model = nullptr;
+  frethand_synth* synth = nullptr;
+  explicit Handles(const std::string& model_path = kModel,
+                   const frethand_synth_options* o = nullptr) {
+    REQUIRE(frethand_model_load_file(model_path.c_str(), &model) == FRETHAND_OK);
+    REQUIRE(frethand_synth_create(model, o, &synth) == FRETHAND_OK);
+  }
+  ~Handles() {
+    frethand_synth_destroy(synth);
+    frethand_model_destroy(model);
+  }
+  Handles(const Handles&) = delete;
+  Handles& operator=(const Handles&) = delete;
+};
+
+frethand_status step(frethand_synth* s, float* pose, float* rot, float* tips) {
+  return frethand_synth_step(s, pose, FRETHAND_POSE_SIZE, rot, FRETHAND_ROTATION_FLOATS, tips,
+                             FRETHAND_FINGERTIP_FLOATS, nullptr);
+}
+
+} // namespace
+
+TEST_CASE("the C example, linked statically, plays tabs bit-identically to the C++ API") {
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  for (const std::string& tab :
+       {kCorpus + "/guitarpro/gp3/hammer.gp3", kCorpus + "/guitarpro/gp5/chords.gp5",
+        kCorpus + "/musicxml/71e-TabStaves.xml",
+        std::string(FRETHAND_FIXTURE_DIR "/io/ascii/two_blocks_repeat.tab")}) {
+    for (bool ik : {true, false}) {
+      CAPTURE(tab);
+      CAPTURE(ik);
+      const std::vector<SynthFrame> cpp = cpp_performance(tab, kModel, ik);
+      const auto rows =
+          run_c_example("--model '" + kModel + "' " + (ik ? "" : "--no-ik ") + "'" + tab + "'");
+      REQUIRE(rows.size() == cpp.size());
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        CAPTURE(k);
+        REQUIRE(rows[k].size() == kRowSize);
+        CHECK(rows[k][0] == static_cast<float>(k));
+        CHECK(rows[k][1] == doctest::Approx(cpp[k].time).epsilon(1e-6));
+        const float* pose = rows[k].data() + 2;
+        check_frame(cpp[k], pose, pose + FRETHAND_POSE_SIZE,
+                    pose + FRETHAND_POSE_SIZE + FRETHAND_ROTATION_FLOATS, hand);
+      }
+    }
+  }
+}
+
+TEST_CASE("the C example takes its model from FRETHAND_MODEL and reports a missing one") {
+  const std::string tab = kCorpus + "/guitarpro/gp3/hammer.gp3";
+  const auto rows = run_c_example("'" + tab + "'", "FRETHAND_MODEL='" + kModel + "'");
+  CHECK(rows.size() == cpp_performance(tab, kModel).size());
+  const std::string missing =
+      std::string("FRETHAND_MODEL=/nonexistent.fhm ") + FRETHAND_C_EXAMPLE + " '" + tab + "' 2>&1";
+  std::FILE* p = popen(missing.c_str(), "r");
+  REQUIRE(p);
+  char buf[512] = {};
+  const std::size_t n = std::fread(buf, 1, sizeof buf - 1, p);
+  CHECK(pclose(p) != 0);
+  CHECK(std::string(buf, n).find("FRETHAND_ERROR_IO") != std::string::npos);
+}
+
+TEST_CASE("notes scheduled one by one, before start or live, play as the C++ API plays them") {
+  const std::string tab = kCorpus + "/guitarpro/gp5/chords.gp5";
+  const Score score = io::read_score(tab);
+  const std::vector<SynthFrame> cpp = cpp_performance(tab, kModel);
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  Handles h;
+  const std::vector<int32_t> tuning(score.tuning.begin(), score.tuning.end());
+  REQUIRE(frethand_synth_set_tuning(h.synth, tuning.data(), tuning.size()) == FRETHAND_OK);
+  // Dead and tapped notes are no fretting goal in C++; the C ABI has no techniques.
+  for (const Note& n : score.notes)
+    if (n.is_fretting_goal())
+      REQUIRE(frethand_synth_schedule_note(h.synth, n.string, n.fret, n.onset, n.duration) ==
+              FRETHAND_OK);
+  REQUIRE(frethand_synth_start(h.synth) == FRETHAND_OK);
+  float pose[FRETHAND_POSE_SIZE], rot[FRETHAND_ROTATION_FLOATS], tips[FRETHAND_FINGERTIP_FLOATS];
+  for (const SynthFrame& f : cpp) {
+    REQUIRE(step(h.synth, pose, rot, tips) == FRETHAND_OK);
+    check_frame(f, pose, rot, tips, hand);
+  }
+
+  // Live: start from the same first pose with nothing scheduled, then schedule while running.
+  std::vector<float> first(kPoseSize);
+  Fretboard board;
+  board.tuning = score.tuning;
+  const Pose initial = initial_pose(score, board, hand);
+  for (int i = 0; i < kPoseSize; ++i) first[i] = static_cast<float>(initial[i]);
+  nn::Result<Model> model = Model::load(kModel);
+  REQUIRE(model);
+  Synthesizer synth(model.value(), board, hand);
+  Pose from_float;
+  for (int i = 0; i < kPoseSize; ++i) from_float[i] = first[i];
+  synth.start(from_float);
+  REQUIRE(frethand_synth_start_from_pose(h.synth, first.data(), first.size()) == FRETHAND_OK);
+  for (const Note& n : score.notes) {
+    synth.schedule(n);
+    if (n.is_fretting_goal())
+      REQUIRE(frethand_synth_schedule_note(h.synth, n.string, n.fret, n.onset, n.duration) ==
+              FRETHAND_OK);
+  }
+  for (std::size_t k = 0; k < cpp.size(); ++k) {
+    REQUIRE(step(h.synth, pose, rot, tips) == FRETHAND_OK);
+    check_frame(synth.step(), pose, rot, tips, hand);
+  }
+}
+
+TEST_CASE("the shared library loads with dlopen and plays like the C++ API") {
+  void* lib = dlopen(FRETHAND_C_SHARED_LIB, RTLD_NOW | RTLD_LOCAL);
+  REQUIRE_MESSAGE(lib, dlerror());
+  const auto symbol = [&](const char* name) {
+    void* p = dlsym(lib, name);
+    REQUIRE_MESSAGE(p, name);
+    return p;
+  };
+  using Version = const char* (*)();
+  using LoadMemory = frethand_status (*)(const void*, size_t, frethand_model**);
+  using Create =
+      frethand_status (*)(const frethand_model*, const frethand_synth_options*, frethand_synth**);
+  using LoadTab = frethand_status (*)(frethand_synth*, const char*, double, int32_t, double*);
+  using Start = frethand_status (*)(frethand_synth*);
+  using Step = decltype(&frethand_synth_step);
+  using DestroySynth = void (*)(frethand_synth*);
+  using DestroyModel = void (*)(frethand_model*);
+  using LastError = const char* (*)();
+  const auto version = reinterpret_cast<Version>(symbol("frethand_version"));
+  const auto load = reinterpret_cast<LoadMemory>(symbol("frethand_model_load_memory"));
+  const auto create = reinterpret_cast<Create>(symbol("frethand_synth_create"));
+  const auto load_tab = reinterpret_cast<LoadTab>(symbol("frethand_synth_load_tab"));
+  const auto start = reinterpret_cast<Start>(symbol("frethand_synth_start"));
+  const auto step_fn = reinterpret_cast<Step>(symbol("frethand_synth_step"));
+  const auto destroy_synth = reinterpret_cast<DestroySynth>(symbol("frethand_synth_destroy"));
+  const auto destroy_model = reinterpret_cast<DestroyModel>(symbol("frethand_model_destroy"));
+  const auto last_error = reinterpret_cast<LastError>(symbol("frethand_last_error"));
+  CHECK(std::string(version()) == frethand_version());
+  // Only the C functions are exported, not the C++ inside.
+  CHECK(dlsym(lib, "_ZN8frethand2io10read_scoreERKNSt7__cxx1112basic_stringIcSt11char_"
+                   "traitsIcESaIcEEERKNS0_11ReadOptionsE") == nullptr);
+
+  const std::vector<unsigned char> bytes = bytes_of(kModel);
+  frethand_model* model = nullptr;
+  REQUIRE(load(bytes.data(), bytes.size(), &model) == FRETHAND_OK);
+  frethand_synth* synth = nullptr;
+  REQUIRE(create(model, nullptr, &synth) == FRETHAND_OK);
+  destroy_model(model); // the synthesizer keeps it
+  const std::string tab = kCorpus + "/guitarpro/gp3/hammer.gp3";
+  double end = 0;
+  REQUIRE(load_tab(synth, tab.c_str(), 0, -1, &end) == FRETHAND_OK);
+  CHECK(end == io::read_score(tab).end_time());
+  CHECK(step_fn(synth, nullptr, 0, nullptr, 0, nullptr, 0, nullptr) == FRETHAND_ERROR_STATE);
+  CHECK(std::string(last_error()).find("not started") != std::string::npos);
+  REQUIRE(start(synth) == FRETHAND_OK);
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  float pose[FRETHAND_POSE_SIZE], rot[FRETHAND_ROTATION_FLOATS], tips[FRETHAND_FINGERTIP_FLOATS];
+  double time = -1;
+  for (const SynthFrame& f : cpp_performance(tab, kModel)) {
+    REQUIRE(step_fn(synth, pose, FRETHAND_POSE_SIZE, rot, FRETHAND_ROTATION_FLOATS, tips,
+                    FRETHAND_FINGERTIP_FLOATS, &time) == FRETHAND_OK);
+    CHECK(time == f.time);
+    check_frame(f, pose, rot, tips, hand);
+  }
+  destroy_synth(synth);
+  CHECK(dlclose(lib) == 0);
+}
+
+TEST_CASE("misuse gets a status and a message, never a crash") {
+  frethand_model* model = nullptr;
+  frethand_synth* synth = nullptr;
+  float pose[FRETHAND_POSE_SIZE] = {}, rot[FRETHAND_ROTATION_FLOATS] = {},
+        tips[FRETHAND_FINGERTIP_FLOATS] = {}, offsets[FRETHAND_BONE_OFFSET_FLOATS] = {};
+  const auto says = [](const char* text) {
+    return std::strstr(frethand_last_error(), text) != nullptr;
+  };
+
+  SUBCASE("null handles and outputs") {
+    CHECK(frethand_model_load_file(nullptr, &model) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(says("frethand_model_load_file: path is NULL"));
+    CHECK(frethand_model_load_file(kModel.c_str(), nullptr) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_model_load_memory(nullptr, 10, &model) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_model_load_memory(pose, sizeof pose, nullptr) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_synth_create(nullptr, nullptr, &synth) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_synth_set_tuning(nullptr, nullptr, 6) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_synth_schedule_note(nullptr, 1, 1, 0, 1) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_synth_load_tab(nullptr, "x", 0, -1, nullptr) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_synth_start(nullptr) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_synth_start_from_pose(nullptr, pose, 31) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(step(nullptr, pose, rot, tips) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(says("frethand_synth_step: synth is NULL"));
+    CHECK(frethand_synth_bone_offsets(nullptr, offsets, 63) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(model == nullptr);
+    CHECK(synth == nullptr);
+    frethand_model_destroy(nullptr);
+    frethand_synth_destroy(nullptr);
+    frethand_synth_options_default(nullptr);
+    Handles h;
+    CHECK(frethand_synth_load_tab(h.synth, nullptr, 0, -1, nullptr) ==
+          FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_synth_start_from_pose(h.synth, nullptr, 31) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_synth_set_tuning(h.synth, nullptr, 6) == FRETHAND_ERROR_NULL_ARGUMENT);
+    CHECK(frethand_synth_bone_offsets(h.synth, nullptr, 63) == FRETHAND_ERROR_NULL_ARGUMENT);
+  }
+
+  SUBCASE("wrong sizes and states") {
+    Handles h;
+    CHECK(step(h.synth, pose, rot, tips) == FRETHAND_ERROR_STATE);
+    REQUIRE(frethand_synth_start(h.synth) == FRETHAND_OK); // no notes: the rest pose
+    CHECK(frethand_synth_step(h.synth, pose, 30, nullptr, 0, nullptr, 0, nullptr) ==
+          FRETHAND_ERROR_BUFFER_SIZE);
+    CHECK(says("pose holds 30 floats, needs 31"));
+    CHECK(frethand_synth_step(h.synth, nullptr, 0, rot, 83, nullptr, 0, nullptr) ==
+          FRETHAND_ERROR_BUFFER_SIZE);
+    CHECK(frethand_synth_step(h.synth, nullptr, 0, nullptr, 0, tips, 11, nullptr) ==
+          FRETHAND_ERROR_BUFFER_SIZE);
+    double time = -1;
+    CHECK(frethand_synth_step(h.synth, nullptr, 0, nullptr, 0, nullptr, 0, &time) == FRETHAND_OK);
+    CHECK(time == 0); // the failed calls did not advance
+    CHECK(frethand_synth_start_from_pose(h.synth, pose, 30) == FRETHAND_ERROR_BUFFER_SIZE);
+    CHECK(frethand_synth_bone_offsets(h.synth, offsets, 62) == FRETHAND_ERROR_BUFFER_SIZE);
+    // A NaN pose is clamped to the rest values, never propagated.
+    pose[7] = std::nanf("");
+    REQUIRE(frethand_synth_start_from_pose(h.synth, pose, 31) == FRETHAND_OK);
+    REQUIRE(step(h.synth, pose, rot, tips) == FRETHAND_OK);
+    for (float v : pose) CHECK(std::isfinite(v));
+  }
+
+  SUBCASE("values out of range") {
+    frethand_synth_options o;
+    frethand_synth_options_default(&o);
+    Handles h(kModel, &o);
+    for (auto bad : {&frethand_synth_options::fps, &frethand_synth_options::hand_length}) {
+      for (double v : {0.0, -1.0, 1e9, std::nan("")}) {
+        frethand_synth_options b = o;
+        b.*bad = v;
+        CHECK(frethand_synth_create(h.model, &b, &synth) == FRETHAND_ERROR_INVALID_ARGUMENT);
+      }
+    }
+    frethand_synth_options b = o;
+    b.note_capacity = 0;
+    CHECK(frethand_synth_create(h.model, &b, &synth) == FRETHAND_ERROR_INVALID_ARGUMENT);
+    CHECK(synth == nullptr);
+    CHECK(frethand_synth_schedule_note(h.synth, 0, 1, 0, 1) == FRETHAND_ERROR_INVALID_ARGUMENT);
+    CHECK(frethand_synth_schedule_note(h.synth, 7, 1, 0, 1) == FRETHAND_ERROR_INVALID_ARGUMENT);
+    CHECK(says("string 7, this guitar has 1..6"));
+    CHECK(frethand_synth_schedule_note(h.synth, 1, -1, 0, 1) == FRETHAND_ERROR_INVALID_ARGUMENT);
+    CHECK(frethand_synth_schedule_note(h.synth, 1, 25, 0, 1) == FRETHAND_ERROR_INVALID_ARGUMENT);
+    for (double d : {0.0, -1.0, HUGE_VAL, std::nan("")})
+      CHECK(frethand_synth_schedule_note(h.synth, 1, 1, 0, d) == FRETHAND_ERROR_INVALID_ARGUMENT);
+    CHECK(frethand_synth_schedule_note(h.synth, 1, 1, std::nan(""), 1) ==
+          FRETHAND_ERROR_INVALID_ARGUMENT);
+    const int32_t seven[] = {64, 59, 55, 50, 45, 40, 35}, loud[] = {128};
+    CHECK(frethand_synth_set_tuning(h.synth, seven, 0) == FRETHAND_ERROR_INVALID_ARGUMENT);
+    CHECK(frethand_synth_set_tuning(h.synth, seven, 9) == FRETHAND_ERROR_INVALID_ARGUMENT);
+    CHECK(frethand_synth_set_tuning(h.synth, loud, 1) == FRETHAND_ERROR_INVALID_ARGUMENT);
+    REQUIRE(frethand_synth_set_tuning(h.synth, seven, 7) == FRETHAND_OK);
+    CHECK(frethand_synth_schedule_note(h.synth, 7, 3, 0, 1) == FRETHAND_OK);
+    CHECK(frethand_synth_load_tab(h.synth, "x.gp5", -5, -1, nullptr) ==
+          FRETHAND_ERROR_INVALID_ARGUMENT);
+    CHECK(frethand_joint_parent(-1) == -1);
+    CHECK(frethand_joint_parent(FRETHAND_JOINT_COUNT) == -1);
+    CHECK(frethand_joint_name(FRETHAND_JOINT_COUNT, FRETHAND_NAMING_UNITY) == nullptr);
+    CHECK(frethand_joint_name(0, 4) == nullptr);
+    CHECK(frethand_joint_name(0, -1) == nullptr);
+    CHECK(std::string(frethand_status_name(99)) == "unknown status");
+  }
+
+  SUBCASE("the note buffer is full") {
+    frethand_synth_options o;
+    frethand_synth_options_default(&o);
+    o.note_capacity = 2;
+    Handles h(kModel, &o);
+    REQUIRE(frethand_synth_start(h.synth) == FRETHAND_OK);
+    CHECK(frethand_synth_schedule_note(h.synth, 1, 1, 1, 1) == FRETHAND_OK);
+    CHECK(frethand_synth_schedule_note(h.synth, 2, 1, 1, 1) == FRETHAND_OK);
+    CHECK(frethand_synth_schedule_note(h.synth, 3, 1, 1, 1) == FRETHAND_ERROR_CAPACITY);
+    CHECK(step(h.synth, pose, rot, tips) == FRETHAND_OK);
+  }
+
+  SUBCASE("bad model bytes, truncated and corrupted model files") {
+    const std::vector<unsigned char> good = bytes_of(kModel);
+    CHECK(frethand_model_load_memory(nullptr, 0, &model) == FRETHAND_ERROR_BAD_MODEL);
+    const char garbage[] = "definitely not a frethand model file";
+    CHECK(frethand_model_load_memory(garbage, sizeof garbage, &model) == FRETHAND_ERROR_BAD_MODEL);
+    CHECK(says("model bytes: "));
+    // Every prefix of the header region, then prefixes across the tensors.
+    std::vector<std::size_t> cuts;
+    for (std::size_t n = 0; n < 2048; ++n) cuts.push_back(n);
+    for (std::size_t n = 2048; n < good.size(); n += good.size() / 97) cuts.push_back(n);
+    cuts.push_back(good.size() - 1);
+    for (std::size_t n : cuts) {
+      CAPTURE(n);
+      REQUIRE(frethand_model_load_memory(good.data(), n, &model) == FRETHAND_ERROR_BAD_MODEL);
+    }
+    // Single flipped bytes: an error or (a flip the format cannot see) a usable model.
+    for (std::size_t at = 0; at < good.size(); at += good.size() / 211 + 1) {
+      std::vector<unsigned char> bad = good;
+      bad[at] ^= 0x5a;
+      CAPTURE(at);
+      model = nullptr;
+      const frethand_status s = frethand_model_load_memory(bad.data(), bad.size(), &model);
+      REQUIRE((s == FRETHAND_OK || s == FRETHAND_ERROR_BAD_MODEL));
+      CHECK((s == FRETHAND_OK) == (model != nullptr)); // never written on failure
+      frethand_model_destroy(model);
+    }
+    model = nullptr;
+    CHECK(frethand_model_load_file("/nonexistent/model.fhm", &model) == FRETHAND_ERROR_IO);
+    CHECK(says("/nonexistent/model.fhm"));
+    const std::string tab = kCorpus + "/guitarpro/gp3/hammer.gp3";
+    CHECK(frethand_model_load_file(tab.c_str(), &model) == FRETHAND_ERROR_BAD_MODEL);
+    CHECK(model == nullptr);
+  }
+
+  SUBCASE("truncated and foreign tab files") {
+    Handles h;
+    CHECK(frethand_synth_load_tab(h.synth, "/nonexistent.gp5", 0, -1, nullptr) ==
+          FRETHAND_ERROR_IO);
+    CHECK(frethand_synth_load_tab(h.synth, kModel.c_str(), 0, -1, nullptr) ==
+          FRETHAND_ERROR_BAD_TAB);
+    CHECK(says(kModel.c_str()));
+    const std::string path = std::string(std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp") +
+                             "/frethand_c_api_truncated_" + std::to_string(::getpid());
+    for (const std::string& tab :
+         {kCorpus + "/guitarpro/gp5/chords.gp5", kCorpus + "/musicxml/71e-TabStaves.xml",
+          kCorpus + "/guitarpro/gp/hammer.gp"}) {
+      const std::vector<unsigned char> whole = bytes_of(tab);
+      for (std::size_t n = 0; n < whole.size(); n += whole.size() / 40 + 1) {
+        CAPTURE(tab);
+        CAPTURE(n);
+        {
+          std::ofstream out(path, std::ios::binary | std::ios::trunc);
+          out.write(reinterpret_cast<const char*>(whole.data()), static_cast<std::streamsize>(n));
+        }
+        const frethand_status s = frethand_synth_load_tab(h.synth, path.c_str(), 0, -1, nullptr);
+        REQUIRE((s == FRETHAND_OK || s == FRETHAND_ERROR_BAD_TAB));
+        if (s == FRETHAND_OK) {
+          REQUIRE(frethand_synth_start(h.synth) == FRETHAND_OK);
+          CHECK(step(h.synth, pose, rot, tips) == FRETHAND_OK);
+        } else {
+          CHECK(step(h.synth, pose, rot, tips) == FRETHAND_ERROR_STATE);
+        }
+      }
+    }
+    std::remove(path.c_str());
+  }
+}
+
+TEST_CASE("frethand_last_error is per thread") {
+  CHECK(frethand_synth_start(nullptr) == FRETHAND_ERROR_NULL_ARGUMENT);
+  const std::string mine = frethand_last_error();
+  std::string theirs_before, theirs_after;
+  std::thread([&] {
+    theirs_before = frethand_last_error();
+    frethand_synth_step(nullptr, nullptr, 0, nullptr, 0, nullptr, 0, nullptr);
+    theirs_after = frethand_last_error();
+  }).join();
+  CHECK(theirs_before.empty());
+  CHECK(theirs_after.find("frethand_synth_step") != std::string::npos);
+  CHECK(std::string(frethand_last_error()) == mine);
+}
+
+TEST_CASE("one model, one synthesizer per thread: the same frames as one thread alone") {
+  frethand_model* model = nullptr;
+  REQUIRE(frethand_model_load_file(kNotesOnly.c_str(), &model) == FRETHAND_OK);
+  const std::string tab = kCorpus + "/guitarpro/gp3/hammer.gp3";
+  constexpr int kFrames = 120, kThreads = 3;
+  std::vector<std::vector<float>> poses(kThreads + 1);
+  std::vector<frethand_status> status(kThreads + 1, FRETHAND_OK);
+  const auto play = [&](int i) {
+    frethand_synth* s = nullptr;
+    frethand_status st = frethand_synth_create(model, nullptr, &s);
+    if (st == FRETHAND_OK) st = frethand_synth_load_tab(s, tab.c_str(), 0, -1, nullptr);
+    if (st == FRETHAND_OK) st = frethand_synth_start(s);
+    float pose[FRETHAND_POSE_SIZE];
+    for (int k = 0; st == FRETHAND_OK && k < kFrames; ++k) {
+      st = frethand_synth_step(s, pose, FRETHAND_POSE_SIZE, nullptr, 0, nullptr, 0, nullptr);
+      poses[i].insert(poses[i].end(), pose, pose + FRETHAND_POSE_SIZE);
+    }
+    frethand_synth_destroy(s);
+    status[i] = st;
+  };
+  play(kThreads);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kThreads; ++i) threads.emplace_back(play, i);
+  for (std::thread& t : threads) t.join();
+  frethand_model_destroy(model);
+  for (int i = 0; i <= kThreads; ++i) {
+    CHECK(status[i] == FRETHAND_OK);
+    CHECK(poses[i] == poses[kThreads]);
+  }
+}
+
+TEST_CASE("stepping and live scheduling do not allocate") {
+  Handles h;
+  const std::string tab = kCorpus + "/guitarpro/gp5/chords.gp5";
+  REQUIRE(frethand_synth_load_tab(h.synth, tab.c_str(), 0, -1, nullptr) == FRETHAND_OK);
+  REQUIRE(frethand_synth_start(h.synth) == FRETHAND_OK);
+  float pose[FRETHAND_POSE_SIZE], rot[FRETHAND_ROTATION_FLOATS], tips[FRETHAND_FINGERTIP_FLOATS];
+  double time = 0;
+  const long before = g_allocations.load();
+  for (int k = 0; k < 600; ++k) {
+    if (k % 10 == 0)
+      frethand_synth_schedule_note(h.synth, 1 + k % 6, 1 + k % 12, 0.2 + k / 60.0, 0.3);
+    frethand_synth_step(h.synth, pose, FRETHAND_POSE_SIZE, rot, FRETHAND_ROTATION_FLOATS, tips,
+                        FRETHAND_FINGERTIP_FLOATS, &time);
+    frethand_synth_step(h.synth, pose, 1, nullptr, 0, nullptr, 0, nullptr); // fails, no text alloc
+  }
+  const long during = g_allocations.load() - before;
+  CHECK(during == 0);
+  CHECK(time == doctest::Approx(599 / 60.0));
+  // The counter does see allocations (a start builds a new hand).
+  REQUIRE(frethand_synth_start(h.synth) == FRETHAND_OK);
+  CHECK(g_allocations.load() - before > 0);
+}
+
+TEST_CASE("skeleton queries agree with hand.hpp and engine_skeleton.hpp") {
+  CHECK(std::string(frethand_version()) == FRETHAND_VERSION_STRING);
+  CHECK(frethand_abi_version() == FRETHAND_C_ABI_VERSION);
+  CHECK(FRETHAND_JOINT_COUNT == kJointCount);
+  CHECK(FRETHAND_POSE_SIZE == kPoseSize);
+  CHECK(FRETHAND_MAX_STRINGS == kMaxStrings);
+  CHECK(frethand_joint_parent(0) == -1);
+  for (int j = 1; j < kJointCount; ++j) CHECK(frethand_joint_parent(j) == kParent[j]);
+  CHECK(std::string(frethand_joint_name(index_mcp, FRETHAND_NAMING_UNITY)) == "LeftIndexProximal");
+  CHECK(std::string(frethand_joint_name(little_dip, FRETHAND_NAMING_UE5)) == "pinky_03_l");
+  CHECK(std::string(frethand_joint_name(thumb_cmc, FRETHAND_NAMING_MIXAMO)) == "LeftHandThumb1");
+  frethand_synth_options o;
+  frethand_synth_options_default(&o);
+  o.hand_length = 0.2;
+  Handles h(kModel, &o);
+  float offsets[FRETHAND_BONE_OFFSET_FLOATS];
+  REQUIRE(frethand_synth_bone_offsets(h.synth, offsets, FRETHAND_BONE_OFFSET_FLOATS) ==
+          FRETHAND_OK);
+  // Rest-pose FK of the same hand: each joint's distance from its parent is the bone length.
+  const HandSkeleton hand = HandSkeleton::from_hand_length(0.2);
+  const HandFrames rest = forward_kinematics(hand, Pose{});
+  for (int j = 1; j < kJointCount; ++j) {
+    const Vec3 bone = rest.position[j] - rest.position[kParent[j]];
+    const double length =
+        std::sqrt(offsets[3 * j] * offsets[3 * j] + offsets[3 * j + 1] * offsets[3 * j + 1] +
+                  offsets[3 * j + 2] * offsets[3 * j + 2]);
+    CHECK(length == doctest::Approx(glm::length(bone)).epsilon(1e-6));
+  }
+  for (int i = 0; i < 3; ++i) CHECK(offsets[i] == 0.0f);
+}

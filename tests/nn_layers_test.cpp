@@ -52,6 +52,14 @@ template <class Stack> void check_recurrent(const char* file) {
   const Stack rnn(input, hidden, steps, w);
   AlignedFloats ws(rnn.workspace_floats(batch));
   const std::vector<float> xv = tensor(f, "x");
+  // Batch 1 (the register-resident single-hand path) for every hand on its own.
+  for (int b = 0; b < batch; ++b) {
+    const float* seq = rnn.forward(xv.data() + b * steps * input, 1, ws.data(), false);
+    const std::vector<float> y = tensor(f, "y");
+    CHECK(max_abs_diff(rows(seq, steps, hidden, rnn.hidden_rows()),
+                       std::vector<float>(y.begin() + b * steps * hidden,
+                                          y.begin() + (b + 1) * steps * hidden)) < 1e-5f);
+  }
   for (bool fast : {false, true}) {
     const float* seq = rnn.forward(xv.data(), batch, ws.data(), fast);
     const float tol = fast ? 2e-3f : 1e-5f; // fast: gate errors <= 1e-4 accumulate over steps
@@ -112,7 +120,11 @@ TEST_CASE("dense layer matches nn.Linear for a batch") {
 }
 
 TEST_CASE("multi-layer GRU matches nn.GRU (r, z, n; reset-after; separate biases)") {
-  check_recurrent<Gru>("gru.fhm");
+  for (const char* f : {"gru.fhm", "gru_h25.fhm", "gru_h40.fhm"}) {
+    const std::string name = f;
+    CAPTURE(name);
+    check_recurrent<Gru>(f);
+  }
 }
 
 TEST_CASE("multi-layer LSTM matches nn.LSTM (i, f, g, o)") { check_recurrent<Lstm>("lstm.fhm"); }

@@ -153,9 +153,12 @@ TEST_CASE("model exposes architecture and clamp limits from the file") {
   CHECK(a.n_motion_frames == 5);
   CHECK(a.finger_hidden == 9);
   CHECK(a.rdb_blocks == 2);
+  // The limits written by weights_tool (hand.hpp's Table 2 limits through kinematics.py).
+  const ModelFile f = nn_test::open("network_gru.fhm");
+  CHECK(m.lower() == tensor(f, "limits.lower"));
+  CHECK(m.upper() == tensor(f, "limits.upper"));
   REQUIRE(m.lower().size() == 31);
-  CHECK(m.lower()[0] == doctest::Approx(-0.15)); // paper Table 2, wrist position x
-  CHECK(m.upper()[2] == doctest::Approx(0.2));
+  CHECK(m.lower()[0] == doctest::Approx(-0.15));                            // wrist position x
   CHECK(m.upper()[30] == doctest::Approx(79.0 * 3.14159265358979 / 180.0)); // pinky DIP
 }
 

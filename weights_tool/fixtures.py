@@ -42,9 +42,9 @@ def dense(out):
     mf.write(os.path.join(out, "dense.fhm"), tensors)
 
 
-def recurrent(out, cls, name):
-    rnn = cls(7, 11, num_layers=3, batch_first=True)
-    x = torch.randn(3, 9, 7)
+def recurrent(out, cls, name, inputs=7, hidden=11, steps=9, batch=3):
+    rnn = cls(inputs, hidden, num_layers=3, batch_first=True)
+    x = torch.randn(batch, steps, inputs)
     y, state = rnn(x)
     tensors = _named(rnn)
     tensors.update(x=x, y=y)
@@ -116,6 +116,9 @@ def tests(out):
     dense(out)
     recurrent(out, nn.GRU, "gru")
     recurrent(out, nn.LSTM, "lstm")
+    # widths of the reference finger branch and wider: other SIMD register blockings
+    recurrent(out, nn.GRU, "gru_h25", inputs=25, hidden=25, steps=6, batch=2)
+    recurrent(out, nn.GRU, "gru_h40", inputs=6, hidden=40, steps=4, batch=2)
     rdb(out)
     network_fixture(out, "gru", netmod.Arch(activation=netmod.ELU, **SMALL),
                     dtypes=(mf.FP32, mf.FP16, mf.BF16))

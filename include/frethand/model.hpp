@@ -195,16 +195,16 @@ public:
     float* block = w + p.block;
     const int ld = block_rows_;
 
-    normalise(in.goals, B, arch_.n_goal_frames, goal_mean_, goal_std_, w + p.goal_in);
+    normalise(in.goals, B, goal_mean_, goal_std_, w + p.goal_in);
     goal0_.forward(w + p.goal_in, arch_.goal_inputs(), B, w + p.hidden, hidden_rows_, &act, fast);
     goal1_.forward(w + p.hidden, hidden_rows_, B, block + seg_[0], ld, &act, fast);
     if (arch_.baseline()) {
-      normalise(in.tips, B, 1, tip_mean_, tip_std_, w + p.tip_in);
+      normalise(in.tips, B, tip_mean_, tip_std_, w + p.tip_in);
       tip0_.forward(w + p.tip_in, arch_.tip_features, B, w + p.hidden, hidden_rows_, &act, fast);
       tip1_.forward(w + p.hidden, hidden_rows_, B, block + seg_[1], ld, &act, fast);
       const int nm = arch_.n_motion_frames;
-      normalise(in.wrist, B, nm, wrist_mean_, wrist_std_, w + p.wrist_in);
-      normalise(in.fingers, B, nm, finger_mean_, finger_std_, w + p.finger_in);
+      normalise(in.wrist, B, wrist_mean_, wrist_std_, w + p.wrist_in);
+      normalise(in.fingers, B, finger_mean_, finger_std_, w + p.finger_in);
       // The two stacks are independent: run in lockstep, one hides the other's latency.
       std::pair<const float*, const float*> seq;
       if (arch_.cell == Architecture::Cell::gru)
@@ -267,12 +267,20 @@ private:
     return (wrist ? wrist_lstm_ : finger_lstm_).workspace_floats(batch);
   }
 
-  // dst[b, t, i] = (src[b, t, i] - mean[i]) / std[i], as PyTorch computes it.
-  static void normalise(const float* src, int batch, int frames, const std::vector<float>& mean,
+  // dst = (src - mean) / std for each hand, as PyTorch computes it; mean and std are repeated
+  // per frame at load (expand) so that this is one vectorisable loop per hand.
+  static void normalise(const float* src, int batch, const std::vector<float>& mean,
                         const std::vector<float>& std, float* dst) noexcept {
-    const std::size_t n = mean.size(), count = static_cast<std::size_t>(batch) * frames;
-    for (std::size_t r = 0; r < count; ++r)
-      for (std::size_t i = 0; i < n; ++i) dst[r * n + i] = (src[r * n + i] - mean[i]) / std[i];
+    const std::size_t n = mean.size();
+    const float* m = mean.data();
+    const float* s = std.data();
+    for (int b = 0; b < batch; ++b, src += n, dst += n)
+      for (std::size_t i = 0; i < n; ++i) dst[i] = (src[i] - m[i]) / s[i];
+  }
+  static void expand(std::vector<float>& v, int frames) {
+    std::vector<float> e;
+    for (int t = 0; t < frames; ++t) e.insert(e.end(), v.begin(), v.end());
+    v = std::move(e);
   }
 
   // Hands out the file's tensors by name and shape as fp32 and remembers the first error.
@@ -424,6 +432,9 @@ private:
     for (int i = 0; i < a.output_size; ++i)
       if (lower_[i] > upper_[i])
         return {nn::Errc::bad_value, "limits.lower[" + std::to_string(i) + "] > limits.upper"};
+    for (std::vector<float>* v : {&goal_mean_, &goal_std_}) expand(*v, a.n_goal_frames);
+    for (std::vector<float>* v : {&wrist_mean_, &wrist_std_, &finger_mean_, &finger_std_})
+      expand(*v, a.n_motion_frames);
     macs_ = goal0_.multiply_adds() + goal1_.multiply_adds() + decoder_.multiply_adds();
     if (a.baseline()) {
       macs_ += tip0_.multiply_adds() + tip1_.multiply_adds() + wrist_fc_.multiply_adds() +

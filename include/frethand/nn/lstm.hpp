@@ -9,6 +9,7 @@ namespace frethand::nn {
 struct LstmCell {
   static constexpr int gates = 4;
   static constexpr bool has_cell_state = true;
+  static constexpr bool fusable = false;
 
   template <bool Fast>
   static void step(int hp, const float* gi, const float* gh, const float*, float* c,

@@ -120,6 +120,13 @@ private:
       if (t < 0 || t >= n) continue;
       float* seq = ws + o.seq + l * o.seq_size;
       const float* gi = ws + o.gi0 + static_cast<std::size_t>(t) * ghp;
+      if constexpr (Cell::fusable) {
+        if (batch == 1 && hp_ <= 4 * kernel::kLanes) {
+          fused<Fast>(l, l > 0 ? seq - o.seq_size + t * hp_ : nullptr, l == 0 ? gi : nullptr,
+                      t > 0 ? seq + (t - 1) * hp_ : nullptr, seq + t * hp_);
+          continue;
+        }
+      }
       int ld_gi = n * ghp;
       if (l > 0) {
         float* g = ws + o.gi + static_cast<std::size_t>(l) * ghp * batch;
@@ -143,6 +150,17 @@ private:
       for (int b = 0; b < batch; ++b)
         Cell::template step<Fast>(hp_, gi + b * ld_gi, gh + b * ld_gh, h_prev + b * ld_h,
                                   cell + b * hp_, seq + t * hp_ + b * ld_seq);
+    }
+  }
+
+  // Batch 1 with at most 4 packets per gate: the cell's register-resident step.
+  template <bool Fast>
+  void fused(int l, const float* x, const float* gi, const float* h_prev, float* h) const noexcept {
+    switch (hp_ / kernel::kLanes) {
+    case 1: return Cell::template fused<1, Fast>(ih_[l], x, gi, hh_[l], h_prev, h);
+    case 2: return Cell::template fused<2, Fast>(ih_[l], x, gi, hh_[l], h_prev, h);
+    case 3: return Cell::template fused<3, Fast>(ih_[l], x, gi, hh_[l], h_prev, h);
+    default: return Cell::template fused<4, Fast>(ih_[l], x, gi, hh_[l], h_prev, h);
     }
   }
 

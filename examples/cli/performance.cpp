@@ -17,7 +17,8 @@ const char* const kPerformOptionsUsage =
     "  --performer NAME   neural (the paper's network) or procedural (fingering planner + IK)\n"
     "  --model PATH       neural: a model file (default: the shipped Baseline)\n"
     "  --no-ik            neural: no IK refinement (the paper's 'before IK')\n"
-    "  --tempo BPM        tempo for files that carry none (ASCII tab)\n"
+    "  --tempo BPM        play at BPM: the file's first tempo becomes BPM, later changes keep\n"
+    "                     their ratio (ASCII tab, which has none: the tempo)\n"
     "  --fps N            frame rate of the animation (default 60)\n"
     "  --track N          only track N (0-based); default: all stringed tracks\n";
 
@@ -138,6 +139,7 @@ int perform(const PerformOptions& opt, PerformedTake& take) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;
   }
+  if (opt.tempo_bpm > 0) take.score.retime_to_bpm(opt.tempo_bpm);
   if (take.score.string_count() < 1 || take.score.string_count() > kMaxStrings) {
     std::fprintf(stderr, "%s: %d strings: frethand plays 1..%d\n", opt.file.c_str(),
                  take.score.string_count(), kMaxStrings);

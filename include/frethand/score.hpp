@@ -117,6 +117,14 @@ struct Score {
     for (const Note& n : notes) end = std::max(end, n.onset + n.duration);
     return end;
   }
+  // Plays the score at `bpm`: its first tempo becomes bpm, later tempo changes keep their
+  // ratio to it, and every time scales accordingly.
+  void retime_to_bpm(double bpm) {
+    if (!(bpm > 0) || !(initial_bpm() > 0)) return;
+    const double factor = initial_bpm() / bpm; // new seconds per old second
+    for (Note& n : notes) n.onset *= factor, n.duration *= factor;
+    for (TempoChange& t : tempo_map) t.time *= factor, t.bpm /= factor;
+  }
   void sort_notes() {
     std::stable_sort(notes.begin(), notes.end(), [](const Note& a, const Note& b) {
       return std::tie(a.onset, a.string) < std::tie(b.onset, b.string);

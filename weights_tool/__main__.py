@@ -27,6 +27,9 @@ def main(argv=None):
                         "default relu); a training checkpoint carries its own")
     p = sub.add_parser("fixtures", help="regenerate the C++ parity fixtures")
     p.add_argument("--only", choices=("tests", "bench", "training"))
+    p.add_argument("--data", help="take folder whose first test take feeds the round-trip "
+                                  "fixtures (default: build/weights_tool/data)")
+    p.add_argument("--cli", help="the frethand CLI (default: build/bin/frethand)")
     p = sub.add_parser("inspect", help="architecture, tensor table and checksums of a model file")
     p.add_argument("model")
     args = parser.parse_args(argv)
@@ -47,7 +50,7 @@ def main(argv=None):
             sys.argv = [sys.argv[0]] + (["--only", args.only] if args.only else [])
             fixtures.main()
         if args.only in (None, "training"):
-            training_fixtures.main()
+            training_fixtures.main(args.data, args.cli)
     elif args.command == "inspect":
         from . import inspect_model
         print(inspect_model.describe(args.model))

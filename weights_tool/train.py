@@ -7,6 +7,7 @@ Config keys (see weights_tool/configs/*.json): arch (network.Arch fields), data 
 dropout_rnn, eps_start, eps_decay (per epoch), eps_floor, loss_weights (L1..L5), max_steps
 (optional cap, smoke runs), max_train_seconds (stop after the epoch that passes it),
 val_max_frames / eval_max_frames (first frames of each take scored per epoch / at the end),
+val_max_takes (validation takes scored per epoch), takes_per_epoch, lanes,
 seed.
 
 Scheduled sampling (§5.4): batches are consecutive frames of takes in order (`lanes` takes side
@@ -244,6 +245,11 @@ def train(config_path, out=None, data_dir=None, cli=None):
     max_steps = cfg.get("max_steps")
     val_frames = cfg.get("val_max_frames")
     train_takes = tt["train"]
+    per_epoch = min(cfg.get("takes_per_epoch") or len(train_takes), len(train_takes))
+    pending = []
+    # Per-epoch validation on every k-th validation take (val_max_takes of them, default all).
+    k = max(1, -(-len(tt["validation"]) // (cfg.get("val_max_takes") or len(tt["validation"]))))
+    val_takes = tt["validation"][::k]
     summary = {"config": cfg, "train_frames": sum(t.n for t in train_takes),
                "validation_frames": sum(t.n for t in tt["validation"]),
                "test_frames": sum(t.n for t in tt["test"]),
@@ -254,8 +260,15 @@ def train(config_path, out=None, data_dir=None, cli=None):
     for epoch in range(cfg["epochs"]):
         t0 = time.time()
         eps = max(cfg.get("eps_floor", 0.05), cfg.get("eps_start", 1.0) - epoch * cfg["eps_decay"])
-        order = list(range(len(train_takes)))
-        rng.shuffle(order)  # takes in a new order each epoch; frames always in take order
+        # Takes in a new shuffled order per pass over the training set, frames always in take
+        # order; an epoch is `takes_per_epoch` of them (default: all), so that on a slow machine
+        # eps can decay and validation can run over more, shorter epochs.
+        order = []
+        while len(order) < per_epoch:
+            if not pending:
+                pending = list(range(len(train_takes)))
+                rng.shuffle(pending)
+            order.append(pending.pop())
         sums, n_batches = torch.zeros(5), 0
         for parts in lane_batches(train_takes, order, cfg.get("batch", 512), cfg.get("lanes", 8)):
             gt = not baseline or rng.random() < eps  # one draw per batch (§5.4)
@@ -290,7 +303,7 @@ def train(config_path, out=None, data_dir=None, cli=None):
             if max_steps and step >= max_steps:
                 break
         t_train = time.time() - t0
-        acc, _ = autoregressive(net, tt["validation"], val_frames)
+        acc, _ = autoregressive(net, val_takes, val_frames)
         mean = (sums / max(n_batches, 1)).tolist()
         row = {"epoch": epoch, "eps": eps, "loss": sum(mean), "steps": step,
                **{f"L{i + 1}": v for i, v in enumerate(mean)},

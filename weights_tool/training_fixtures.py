@@ -5,7 +5,7 @@
 * tests/fixtures/weights_tool/roundtrip_<model>.fhm: recorded inputs of the shipped models
   (weights_tool/models/*.fhm) from an autoregressive run on a test take, and PyTorch's outputs.
 
-    /usr/bin/python3 -m weights_tool fixtures --only training
+    /usr/bin/python3 -m weights_tool fixtures --only training [--data TAKES] [--cli FRETHAND]
 """
 
 import os
@@ -26,7 +26,7 @@ ROOT = os.path.dirname(HERE)
 OUT = os.path.join(ROOT, "tests", "fixtures", "weights_tool")
 
 
-def twin_poses(rng):
+def twin_poses(rng, cli):
     """Teacher poses from one performed tab (many contacts), the same with joint noise (contacts
     made and missed), and random poses anywhere inside the clamp limits."""
     take = tabgen.repertoire(99, {"random": 1})[0]
@@ -35,7 +35,7 @@ def twin_poses(rng):
     tab, csv = os.path.join(tmp, "take.txt"), os.path.join(tmp, "take.csv")
     with open(tab, "w") as f:
         f.write(take[2])
-    datamod._play(os.environ.get("FRETHAND_CLI", datamod.DEFAULT_CLI), tab, csv, take[3])
+    datamod._play(cli, tab, csv, take[3])
     arrays = datamod.read_play_csv(csv)
     os.remove(tab)
     os.remove(csv)
@@ -51,9 +51,9 @@ def twin_poses(rng):
     return poses.astype(np.float32).astype(np.float64), goal_frets
 
 
-def twins():
+def twins(cli):
     rng = np.random.default_rng(6)
-    poses, goal_frets = twin_poses(rng)
+    poses, goal_frets = twin_poses(rng, cli)
     tips = kin.fingertips(torch.tensor(poses)).numpy()
     contacts = kin.detect_contacts(tips)
     acc = kin.NoteAccuracy()
@@ -100,10 +100,10 @@ def roundtrip(model_name, data_dir, frames=24):
     print(f"roundtrip_{model_name}.fhm: {frames} frames of test take {take.name}")
 
 
-def main(data_dir=None):
+def main(data_dir=None, cli=None):
     torch.set_num_threads(1)
     os.makedirs(OUT, exist_ok=True)
-    twins()
+    twins(cli or datamod.DEFAULT_CLI)
     data_dir = data_dir or os.path.join(ROOT, "build", "weights_tool", "data")
     for name in ("baseline", "notes_only"):
         if os.path.exists(os.path.join(HERE, "models", name + ".fhm")):

@@ -1,0 +1,89 @@
+"""Model card (markdown) of a finished training run: data, config, epochs, wall time, machine,
+autoregressive F1 before IK, multiply-adds per frame, and the command that reproduces it."""
+
+import json
+import os
+import platform
+
+import torch
+
+
+def _cpu():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def write(run_dir, model_path, name, config_path, out_path, notes=""):
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        s = json.load(f)
+    cfg = s["config"]
+    r = s["before_ik"]
+    fmt = lambda m: (f"F1 **{m['f1']:.3f}** (P {m['precision']:.3f}, R {m['recall']:.3f}, "
+                     f"micro F1 {m['micro_f1']:.3f})")
+    counts = cfg["data"]["generate"]["counts"]
+    lines = [
+        f"# Model card: {name}",
+        "",
+        f"File: `weights_tool/models/{os.path.basename(model_path)}` "
+        f"({os.path.getsize(model_path)} bytes, frethand model format v1, fp32). "
+        f"Curves: `weights_tool/models/{name}_curves.csv`, `weights_tool/models/{name}_curves.png`.",
+        "",
+        "## Results (held-out takes, autoregressive: history = the model's own clamped outputs, "
+        "start = the take's first pose repeated N_m frames; F1 of metrics.hpp via its Python twin)",
+        "",
+        f"- validation, before IK: {fmt(r['validation'])}",
+        f"- test, before IK: {fmt(r['test'])}",
+        "- after IK: not measured here (the IK post-process of paper §5.5 is not part of this "
+        "tool's evaluation).",
+        f"- best epoch by validation F1: {s['best_epoch']} of {s['epochs_run']} run "
+        f"({s['steps']} optimiser steps); per-epoch validation scored the first "
+        f"{cfg.get('val_max_frames') or 'all'} frames of every validation take, the numbers above "
+        "score every frame.",
+        "",
+        "## Network",
+        "",
+        f"- {s['parameters']} parameters, {s['multiply_adds_per_frame']} multiply-adds per frame "
+        "(network.multiply_adds: dense and RNN products)",
+        f"- architecture: `{json.dumps(cfg['arch'])}` over the defaults of `network.Arch`",
+        "",
+        "## Data",
+        "",
+        "Synthetic takes: ASCII tabs from `weights_tool/tabgen.py` (seed "
+        f"{cfg['data']['generate']['seed']}, counts {json.dumps(counts)}; every take also "
+        "reversed), performed by the procedural teacher (`frethand play`, 60 fps). Splits by "
+        "content: scales A (validation), Db (test), C D F Ab (train); other kinds variant v -> "
+        "validation if v % 7 == 1, test if 2. Frames: "
+        f"train {s['train_frames']}, validation {s['validation_frames']}, test {s['test_frames']}.",
+        "",
+        "## Training",
+        "",
+        f"- wall time {s['wall_seconds'] / 60:.1f} min (data loading {s['data_seconds']:.0f} s, "
+        "then training, per-epoch validation and the final evaluation)",
+        f"- machine: {_cpu()}, {os.cpu_count()} cores shared with other jobs (this model had one "
+        f"thread: torch.set_num_threads(1), OpenBLAS); torch {torch.__version__}",
+        f"- config `{config_path}`:",
+        "",
+        "```json",
+        json.dumps({k: v for k, v in cfg.items() if k not in ("out", "data")}, indent=1),
+        "```",
+        "",
+        "## Reproduce (from scratch, data generation included)",
+        "",
+        "```sh",
+        "cmake -S . -B build && cmake --build build -j2 --target frethand_cli",
+        f"/usr/bin/python3 -m weights_tool train {config_path}",
+        f"/usr/bin/python3 -m weights_tool export build/weights_tool/{name}/best.pt "
+        f"-o weights_tool/models/{name}.fhm",
+        "```",
+        "",
+    ]
+    if notes:
+        lines += ["## Notes", "", notes, ""]
+    with open(out_path, "w") as f:
+        f.write("\n".join(lines))

@@ -24,15 +24,17 @@ int run_eval(const frethand::cli::Args& args) {
   if (opt.json) {
     std::printf("{\"precision\":%.6f,\"recall\":%.6f,\"f1\":%.6f,\"frames\":%zu,\"joint_limit_"
                 "violations\":%d,"
-                "\"max_penetration_mm\":%.4f,\"micro_precision\":%.6f,\"micro_recall\":%.6f,"
+                "\"max_penetration_mm\":%.4f,\"wrist_jerk\":%.4f,\"micro_precision\":%.6f,\"micro_"
+                "recall\":%.6f,"
                 "\"micro_f1\":%.6f}\n",
                 a.precision(), a.recall(), a.f1(), r.frames, r.joint_limit_violations,
-                r.max_penetration * 1000, a.micro_precision(), a.micro_recall(), a.micro_f1());
+                r.max_penetration * 1000, r.wrist_jerk, a.micro_precision(), a.micro_recall(),
+                a.micro_f1());
   } else {
     std::printf("%s: %zu frames, P %.3f R %.3f F1 %.3f (micro F1 %.3f), %d limit violations, "
-                "max penetration %.2f mm\n",
+                "max penetration %.2f mm, wrist jerk %.1f m/s^3\n",
                 opt.file.c_str(), r.frames, a.precision(), a.recall(), a.f1(), a.micro_f1(),
-                r.joint_limit_violations, r.max_penetration * 1000);
+                r.joint_limit_violations, r.max_penetration * 1000, r.wrist_jerk);
   }
   return kExitOk;
 }

@@ -159,6 +159,7 @@ struct EvaluationResult {
   std::size_t frames = 0;
   int joint_limit_violations = 0; // DOFs outside the limits, summed over frames
   double max_penetration = 0;     // metres
+  double wrist_jerk = 0;          // mean |d3 wrist position / dt3| over the frames, m/s^3
 };
 
 template <class PoseRange>
@@ -168,7 +169,18 @@ EvaluationResult evaluate_poses(const PoseRange& poses, double fps, const Score&
   EvaluationResult r;
   const GoalTrack goals(score, fps);
   std::size_t k = 0;
+  // Wrist jerk by third differences of the last four wrist positions (jitter shows up here).
+  std::array<Vec3, 4> recent{};
+  double jerk_sum = 0;
+  std::size_t jerk_count = 0;
   for (const Pose& p : poses) {
+    for (int i = 0; i < 3; ++i) recent[i] = recent[i + 1];
+    recent[3] = wrist_position(p);
+    if (k >= 3) {
+      jerk_sum +=
+          glm::length(recent[3] - 3.0 * recent[2] + 3.0 * recent[1] - recent[0]) * fps * fps * fps;
+      ++jerk_count;
+    }
     const HandFrames frames = forward_kinematics(hand, p);
     r.accuracy.add(goals.at(k), detect_contacts(frames, board, hand, opt));
     r.joint_limit_violations += count_limit_violations(p, limits);
@@ -176,6 +188,7 @@ EvaluationResult evaluate_poses(const PoseRange& poses, double fps, const Score&
     ++k;
   }
   r.frames = k;
+  r.wrist_jerk = jerk_count ? jerk_sum / double(jerk_count) : 0.0;
   return r;
 }
 

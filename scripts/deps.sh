@@ -11,6 +11,7 @@ packages=(
   clang-14 libclang-rt-14-dev clang-format  # fuzzers, sanitizer runtime, format check
   python3 python3-numpy python3-scipy python3-torch python3-matplotlib libopenblas0-pthread
   nodejs npm                        # the alphaTab oracle (npm registry)
+  mono-mcs mono-runtime libmono-system-core4.0-cil  # the C# (Unity) binding check of the C ABI
 )
 
 missing=()

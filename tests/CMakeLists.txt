@@ -52,4 +52,23 @@ if(TARGET frethand_c_example AND TARGET frethand_io)
     FRETHAND_C_SHARED_LIB="$<TARGET_FILE:frethand_c_shared>"
     FRETHAND_VERSION_STRING="${PROJECT_VERSION}")
   add_dependencies(frethand_test_c_api frethand_c_example frethand_c_shared)
+  # The Unity binding (examples/unity/Frethand.cs) under Mono against the C example's CSV. Not in
+  # sanitizer builds: an ASan-instrumented libfrethand_c.so cannot load into mono.
+  find_program(FRETHAND_MCS mcs)
+  find_program(FRETHAND_MONO mono)
+  if(FRETHAND_MCS AND FRETHAND_MONO AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+    set(smoke ${PROJECT_BINARY_DIR}/bin/FrethandSmoke.exe)
+    set(cs_sources ${PROJECT_SOURCE_DIR}/examples/unity/Frethand.cs
+      ${CMAKE_CURRENT_SOURCE_DIR}/c_api_csharp/FrethandSmoke.cs)
+    add_custom_command(OUTPUT ${smoke} DEPENDS ${cs_sources}
+      COMMAND ${FRETHAND_MCS} -nologo -warnaserror -out:${smoke} ${cs_sources})
+    add_custom_target(frethand_csharp_smoke ALL DEPENDS ${smoke})
+    set(model ${PROJECT_SOURCE_DIR}/bench/models/reference_baseline.fhm)
+    set(tab ${FRETHAND_SHARED_DIR}/corpus/guitarpro/gp5/chords.gp5)
+    add_test(NAME c_api_csharp COMMAND sh -c "\"$0\" --model \"$1\" \"$2\" > \"$3\" && \"$4\" \"$5\" \"$1\" \"$2\" \"$3\""
+      $<TARGET_FILE:frethand_c_example> ${model} ${tab} ${PROJECT_BINARY_DIR}/c_api_csharp.csv
+      ${FRETHAND_MONO} ${smoke})
+    set_tests_properties(c_api_csharp PROPERTIES
+      ENVIRONMENT "LD_LIBRARY_PATH=$<TARGET_FILE_DIR:frethand_c_shared>")
+  endif()
 endif()

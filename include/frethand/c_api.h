@@ -25,8 +25,9 @@
  *    a time (one synthesizer per thread, or your own lock around it).
  *  - frethand_last_error() is per thread: it reports the last failure on the calling thread.
  *
- * Real time: frethand_synth_step and frethand_synth_schedule_note (within the note capacity)
- * neither allocate, lock nor throw. Loading, creating, starting and loading tabs allocate.
+ * Real time: frethand_synth_step and, once started, frethand_synth_schedule_note neither
+ * allocate, lock nor throw, failures included. Loading, creating, starting and tab loading
+ * allocate.
  *
  * Frames (hand.hpp, docs/skeleton.md, engine_skeleton.hpp):
  *  - pose: the 31 pose values in the fretboard frame of DESIGN §3, exactly what the C++ API's
@@ -149,8 +150,12 @@ FRETHAND_C_EXPORT frethand_status frethand_synth_set_tuning(frethand_synth* synt
                                                             size_t count);
 
 /* Schedules a note: string 1..string count (1 = highest-pitched), fret 0..24 (0 = open: no
- * fretting-hand goal), onset and duration in seconds from frame 0 (duration > 0). Notes may be
- * scheduled before start and while stepping (live input); they should arrive in onset order. */
+ * fretting-hand goal), onset and duration in seconds from frame 0 (duration > 0), in any order.
+ * Before start, notes are kept for every later start (a restart replays them). While running
+ * (live input), a note goes straight into the running hand's buffer of options.note_capacity
+ * notes (FRETHAND_ERROR_CAPACITY when full; notes leave it once over) and is not kept for a
+ * restart; schedule it at least N_g frames (the model's look-ahead, 30 in the paper) early so
+ * the network sees it coming (paper §5.2). */
 FRETHAND_C_EXPORT frethand_status frethand_synth_schedule_note(frethand_synth* synth,
                                                                int32_t string, int32_t fret,
                                                                double onset, double duration);
@@ -165,7 +170,8 @@ FRETHAND_C_EXPORT frethand_status frethand_synth_load_tab(frethand_synth* synth,
                                                           double* end_time);
 
 /* Starts at frame 0 (time 0) with the paper's initial pose (§5.4): the teacher's pose for the
- * first scheduled note or chord, the rest pose if none. Restarting replays the same notes. */
+ * first scheduled note or chord, the rest pose if none. Every start builds the hand anew from
+ * the notes scheduled before start or read by frethand_synth_load_tab. */
 FRETHAND_C_EXPORT frethand_status frethand_synth_start(frethand_synth* synth);
 /* Starts at frame 0 from a given 31-value pose (clamped to the model's limits). */
 FRETHAND_C_EXPORT frethand_status frethand_synth_start_from_pose(frethand_synth* synth,

@@ -9,4 +9,10 @@ if(Python3_Interpreter_FOUND AND TARGET frethand_cli)
         ${FRETHAND_SHARED_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/../fixtures/io/oracle)
     set_tests_properties(alphatab_${group} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
   endforeach()
+  # The CLI's bad-input contract (exit 2, one FILE:LINE:COL / FILE: offset N line), no alphaTab.
+  add_test(NAME io_cli
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/io_cli_test.py
+      --frethand $<TARGET_FILE:frethand_cli> --shared ${FRETHAND_SHARED_DIR}
+      --fixtures ${PROJECT_SOURCE_DIR}/tests/fixtures)
+  set_tests_properties(io_cli PROPERTIES TIMEOUT 600)
 endif()

@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+"""The `frethand notes` contract on good and bad input (issue 3, "Bad input").
+
+Good files: exit 0 and one JSON document of the documented shape. Bad files (every corpus and
+fixture file cut at 16 points, with bytes flipped, plus hand-made garbage): exit 0 or 2, never
+anything else (a crash, a sanitizer abort, a hang); on 2, stdout is empty and stderr is exactly
+one line "FILE:LINE:COL: message" (text formats) or "FILE: offset N: message" (binary ones).
+
+usage: io_cli_test.py --frethand BIN --shared SHARED_DIR --fixtures FIXTURE_DIR
+"""
+import argparse
+import json
+import pathlib
+import random
+import re
+import subprocess
+import sys
+import tempfile
+
+TEXT = {".xml", ".musicxml", ".atex", ".jams", ".tab", ".txt"}
+BINARY = {".gp3", ".gp4", ".gp5", ".gpx", ".gp", ".mxl", ".zip"}
+KEYS = {"string", "fret", "onset", "duration", "finger", "track", "techniques"}
+
+
+def run(frethand, path, *extra):
+    return subprocess.run([frethand, "notes", str(path), "--json", *extra], capture_output=True,
+                          text=True, errors="replace", timeout=60)
+
+
+def check_good(frethand, path, failures):
+    r = run(frethand, path)
+    if r.returncode != 0:
+        failures.append(f"{path}: exit {r.returncode}: {r.stderr.strip()}")
+        return
+    doc = json.loads(r.stdout)
+    if set(doc) != {"tuning", "tempo_bpm", "notes"} or any(set(n) != KEYS for n in doc["notes"]):
+        failures.append(f"{path}: JSON keys differ from the documented shape")
+    for n in doc["notes"]:
+        if n["finger"] is not None and n["finger"] not in range(5):
+            failures.append(f"{path}: finger {n['finger']}")
+        if n["string"] < 1 or n["string"] > len(doc["tuning"]) or n["duration"] < 0:
+            failures.append(f"{path}: bad note {n}")
+
+
+def check_bad(frethand, path, shown, suffix, failures):
+    r = run(frethand, path)
+    if r.returncode == 0:
+        return
+    lines = r.stderr.splitlines()
+    pattern = (rf"^{re.escape(str(path))}:\d+:\d+: \S" if suffix in TEXT
+               else rf"^{re.escape(str(path))}: offset \d+: \S")
+    if r.returncode != 2:
+        failures.append(f"{shown}: exit {r.returncode} (want 0 or 2): {r.stderr[-300:]}")
+    elif r.stdout or len(lines) != 1 or not re.match(pattern, lines[0]):
+        failures.append(f"{shown}: error output is not one '{pattern}' line: {r.stderr[:300]!r}")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--frethand", required=True)
+    ap.add_argument("--shared", required=True)
+    ap.add_argument("--fixtures", required=True)
+    args = ap.parse_args()
+    files = [f for root in (pathlib.Path(args.shared) / "corpus", pathlib.Path(args.fixtures) / "io")
+             for f in sorted(root.rglob("*")) if f.is_file() and f.suffix.lower() in TEXT | BINARY
+             and "no_tab" not in f.name and "mismatch" not in f.name and f.suffix != ".zip"]
+    failures = []
+    rng = random.Random(3)
+    checked = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for f in files:
+            check_good(args.frethand, f, failures)
+            data = f.read_bytes()
+            suffix = f.suffix.lower()
+            variants = [data[: len(data) * k // 16] for k in range(16)]
+            for _ in range(8):
+                b = bytearray(data)
+                for _ in range(1 + len(b) // 500):
+                    b[rng.randrange(len(b))] = rng.randrange(256)
+                variants.append(bytes(b))
+            for i, v in enumerate(variants):
+                bad = pathlib.Path(tmp) / f"{f.stem}_{i}{f.suffix}"
+                bad.write_bytes(v)
+                check_bad(args.frethand, bad, f"{f.name} variant {i}", suffix, failures)
+                checked += 1
+        # Garbage with each extension, an empty file, a folder, a missing file.
+        for suffix in sorted(TEXT | BINARY):
+            bad = pathlib.Path(tmp) / f"garbage{suffix}"
+            bad.write_bytes(bytes(rng.randrange(256) for _ in range(300)))
+            check_bad(args.frethand, bad, bad.name, suffix, failures)
+            checked += 1
+        for bad, suffix in ((pathlib.Path(tmp) / "empty.gp5", ".gp5"), (pathlib.Path(tmp), ".gp"),
+                            (pathlib.Path(tmp) / "missing.gp5", ".gp5")):
+            if bad.name == "empty.gp5":
+                bad.write_bytes(b"")
+            r = run(args.frethand, bad)
+            if r.returncode != 2 or len(r.stderr.splitlines()) != 1:
+                failures.append(f"{bad}: exit {r.returncode}, stderr {r.stderr!r}")
+            checked += 1
+        r = run(args.frethand, files[0], "--track", "99")
+        if r.returncode != 2 or "--track 99 does not exist" not in r.stderr:
+            failures.append(f"--track 99: exit {r.returncode}, stderr {r.stderr!r}")
+    for line in failures[:40]:
+        print("FAIL", line)
+    print(f"{len(files)} good files, {checked} bad inputs, {len(failures)} failures")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -258,10 +258,14 @@ private:
   static int joint_node(int joint) { return 1 + joint; }
 
   // ---- binary data ----
-  int view(const std::vector<unsigned char>& bytes, int target) {
-    while (bin_.size() % 4) bin_.push_back(0); // every accessor's data 4-byte aligned
-    views_.push_back(BufferView{bin_.size(), bytes.size(), target});
-    bin_.insert(bin_.end(), bytes.begin(), bytes.end());
+  // A buffer view opens at the buffer's end, 4-byte aligned (every accessor's data is), the
+  // caller appends its bytes to bin_, and close_view records the view.
+  std::size_t open_view() {
+    while (bin_.size() % 4) bin_.push_back(0);
+    return bin_.size();
+  }
+  int close_view(std::size_t start, int target) {
+    views_.push_back(BufferView{start, bin_.size() - start, target});
     return static_cast<int>(views_.size() - 1);
   }
   int accessor(Accessor a) {
@@ -269,31 +273,34 @@ private:
     return static_cast<int>(accessors_.size() - 1);
   }
   // Floats of `components` per element; bounds (of the stored floats) when asked.
-  int floats(const std::vector<double>& values, int components, const char* type, int target,
-             bool bounds) {
-    std::vector<unsigned char> bytes;
+  template <class Values>
+  int floats(const Values& values, int components, const char* type, int target, bool bounds) {
+    const std::size_t start = open_view();
     std::vector<double> lo(bounds ? components : 0, 0.0), hi(lo);
     for (std::size_t i = 0; i < values.size(); ++i) {
       const float f = static_cast<float>(values[i]);
-      put_f32(bytes, f);
+      put_f32(bin_, f);
       if (!bounds) continue;
       const std::size_t c = i % components;
       if (i < static_cast<std::size_t>(components) || f < lo[c]) lo[c] = f;
       if (i < static_cast<std::size_t>(components) || f > hi[c]) hi[c] = f;
     }
-    return accessor(Accessor{view(bytes, target), kFloat, values.size() / components, type,
+    return accessor(Accessor{close_view(start, target), kFloat, values.size() / components, type,
                              std::move(lo), std::move(hi)});
   }
   int vec3s(const std::vector<Vec3>& v, int target, bool bounds) {
-    std::vector<double> flat;
-    for (const Vec3& p : v) flat.insert(flat.end(), {p.x, p.y, p.z});
+    std::vector<float> flat;
+    flat.reserve(3 * v.size());
+    for (const Vec3& p : v)
+      flat.insert(flat.end(),
+                  {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)});
     return floats(flat, 3, "VEC3", target, bounds);
   }
   int indices(const std::vector<std::uint32_t>& idx) {
-    std::vector<unsigned char> bytes;
-    for (std::uint32_t i : idx) put_u32(bytes, i);
-    return accessor(
-        Accessor{view(bytes, kElementArrayBuffer), kUnsignedInt, idx.size(), "SCALAR", {}, {}});
+    const std::size_t start = open_view();
+    for (std::uint32_t i : idx) put_u32(bin_, i);
+    return accessor(Accessor{
+        close_view(start, kElementArrayBuffer), kUnsignedInt, idx.size(), "SCALAR", {}, {}});
   }
   int material(const Material& m) {
     materials_.push_back(m);
@@ -387,17 +394,19 @@ private:
           offsets_[j] + (tip ? glm::normalize(offsets_[j]) * hand_.pad_radius : Vec3(0.0));
       bind_box(parent, Vec3(0.0), end, half, half);
     }
-    std::vector<unsigned char> joints;
+    Primitive p = triangles(m, material({"skin", {0.87, 0.67, 0.55, 1}, 0.0, 0.7, false}));
+    const std::size_t start = open_view();
     std::vector<double> weights;
     for (int b : bone_of_vertex) {
-      joints.insert(joints.end(), {static_cast<unsigned char>(b), 0, 0, 0});
+      bin_.insert(bin_.end(), {static_cast<unsigned char>(b), 0, 0, 0});
       weights.insert(weights.end(), {1.0, 0.0, 0.0, 0.0});
     }
-    Primitive p = triangles(m, material({"skin", {0.87, 0.67, 0.55, 1}, 0.0, 0.7, false}));
-    p.attributes.push_back(
-        {"JOINTS_0",
-         accessor(Accessor{
-             view(joints, kArrayBuffer), kUnsignedByte, bone_of_vertex.size(), "VEC4", {}, {}})});
+    p.attributes.push_back({"JOINTS_0", accessor(Accessor{close_view(start, kArrayBuffer),
+                                                          kUnsignedByte,
+                                                          bone_of_vertex.size(),
+                                                          "VEC4",
+                                                          {},
+                                                          {}})});
     p.attributes.push_back({"WEIGHTS_0", floats(weights, 4, "VEC4", kArrayBuffer, false)});
     // A skinned mesh node sits at the scene root without a transform (glTF §5.25 note).
     Node n;
@@ -457,13 +466,16 @@ private:
   void animation() {
     std::vector<double> times(poses_.size());
     for (std::size_t k = 0; k < poses_.size(); ++k) times[k] = static_cast<double>(k) / fps_;
+    // One reservation for the keys (time, wrist, 21 rotations, 2 vec3 per marker), so the
+    // buffer of a long take is not copied while it grows.
+    const int strings = board_.string_count();
+    bin_.reserve(bin_.size() + 64 + poses_.size() * 4 * (1 + 3 + 4 * kJointCount + 12 * strings));
     time_accessor_ = floats(times, 1, "SCALAR", 0, true);
     const char* joint_interpolation = options_.gltf_step ? "STEP" : "LINEAR";
 
     const std::size_t frames = poses_.size();
     std::vector<Vec3> wrist_track(frames);
-    std::vector<std::vector<double>> rotation_track(kJointCount);
-    const int strings = board_.string_count();
+    std::vector<std::vector<float>> rotation_track(kJointCount);
     std::vector<std::vector<Vec3>> marker_position(2 * strings, std::vector<Vec3>(frames));
     std::vector<std::vector<Vec3>> marker_scale(2 * strings, std::vector<Vec3>(frames));
     const GoalTrack goals(score_, fps_);
@@ -477,7 +489,7 @@ private:
         // q and -q are one rotation; LINEAR interpolation needs the nearer of the two.
         if (k > 0 && glm::dot(q, previous[j]) < 0) q = -q;
         previous[j] = q;
-        rotation_track[j].insert(rotation_track[j].end(), {q.x, q.y, q.z, q.w});
+        for (double c : {q.x, q.y, q.z, q.w}) rotation_track[j].push_back(static_cast<float>(c));
       }
       const FretSet contacts = detect_contacts(frames_k, board_, hand_);
       const FretSet* sets[2] = {&goals.at(k), &contacts};
@@ -692,20 +704,30 @@ void write_file(const std::filesystem::path& path, const std::vector<unsigned ch
 }
 
 // GLB container (glTF 2.0 §4.4): header, JSON chunk padded with spaces, BIN chunk with zeros.
-std::vector<unsigned char> glb(std::string json, std::vector<unsigned char> bin) {
-  while (json.size() % 4) json += ' ';
-  while (bin.size() % 4) bin.push_back(0);
-  std::vector<unsigned char> out;
-  put_u32(out, 0x46546C67u); // "glTF"
-  put_u32(out, 2);
-  put_u32(out, static_cast<std::uint32_t>(12 + 8 + json.size() + 8 + bin.size()));
-  put_u32(out, static_cast<std::uint32_t>(json.size()));
-  put_u32(out, 0x4E4F534Au); // "JSON"
-  out.insert(out.end(), json.begin(), json.end());
-  put_u32(out, static_cast<std::uint32_t>(bin.size()));
-  put_u32(out, 0x004E4942u); // "BIN\0"
-  out.insert(out.end(), bin.begin(), bin.end());
-  return out;
+void write_glb(const std::filesystem::path& path, const std::string& json,
+               const std::vector<unsigned char>& bin) {
+  const std::size_t json_padded = (json.size() + 3) / 4 * 4, bin_padded = (bin.size() + 3) / 4 * 4;
+  std::vector<unsigned char> head;
+  put_u32(head, 0x46546C67u); // "glTF"
+  put_u32(head, 2);
+  put_u32(head, static_cast<std::uint32_t>(12 + 8 + json_padded + 8 + bin_padded));
+  put_u32(head, static_cast<std::uint32_t>(json_padded));
+  put_u32(head, 0x4E4F534Au); // "JSON"
+  std::vector<unsigned char> bin_head;
+  put_u32(bin_head, static_cast<std::uint32_t>(bin_padded));
+  put_u32(bin_head, 0x004E4942u); // "BIN\0"
+  std::ofstream out(path, std::ios::binary);
+  const auto bytes = [&](const void* data, std::size_t n) {
+    out.write(static_cast<const char*>(data), static_cast<std::streamsize>(n));
+  };
+  bytes(head.data(), head.size());
+  bytes(json.data(), json.size());
+  bytes("   ", json_padded - json.size());
+  bytes(bin_head.data(), bin_head.size());
+  bytes(bin.data(), bin.size());
+  bytes("\0\0\0", bin_padded - bin.size());
+  out.close();
+  if (!out) throw std::runtime_error("write_gltf: cannot write " + path.string());
 }
 
 } // namespace
@@ -725,8 +747,7 @@ void write_gltf(const std::string& path, const std::vector<Pose>& poses, double 
   GltfBuilder builder(poses, fps, score, board, hand, options);
   builder.build();
   if (ext == ".glb") {
-    const std::string json = builder.json("");
-    write_file(file, glb(json, builder.bin()));
+    write_glb(file, builder.json(""), builder.bin());
     return;
   }
   std::filesystem::path bin_path = file;

@@ -707,6 +707,10 @@ void write_file(const std::filesystem::path& path, const std::vector<unsigned ch
 void write_glb(const std::filesystem::path& path, const std::string& json,
                const std::vector<unsigned char>& bin) {
   const std::size_t json_padded = (json.size() + 3) / 4 * 4, bin_padded = (bin.size() + 3) / 4 * 4;
+  // GLB lengths are 32-bit: about 30 hours at 60 fps; longer takes need .gltf + .bin.
+  if (28 + json_padded + bin_padded > 0xFFFFFFFFull)
+    throw std::invalid_argument("write_gltf: " + path.string() +
+                                ": too long for GLB (over 4 GiB); write .gltf instead");
   std::vector<unsigned char> head;
   put_u32(head, 0x46546C67u); // "glTF"
   put_u32(head, 2);

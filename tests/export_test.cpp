@@ -261,6 +261,20 @@ TEST_CASE("glTF goal and contact markers follow the goal track and the contacts"
   const json& extras = a.doc["scenes"][0]["extras"]["frethand"];
   CHECK(extras["frames"] == 40);
   CHECK(extras["strings"] == 6);
+  CHECK(extras["goal_markers"].size() == 6);
+
+  // A 7-string neck gets a seventh pair of markers; a note on string 7 lights goal_s7.
+  Fretboard seven;
+  seven.tuning = {64, 59, 55, 50, 45, 40, 35};
+  Score low = two_notes();
+  low.tuning = seven.tuning;
+  low.notes.push_back(Note{7, 3, 0.0, 1.0, {}, 0, 0, Technique::none, {}});
+  io::write_gltf((dir / "seven.glb").string(), poses, 40, low, seven, hand);
+  const Asset b = load_glb(dir / "seven.glb");
+  CHECK(b.doc["scenes"][0]["extras"]["frethand"]["strings"] == 7);
+  const glm::dmat4 g7 = world_at(b, 20)[node_named(b, "goal_s7")];
+  CHECK(g7[0][0] == doctest::Approx(1.0));
+  CHECK(glm::length(glm::dvec3(g7[3]) - mirror_to_engine(seven.goal_point(7, 3))) < 1e-6);
   fs::remove_all(dir);
 }
 

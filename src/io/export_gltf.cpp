@@ -408,7 +408,7 @@ private:
                                                           {},
                                                           {}})});
     p.attributes.push_back({"WEIGHTS_0", floats(weights, 4, "VEC4", kArrayBuffer, false)});
-    // A skinned mesh node sits at the scene root without a transform (glTF §5.25 note).
+    // A skinned mesh node sits at the scene root without a transform: glTF ignores it.
     Node n;
     n.name = "hand_mesh";
     n.mesh = mesh("hand", {p});

@@ -25,7 +25,7 @@ namespace frethand::io {
 namespace {
 
 // glTF enums (glTF 2.0 §5).
-constexpr int kFloat = 5126, kUnsignedByte = 5121, kUnsignedShort = 5123, kUnsignedInt = 5125;
+constexpr int kFloat = 5126, kUnsignedByte = 5121, kUnsignedInt = 5125;
 constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
 constexpr int kModeLines = 1, kModeTriangles = 4;
 

@@ -72,3 +72,5 @@ if(TARGET frethand_c_example AND TARGET frethand_io)
       ENVIRONMENT "LD_LIBRARY_PATH=$<TARGET_FILE_DIR:frethand_c_shared>")
   endif()
 endif()
+# Browser viewer (issue 9): examples/viewer/tests.cmake.
+include(${PROJECT_SOURCE_DIR}/examples/viewer/tests.cmake)

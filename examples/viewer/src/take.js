@@ -1,0 +1,143 @@
+// One animation ("take") loaded from a glTF written by `frethand play` / `frethand view`
+// (docs/skeleton.md): the scene, its mixer, the goal/contact marker nodes and the hand's bones.
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+
+const MARKER = /^(goal|contact)_s(\d+)$/;
+
+// source: a URL, or {buffer: ArrayBuffer, files: Map(name -> Blob)} picked by the user (a .gltf
+// names its .bin by URI; the picked files stand in for them).
+export async function loadTake(source, label) {
+  const manager = new THREE.LoadingManager();
+  const urls = [];
+  if (source.files) {
+    manager.setURLModifier((url) => {
+      const name = decodeURIComponent(url.split('/').pop());
+      const blob = source.files.get(name);
+      if (!blob) return url;
+      const u = URL.createObjectURL(blob);
+      urls.push(u);
+      return u;
+    });
+  }
+  const loader = new GLTFLoader(manager);
+  const gltf = source.buffer
+    ? await loader.parseAsync(source.buffer, '')
+    : await loader.loadAsync(source);
+  urls.forEach((u) => URL.revokeObjectURL(u));
+  return new Take(gltf, label);
+}
+
+export class Take {
+  constructor(gltf, label) {
+    this.label = label;
+    this.scene = gltf.scene;
+    const info = this.scene.userData.frethand;
+    if (!info || !(info.fps > 0) || !(info.frames > 0))
+      throw new Error(`${label}: not a frethand glTF (no extras.frethand with fps and frames)`);
+    this.fps = info.fps;
+    this.frames = info.frames;
+    this.strings = info.strings;
+    this.duration = (this.frames - 1) / this.fps;
+    this.clip = gltf.animations[0];
+    if (!this.clip) throw new Error(`${label}: the glTF has no animation`);
+    this.mixer = new THREE.AnimationMixer(this.scene);
+    this.mixer.clipAction(this.clip).play();
+
+    this.markers = { goal: [], contact: [] };
+    this.scene.traverse((o) => {
+      const m = MARKER.exec(o.name);
+      if (m) this.markers[m[1]][Number(m[2]) - 1] = o;
+    });
+    // Markers are annotations: drawn over the hand (a pressing fingertip covers its own goal),
+    // contacts over goals.
+    for (const [kind, order] of [['goal', 10], ['contact', 11]])
+      for (const node of this.markers[kind])
+        node?.traverse((o) => {
+          if (!o.isMesh) return;
+          o.material = o.material.clone();
+          o.material.depthTest = false;
+          o.material.transparent = true;
+          o.renderOrder = order;
+        });
+    // Joints: the skin's bones, else every node under the neck's wrist child (no hand mesh).
+    let skinned = null;
+    this.scene.traverse((o) => {
+      if (o.isSkinnedMesh && !skinned) skinned = o;
+    });
+    const neck = this.scene.getObjectByName('neck');
+    const wrist = neck?.children.find((c) => c.name !== 'fretboard' && !MARKER.test(c.name));
+    this.bones = skinned ? skinned.skeleton.bones : [];
+    if (!this.bones.length && wrist) wrist.traverse((o) => this.bones.push(o));
+    this.fretboard = this.scene.getObjectByName('fretboard');
+  }
+
+  // Seconds -> frame index, the same rule as the exporter's STEP marker keys (frame k holds for
+  // k/fps <= t < (k+1)/fps).
+  frameAt(t) {
+    return Math.min(this.frames - 1, Math.max(0, Math.floor(t * this.fps + 1e-6)));
+  }
+
+  setTime(t) {
+    this.mixer.setTime(Math.min(Math.max(t, 0), this.duration));
+  }
+
+  // Centre of the hand's joints in world space (for the camera to follow).
+  handCentre(out = new THREE.Vector3()) {
+    out.set(0, 0, 0);
+    const p = new THREE.Vector3();
+    for (const b of this.bones) out.add(b.getWorldPosition(p));
+    return this.bones.length ? out.multiplyScalar(1 / this.bones.length) : out;
+  }
+
+  // A tab from the goal markers alone, for a glTF opened without its tab: every run of frames
+  // in which string s's goal marker is shown is one fretted note (open strings have no goal).
+  // The fret is counted from the fretboard mesh's wires: fret n lies between wires n-1 and n.
+  tabFromMarkers() {
+    const wires = this.fretWireDistances();
+    const notes = [];
+    for (let s = 0; s < this.markers.goal.length; ++s) {
+      const node = this.markers.goal[s];
+      if (!node) continue;
+      const scale = this.track(node, 'scale');
+      const position = this.track(node, 'position');
+      if (!scale || !position) continue;
+      let start = -1;
+      for (let k = 0; k <= scale.times.length; ++k) {
+        const on = k < scale.times.length && scale.values[3 * k] > 0.5;
+        const z = k < scale.times.length ? Math.abs(position.values[3 * k + 2]) : 0;
+        const changed = start >= 0 && Math.abs(z - Math.abs(position.values[3 * start + 2])) > 1e-6;
+        if (start >= 0 && (!on || changed)) {
+          const zs = Math.abs(position.values[3 * start + 2]);
+          notes.push({
+            string: s + 1,
+            fret: wires.filter((w) => w < zs).length,
+            onset: scale.times[start],
+            duration: scale.times[k - 1] - scale.times[start] + 1 / this.fps,
+          });
+          start = -1;
+        }
+        if (on && start < 0) start = k;
+      }
+    }
+    notes.sort((a, b) => a.onset - b.onset || a.string - b.string);
+    return { notes, from_markers: true };
+  }
+
+  track(node, property) {
+    return this.clip.tracks.find((t) => t.name === `${node.name}.${property}`);
+  }
+
+  // Distances of the fret wires from the nut (|z|): the fretboard's line segments across the
+  // neck (both ends at one z).
+  fretWireDistances() {
+    const z = [];
+    this.fretboard?.traverse((o) => {
+      if (!o.isLineSegments) return;
+      const p = o.geometry.getAttribute('position');
+      for (let i = 0; i + 1 < p.count; i += 2)
+        if (Math.abs(p.getZ(i) - p.getZ(i + 1)) < 1e-6) z.push(Math.abs(p.getZ(i)));
+    });
+    return z.sort((a, b) => a - b);
+  }
+}

@@ -38,7 +38,7 @@ function world(take) {
 // A low view from the bass side: nut on the left, string 1 at the far edge (top), as in the
 // tab strip below (engine frame of docs/skeleton.md: +x string 1 -> N, +y up, +z bridge -> nut).
 // ?cam=x,y,z overrides the offset (metres from the hand).
-const VIEW_OFFSET = new THREE.Vector3(0.22, 0.15, 0.0);
+const VIEW_OFFSET = new THREE.Vector3(0.18, 0.12, 0.0);
 const followed = new THREE.Vector3();
 
 function frameCamera() {

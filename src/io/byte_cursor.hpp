@@ -15,7 +15,6 @@ public:
   ByteCursor(const std::string& path, const std::uint8_t* data, std::size_t size)
       : path_(path), data_(data), size_(size) {}
 
-  std::size_t offset() const { return pos_; }
   std::size_t remaining() const { return size_ - pos_; }
   const std::string& path() const { return path_; }
 
@@ -34,7 +33,6 @@ public:
     return data_[pos_++];
   }
   std::int8_t i8(const char* what) { return static_cast<std::int8_t>(u8(what)); }
-  bool boolean(const char* what) { return u8(what) != 0; }
   std::int16_t i16(const char* what) {
     need(2, what);
     const auto v = static_cast<std::uint16_t>(data_[pos_] | (data_[pos_ + 1] << 8));

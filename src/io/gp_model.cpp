@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <optional>
-#include <tuple>
 
 namespace frethand::io::gp {
 
@@ -287,11 +286,6 @@ private:
   std::vector<Point> points_;
 };
 
-struct Timed {
-  std::int64_t onset_tick;
-  Note note;
-};
-
 } // namespace
 
 Score build_score(GpSong song) {
@@ -365,7 +359,6 @@ Score build_score(GpSong song) {
 
   Score score;
   score.tempo_map = tempo.changes();
-  std::vector<Timed> timed;
   bool have_tuning = false;
   for (std::size_t t = 0; t < song.tracks.size(); ++t) {
     GpTrack& track = song.tracks[t];
@@ -413,34 +406,14 @@ Score build_score(GpSong song) {
               out.voice = static_cast<int>(v);
               out.techniques = tech;
               out.bend = n.bend;
-              timed.push_back({onset, std::move(out)});
+              score.notes.push_back(std::move(out));
             }
           }
         }
     }
   }
 
-  // One fretting per (track, onset, string, fret): a note written twice (two voices, or twice in
-  // one chord) is merged, keeping the longer duration; a dead note never absorbs a sounding one.
-  std::stable_sort(timed.begin(), timed.end(), [](const Timed& a, const Timed& b) {
-    return std::tie(a.note.track, a.onset_tick, a.note.string, a.note.fret) <
-           std::tie(b.note.track, b.onset_tick, b.note.string, b.note.fret);
-  });
-  for (Timed& x : timed) {
-    if (!score.notes.empty()) {
-      Note& p = score.notes.back();
-      const auto dead = [](const Note& n) { return has(n.techniques, Technique::dead_note); };
-      if (p.track == x.note.track && p.onset == x.note.onset && p.string == x.note.string &&
-          p.fret == x.note.fret && dead(p) == dead(x.note)) {
-        p.duration = std::max(p.duration, x.note.duration);
-        p.techniques |= x.note.techniques;
-        if (!p.finger) p.finger = x.note.finger;
-        if (p.bend.empty()) p.bend = x.note.bend;
-        continue;
-      }
-    }
-    score.notes.push_back(std::move(x.note));
-  }
+  // Duplicates (one fret written twice at one time) are merged by read_score (reader.cpp).
   score.sort_notes();
   return score;
 }

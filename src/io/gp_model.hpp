@@ -24,7 +24,8 @@ constexpr std::int64_t kTicksPerQuarter = 960;
 std::int64_t note_value_ticks(int denominator, int dots, int tuplet_num, int tuplet_den);
 
 enum class Grace { none, before_beat, on_beat };
-enum class SlideOut { none, shift, legato, out_down, out_up };
+// Slides into the next note (which must exist); slides out of a note into nothing are techniques.
+enum class SlideOut { none, shift, legato };
 
 struct GpNote {
   int string = 1; // 1 = highest-pitched string of the staff

@@ -359,3 +359,102 @@ TEST_CASE("gap filling") {
   CHECK(p[5].z == 6);
   CHECK_THROWS_AS(fill_gaps(std::vector<Vec3>(3, Vec3(nan))), std::invalid_argument);
 }
+
+// ---- Table 4 scale files (examples/tabs/scales/) ----
+
+#include <frethand/io/musicxml_writer.hpp>
+#include <frethand/io/reader.hpp>
+
+TEST_CASE("Table 4 scale MusicXML files: reproducible, read back, pitches spelled right") {
+  constexpr int kStep[7] = {0, 2, 4, 5, 7, 9, 11};
+  for (int key : kTable4Keys) {
+    const std::string name = std::string(kKeyNames[key]) + "_major";
+    INFO(name);
+    const std::string path = FRETHAND_SOURCE_DIR "/examples/tabs/scales/" + name + ".musicxml";
+    std::ifstream in(path);
+    REQUIRE(in.good());
+    std::stringstream text;
+    text << in.rdbuf();
+    // The committed file is exactly what the writer makes (`frethand scales` at 100 BPM).
+    const Score want = table4_scale(key, 100);
+    io::MusicXmlWriteOptions opt;
+    opt.title = std::string(kKeyNames[key]) + " major scale";
+    opt.key_fifths = kKeyFifths[key];
+    CHECK(io::write_musicxml_tab(want, opt) == text.str());
+    // The MusicXML reader gives the scale back: 29 fretted eighths, two octaves up and down.
+    const Score got = io::read_score(path);
+    REQUIRE(got.notes.size() == 29);
+    CHECK(got.initial_bpm() == doctest::Approx(100));
+    for (std::size_t i = 0; i < got.notes.size(); ++i) {
+      CHECK(got.notes[i].string == want.notes[i].string);
+      CHECK(got.notes[i].fret == want.notes[i].fret);
+      CHECK(got.notes[i].fret >= 1);
+      CHECK(got.notes[i].onset == doctest::Approx(0.3 * double(i)));
+      CHECK(got.notes[i].duration == doctest::Approx(0.3));
+    }
+    // Written pitches: each <pitch> is the string's tuning plus the fret, on the key's letters.
+    const std::string xml = text.str();
+    std::size_t at = 0, i = 0;
+    std::set<char> letters;
+    while ((at = xml.find("<pitch><step>", at)) != std::string::npos && i < want.notes.size()) {
+      const char step = xml[at + 13];
+      int alter = 0;
+      const std::size_t end = xml.find("</pitch>", at);
+      const std::size_t a = xml.find("<alter>", at);
+      if (a < end) alter = std::stoi(xml.substr(a + 7));
+      const int octave = std::stoi(xml.substr(xml.find("<octave>", at) + 8));
+      const int midi = 12 * (octave + 1) + kStep[std::string("CDEFGAB").find(step)] + alter;
+      CHECK(midi == pitch_of(want.notes[i].string, want.notes[i].fret));
+      if (i < 7) letters.insert(step);
+      ++i, at = end;
+    }
+    CHECK(i == want.notes.size());
+    CHECK(letters.size() == 7); // one octave of a major scale uses every letter once
+  }
+  Score bad = table4_scale(4, 100);
+  bad.notes[3].duration = 0.1; // not a whole number of 16ths at 100 BPM
+  CHECK_THROWS_AS(io::write_musicxml_tab(bad), std::invalid_argument);
+}
+
+// ---- The whole pipeline on the procedural performer ----
+
+#include <frethand/take_file.hpp>
+
+TEST_CASE("noisy performer takes: Algorithm 1 recovers the true contacts, cleaned poses valid") {
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  const JointLimits limits = table2_limits();
+  ContactScore total;
+  int checked = 0;
+  for (const TakeSpec& spec : build_repertoire({0.1, 21})) {
+    // The single-note kinds of the paper's Table 1 (scales, spider, finger pairs, random notes),
+    // one take of each split-0 variant.
+    if (spec.kind != "scale" && spec.kind != "spider" && spec.kind != "finger_pairs" &&
+        spec.kind != "random")
+      continue;
+    if (spec.kind == "scale" && spec.key % 6 != 0) continue;
+    ProceduralOptions po;
+    po.fps = 120;
+    const Performance perf = perform_procedural(spec.score, board, hand, po);
+    const CaptureTake cap = simulate_capture(perf.poses, 120, hand, CaptureNoise{}, spec.seed);
+    CHECK(cap.dropout_frames > 0);
+    const CleanupResult clean = clean_take(cap.poses, cap.fingertips, board, hand);
+    ContactScore s;
+    for (int f = 1; f <= kFingerCount; ++f)
+      s += score_contacts(true_contact_windows(cap.truth_fingertips, f, board, hand),
+                          clean.contacts[static_cast<std::size_t>(f - 1)].windows);
+    total += s;
+    int violations = 0;
+    for (const Pose& p : clean.poses) violations += count_limit_violations(p, limits);
+    CHECK(violations == 0);
+    ++checked;
+  }
+  MESSAGE(checked << " noisy performer takes: contacts P " << total.precision() << " R "
+                  << total.recall() << " (" << total.true_contacts << " true), frames P "
+                  << total.frame_precision() << " R " << total.frame_recall());
+  CHECK(checked >= 6);
+  CHECK(total.precision() >= 0.95);
+  CHECK(total.recall() >= 0.95);
+  CHECK(total.frame_precision() >= 0.9);
+  CHECK(total.frame_recall() >= 0.9);
+}

@@ -66,6 +66,8 @@ inline int key_from_name(const std::string& name) {
     if (name == kKeyNames[k]) return k;
   throw std::invalid_argument("unknown key name '" + name + "'");
 }
+// Key signature of each major key (sharps > 0, flats < 0), flats as in kKeyNames.
+constexpr int kKeyFifths[12] = {0, -5, 2, -3, 4, -1, -6, 1, -4, 3, -2, 5};
 // The paper's Table 4 keys: never in training (issue 4).
 constexpr int kTable4Keys[6] = {4, 7, 11, 3, 6, 10}; // E, G, B, Eb, Gb, Bb
 inline bool is_table4_key(int key) {
@@ -86,15 +88,16 @@ struct Event {
   double hold = 0; // 0: sound for `beats`
 };
 
-// Events one after another at a constant tempo from time 0 (one quarter = 60/bpm s).
-inline Score make_score(const std::vector<Event>& events, double bpm) {
+// Events one after another at a constant tempo (one quarter = 60/bpm s), the first at `lead_in`
+// seconds: a capture take starts with the hand at rest, not already pressing.
+inline Score make_score(const std::vector<Event>& events, double bpm, double lead_in = 1.0) {
   Score score;
   score.tuning.assign(std::begin(kStandardTuning), std::end(kStandardTuning));
   score.tempo_map = {TempoChange{0.0, 0.0, bpm}};
   score.track_names = {"guitar"};
   score.track_tunings = {score.tuning};
   const double beat = 60.0 / bpm;
-  double t = 0;
+  double t = lead_in;
   for (const Event& e : events) {
     for (const Placed& p : e.notes) {
       Note n;
@@ -160,6 +163,15 @@ inline std::vector<Placed> up_and_down(const std::vector<Placed>& up) {
 inline void append_single_notes(std::vector<Event>& events, const std::vector<Placed>& notes,
                                 double beats) {
   for (const Placed& p : notes) events.push_back(Event{{p}, beats, 0});
+}
+
+// A Table 4 evaluation scale (§6.3): two octaves up and down in the lowest position that holds
+// them, eighth notes from time 0, fretted notes only.
+inline Score table4_scale(int key, double bpm) {
+  std::vector<Event> events;
+  append_single_notes(
+      events, up_and_down(major_scale_in_position(key, first_scale_position(key, 2), 2)), 0.5);
+  return make_score(events, bpm, 0.0);
 }
 
 // Spider / chromatic exercise (paper's "Exercise 1a/1b"): four frets of a position, one finger
@@ -348,6 +360,8 @@ inline std::vector<TakeSpec> build_repertoire(const RepertoireOptions& opt = {})
     t.seed = derive_seed(opt.seed, takes.size());
     t.score = make_score(events, t.bpm);
     t.name += "_" + std::to_string(static_cast<int>(t.bpm)) + "bpm";
+    for (const TakeSpec& o : takes)
+      if (o.name == t.name) throw std::logic_error("repertoire: duplicate take " + t.name);
     takes.push_back(std::move(t));
   };
 
@@ -372,7 +386,8 @@ inline std::vector<TakeSpec> build_repertoire(const RepertoireOptions& opt = {})
         positions += "p" + std::to_string(p);
         p = first_scale_position(key, octaves, p + 2);
       }
-      t.name = std::string("scale_") + kKeyNames[key] + "_" + positions;
+      t.name = std::string("scale_") + kKeyNames[key] + "_" + std::to_string(octaves) + "oct_" +
+               positions;
       t.content = t.name;
       add(t, events);
     }
@@ -398,8 +413,8 @@ inline std::vector<TakeSpec> build_repertoire(const RepertoireOptions& opt = {})
       const int start = 1 + (v / 7) % 4;
       std::string o;
       for (int k : order) o += std::to_string(k + 1);
-      t.name = "spider_" + o + "_from" + std::to_string(start);
-      t.content = t.name;
+      t.content = "spider_" + o + "_from" + std::to_string(start);
+      t.name = t.content + "_" + tag;
       add(t, spider_exercise(order, start, std::max(1, count(4)), 0.5));
     }
     {
@@ -409,8 +424,8 @@ inline std::vector<TakeSpec> build_repertoire(const RepertoireOptions& opt = {})
       t.bpm = tempo(60, 200);
       const int position = 1 + (vi * 2 + v / 7) % 11;
       const bool down = v % 2 == 0;
-      t.name = "fingerpairs_p" + std::to_string(position) + (down ? "_down" : "_up");
-      t.content = t.name;
+      t.content = "fingerpairs_p" + std::to_string(position) + (down ? "_down" : "_up");
+      t.name = t.content + "_" + tag;
       std::vector<Event> events = finger_pair_exercise(position, 2, down, 0.5);
       // Repeat a few positions higher for longer takes.
       for (int r = 1; r < count(2); ++r) {

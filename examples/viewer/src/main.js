@@ -212,6 +212,7 @@ const api = {
   pause: () => setPlaying(false),
   // Resolves once every take is loaded and one frame is drawn.
   ready: null,
+  tab: () => tabStrip.tab,
   state: () => ({
     time: state.time, frame: frameAt(state.time), playing: state.playing, renders: state.renders,
     frames: state.takes[0]?.frames || 0, fps: fps(), duration: duration(), takes: state.takes.length,

@@ -121,6 +121,22 @@ try {
   const shot = join(args.workdir, 'viewer.png');
   await page.screenshot({ path: shot });
   console.log(`screenshot: ${shot}`);
+
+  // Without its tab file the strip is rebuilt from the goal markers: every fretted note of the
+  // tab (`frethand notes --json`, served beside the take) must lie inside a marker note of the
+  // same string and fret (repeated notes merge while the goal stays shown).
+  const bare = await browser.newPage();
+  await bare.goto(`${url.split('?')[0]}?a=data/a.glb&paused=1`);
+  await viewerReady(bare);
+  const fromMarkers = await bare.evaluate(() => window.frethandViewer.tab());
+  const tab = await (await fetch(`${url.split('?')[0]}data/tab.json`)).json();
+  const frame = 1 / 60 + 1e-6;
+  const uncovered = tab.notes.filter((n) => n.fret > 0 && !fromMarkers.notes.some((m) =>
+    m.string === n.string && m.fret === n.fret && m.onset <= n.onset + frame &&
+    n.onset + n.duration <= m.onset + m.duration + frame));
+  check(fromMarkers.from_markers && fromMarkers.notes.length > 0 && uncovered.length === 0,
+    `tab from goal markers covers every fretted note (${fromMarkers.notes.length} marker notes, ` +
+    `uncovered ${JSON.stringify(uncovered.slice(0, 3))})`);
 } finally {
   await browser.close();
   server.kill('SIGTERM');

@@ -41,7 +41,8 @@ if(TARGET frethand_io)
 endif()
 if(TARGET frethand_io)
   # Reader tests see src/io's private headers (zip.hpp, formats.hpp).
-  frethand_add_test(io io_zip_test.cpp io_ascii_tab_test.cpp io_jams_test.cpp LIBS frethand::io)
+  frethand_add_test(io io_zip_test.cpp io_ascii_tab_test.cpp io_jams_test.cpp
+    io_musicxml_alphatex_test.cpp LIBS frethand::io)
   target_include_directories(frethand_test_io PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
   frethand_add_test(io_guitarpro io_guitarpro_test.cpp LIBS frethand::io)
   target_include_directories(frethand_test_io_guitarpro PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
@@ -55,6 +56,20 @@ if(TARGET frethand_io)
   find_package(nlohmann_json 3 REQUIRED)
   frethand_add_test(export export_test.cpp LIBS frethand::io nlohmann_json::nlohmann_json)
   add_subdirectory(export)
+endif()
+# weights_tool (issue 6): Python twins (FK, goals, F1) vs the library, shipped models vs PyTorch;
+# a smoke training of a few steps with Debian's python3-torch when it is installed.
+frethand_add_test(weights_tool weights_tool_test.cpp)
+set(FRETHAND_TORCH_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with torch, numpy, matplotlib (weights_tool)")
+execute_process(COMMAND ${FRETHAND_TORCH_PYTHON} -c "import torch, numpy, matplotlib"
+  RESULT_VARIABLE FRETHAND_TORCH_MISSING OUTPUT_QUIET ERROR_QUIET)
+if(TARGET frethand_cli AND NOT FRETHAND_TORCH_MISSING)
+  add_test(NAME weights_tool_smoke
+    COMMAND ${FRETHAND_TORCH_PYTHON} -m weights_tool train weights_tool/configs/tiny.json
+      --out ${PROJECT_BINARY_DIR}/weights_tool_smoke --data ${PROJECT_BINARY_DIR}/weights_tool_smoke/data
+      --cli $<TARGET_FILE:frethand_cli>
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(weights_tool_smoke PROPERTIES TIMEOUT 120)
 endif()
 if(TARGET frethand_c_example AND TARGET frethand_io)
   # C ABI (issue 8): the C example (static) against the C++ API, the shared library by dlopen.

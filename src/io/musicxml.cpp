@@ -39,8 +39,11 @@ public:
     if (!r) fail_offset(static_cast<std::size_t>(r.offset), r.description());
   }
   pugi::xml_node root() const { return doc_.document_element(); }
+  // Points at the element's '<' (pugixml's offset is that of its name).
   [[noreturn]] void fail(const pugi::xml_node& node, const std::string& msg) const {
-    fail_offset(static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, node.offset_debug())), msg);
+    std::size_t at = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, node.offset_debug()));
+    if (at > 0 && at <= bytes_.size() && bytes_[at - 1] == '<') --at;
+    fail_offset(at, msg);
   }
   [[noreturn]] void fail_offset(std::size_t offset, const std::string& msg) const {
     const std::string_view text(reinterpret_cast<const char*>(bytes_.data()), bytes_.size());

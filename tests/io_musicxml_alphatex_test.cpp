@@ -1,0 +1,148 @@
+// MusicXML and alphaTex behaviour that the alphaTab comparison (tests/alphatab) cannot check:
+// the thumb written T, timewise scores, --track with per-track tunings, .mxl container errors,
+// error positions. Note positions and timing of both formats are checked against alphaTab there.
+#include <doctest/doctest.h>
+
+#include <frethand/io/reader.hpp>
+
+#include <string>
+
+using namespace frethand;
+
+namespace {
+std::vector<std::uint8_t> bytes(const std::string& s) { return {s.begin(), s.end()}; }
+Score read_text(const std::string& name, const std::string& text, int track = -1) {
+  io::ReadOptions o;
+  o.track = track;
+  return io::read_score_from_bytes(name, bytes(text), o);
+}
+std::string error_of(const std::string& name, const std::string& text) {
+  try {
+    read_text(name, text);
+  } catch (const io::ParseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const std::string kTab =
+    "<attributes><divisions>2</divisions><clef><sign>TAB</sign></clef><staff-details>"
+    "<staff-lines>4</staff-lines>"
+    "<staff-tuning "
+    "line=\"1\"><tuning-step>E</tuning-step><tuning-octave>1</tuning-octave></staff-tuning>"
+    "<staff-tuning "
+    "line=\"2\"><tuning-step>A</tuning-step><tuning-octave>1</tuning-octave></staff-tuning>"
+    "<staff-tuning "
+    "line=\"3\"><tuning-step>D</tuning-step><tuning-octave>2</tuning-octave></staff-tuning>"
+    "<staff-tuning "
+    "line=\"4\"><tuning-step>G</tuning-step><tuning-octave>2</tuning-octave></staff-tuning>"
+    "</staff-details></attributes>";
+std::string tab_note(int string, int fret, const std::string& extra = "") {
+  return "<note><pitch><step>C</step><octave>3</octave></pitch><duration>2</"
+         "duration><type>quarter</type>"
+         "<notations><technical>" +
+         extra + "<string>" + std::to_string(string) + "</string><fret>" + std::to_string(fret) +
+         "</fret></technical></notations></note>";
+}
+} // namespace
+
+TEST_CASE("musicxml: timewise score, 4-string bass tuning, thumb written T, measure-level tempo") {
+  const std::string xml =
+      "<?xml version=\"1.0\"?><score-timewise><part-list><score-part id=\"B\"><part-name>Bass"
+      "</part-name></score-part></part-list>"
+      "<measure number=\"1\"><part id=\"B\">" +
+      kTab + "<sound tempo=\"60\"/>" + tab_note(4, 0) + tab_note(3, 2, "<fingering>T</fingering>") +
+      "</part></measure>"
+      "<measure number=\"2\"><part id=\"B\">" +
+      tab_note(1, 5, "<fingering>4</fingering>") + "</part></measure></score-timewise>";
+  const Score s = read_text("bass.musicxml", xml);
+  CHECK(s.tuning == std::vector<int>{43, 38, 33, 28}); // G2 D2 A1 E1, string 1 first
+  CHECK(s.track_names == std::vector<std::string>{"Bass"});
+  CHECK(s.initial_bpm() == 60);
+  REQUIRE(s.notes.size() == 3);
+  CHECK(s.notes[0].onset == 0);
+  CHECK(s.notes[1].onset == doctest::Approx(1.0));
+  CHECK(s.notes[1].finger == 0);                   // T = thumb
+  CHECK(s.notes[2].onset == doctest::Approx(4.0)); // measure 2 after a 4/4 bar at 60 BPM
+  CHECK(s.notes[2].finger == 4);
+  CHECK(s.notes[2].string == 1);
+}
+
+TEST_CASE("musicxml: --track keeps one part and its tuning") {
+  const std::string guitar =
+      "<attributes><divisions>1</divisions><staff-details><staff-lines>6</staff-lines>"
+      "<staff-tuning "
+      "line=\"1\"><tuning-step>D</tuning-step><tuning-octave>2</tuning-octave></staff-tuning>"
+      "<staff-tuning "
+      "line=\"2\"><tuning-step>A</tuning-step><tuning-octave>2</tuning-octave></staff-tuning>"
+      "<staff-tuning "
+      "line=\"3\"><tuning-step>D</tuning-step><tuning-octave>3</tuning-octave></staff-tuning>"
+      "<staff-tuning "
+      "line=\"4\"><tuning-step>G</tuning-step><tuning-octave>3</tuning-octave></staff-tuning>"
+      "<staff-tuning "
+      "line=\"5\"><tuning-step>B</tuning-step><tuning-octave>3</tuning-octave></staff-tuning>"
+      "<staff-tuning "
+      "line=\"6\"><tuning-step>E</tuning-step><tuning-octave>4</tuning-octave></staff-tuning>"
+      "</staff-details></attributes>";
+  const std::string xml = "<score-partwise><part id=\"P1\"><measure>" + kTab + tab_note(1, 1) +
+                          "</measure></part><part id=\"P2\"><measure>" + guitar + tab_note(6, 3) +
+                          tab_note(6, 5) + "</measure></part></score-partwise>";
+  const Score all = read_text("two.xml", xml);
+  CHECK(all.notes.size() == 3);
+  CHECK(all.tuning.size() == 4); // the first stringed track's
+  const Score second = read_text("two.xml", xml, 1);
+  REQUIRE(second.notes.size() == 2);
+  CHECK(second.tuning == std::vector<int>{64, 59, 55, 50, 45, 38});
+  CHECK(second.notes[0].track == 1);
+  CHECK_THROWS_WITH_AS(read_text("two.xml", xml, 2),
+                       "two.xml: offset 0: --track 2 does not exist (the file has 2 tracks)",
+                       io::ParseError);
+}
+
+TEST_CASE("musicxml: errors carry the line and column") {
+  CHECK(error_of("bad.xml", "<score-partwise>\n  <part id=\"P1\">\n  <measure>") ==
+        "bad.xml:3:11: Start-end tags mismatch");
+  CHECK(error_of("bad.xml", "<score-partwise><part id=\"P1\"><measure>" + kTab + "\n" +
+                                tab_note(5, 1) + "</measure></part></score-partwise>")
+            .rfind("bad.xml:2:", 0) == 0); // string 5 on a 4-string staff
+  CHECK(error_of("bad.xml", "<score-partwise><part><measure><attributes><divisions>0</divisions>"
+                            "</attributes></measure></part></score-partwise>") ==
+        "bad.xml:1:44: bad divisions '0'");
+  CHECK(error_of("x.xml", "<opus/>") == "x.xml:1:1: not a MusicXML score (root element <opus>)");
+}
+
+TEST_CASE("mxl: the same score zipped, and a zip that is neither .mxl nor .gp") {
+  // Built with Python's zipfile (tests/fixtures/io/make_zip_fixtures.py): not MusicXML inside.
+  CHECK_THROWS_WITH_AS(
+      io::read_score(FRETHAND_FIXTURE_DIR "/io/python_made.zip", io::ReadOptions{}),
+      doctest::Contains("no score.gpif"), io::ParseError);
+  const Score s = io::read_score(FRETHAND_FIXTURE_DIR "/io/oracle/features.mxl");
+  CHECK(s.notes.size() ==
+        io::read_score(FRETHAND_FIXTURE_DIR "/io/oracle/features.musicxml").notes.size());
+}
+
+TEST_CASE("alphatex: fingers, chords, tuning and tempo in a few beats") {
+  const Score s = read_text("a.atex", "\\tempo 90 \\tuning (D4 A3 F3 D3) \n"
+                                      ":8 (2.1{lf 2} 3.2{lf 5}) 0.4{lf 1}.4 r 5.3{x}");
+  CHECK(s.tuning == std::vector<int>{62, 57, 53, 50});
+  CHECK(s.initial_bpm() == 90);
+  REQUIRE(s.notes.size() == 4);
+  CHECK(s.notes[0].string == 1);
+  CHECK(s.notes[0].finger == 1); // lf 2 = index
+  CHECK(s.notes[1].finger == 4); // lf 5 = little
+  CHECK(s.notes[2].finger == 0); // lf 1 = thumb
+  CHECK(s.notes[2].onset == doctest::Approx(60.0 / 90 / 2));
+  CHECK(s.notes[2].duration == doctest::Approx(60.0 / 90));
+  CHECK(s.notes[3].onset == doctest::Approx(60.0 / 90 * 2.5)); // after the quarter rest
+  CHECK(has(s.notes[3].techniques, Technique::dead_note));
+}
+
+TEST_CASE("alphatex: errors carry the line and column") {
+  CHECK(error_of("a.atex", "3.3 4.4\n 3.9") == "a.atex:2:2: string 9 but the staff has 6 strings");
+  CHECK(error_of("a.atex", "3.3.5") == "a.atex:1:6: bad duration 5 (expected 1, 2, 4, ... 256)");
+  CHECK(error_of("a.atex", "3.3{tu 4}") ==
+        "a.atex:1:10: bad tuplet (expected 3, 5, 6, 7, 9, 10, 11, 12 or two numbers)");
+  CHECK(error_of("a.atex", "\\title \"open") == "a.atex:1:8: unterminated string");
+  CHECK(error_of("a.atex", "3.3*99999") == "a.atex:1:1: beat repeat count out of range");
+  CHECK(error_of("a.atex", "3.3 @") == "a.atex:1:5: unexpected '@'");
+}

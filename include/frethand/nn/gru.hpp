@@ -16,8 +16,8 @@ struct GruCell {
 
   // gi = W_ih x + b_ih, gh = W_hh h + b_hh, each 3 gate blocks of hp rows.
   template <bool Fast>
-  static void step(int hp, const float* gi, const float* gh, const float* h_prev, float*,
-                   float* h) noexcept {
+  FRETHAND_FLATTEN static void step(int hp, const float* gi, const float* gh, const float* h_prev,
+                                    float*, float* h) noexcept {
     using namespace simd;
     for (int p = 0; p < hp; p += kLanes) {
       const Packet r = sigmoid<Fast>(padd(pload<Packet>(gi + p), pload<Packet>(gh + p)));
@@ -32,8 +32,9 @@ struct GruCell {
   // trip of W x and U h through memory). gi: layer 0's hoisted W_ih x + b_ih, or null to
   // compute W_ih x from x here. h_prev null: the first frame (h = 0).
   template <int PG, bool Fast>
-  static void fused(const PackedMatrix& ih, const float* x, const float* gi, const PackedMatrix& hh,
-                    const float* h_prev, float* h) noexcept {
+  FRETHAND_FLATTEN static void fused(const PackedMatrix& ih, const float* x, const float* gi,
+                                     const PackedMatrix& hh, const float* h_prev,
+                                     float* h) noexcept {
     using namespace simd;
     constexpr int S = kLanes >= 16 && 6 * PG <= 18 ? 2 : 1; // k split where registers allow
     constexpr int ld = 3 * PG * kLanes;

@@ -12,8 +12,8 @@ struct LstmCell {
   static constexpr bool fusable = false;
 
   template <bool Fast>
-  static void step(int hp, const float* gi, const float* gh, const float*, float* c,
-                   float* h) noexcept {
+  FRETHAND_FLATTEN static void step(int hp, const float* gi, const float* gh, const float*,
+                                    float* c, float* h) noexcept {
     using namespace simd;
     auto pre = [&](int gate, int p) {
       return padd(pload<Packet>(gi + gate * hp + p), pload<Packet>(gh + gate * hp + p));

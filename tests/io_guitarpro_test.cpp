@@ -334,6 +334,30 @@ TEST_CASE("every prefix of every corpus file is a ParseError or a valid Score") 
   }
 }
 
+TEST_CASE("single-byte corruptions of every corpus file: ParseError or a valid Score") {
+  // Deterministic (a fixed linear congruential sequence), so a failure here reproduces; the
+  // libFuzzer targets in tests/fuzz search far wider.
+  std::uint32_t state = 12345;
+  const auto next = [&state] { return state = state * 1664525u + 1013904223u; };
+  for (const char* name : kFiles) {
+    CAPTURE(name);
+    const Bytes whole = slurp(corpus_file(name));
+    const int tries = whole.size() > 4096 ? 30 : 300; // containers: each try unpacks 10-60 KB
+    for (int i = 0; i < tries; ++i) {
+      Bytes bytes = whole;
+      const std::size_t at = next() % bytes.size();
+      bytes[at] = static_cast<std::uint8_t>(next() >> 24);
+      CAPTURE(at);
+      try {
+        const Score s = read_as(name, bytes);
+        for (const Note& x : s.notes) REQUIRE(std::isfinite(x.onset + x.duration));
+      } catch (const io::ParseError& e) {
+        REQUIRE(std::string(e.what()).rfind(std::string(name) + ": offset ", 0) == 0);
+      }
+    }
+  }
+}
+
 namespace {
 
 void put_i32(Bytes& b, std::size_t at, std::uint32_t v) {

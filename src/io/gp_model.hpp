@@ -7,6 +7,15 @@
 // previous beat (before-beat) or from their main beat (on-beat), ties merged into the origin note,
 // tie and legato partners searched along the voice across at most 3 bars, tempo stepwise at each
 // automation, repeats not expanded (each bar once, in written order).
+//
+// Where we differ from alphaTab's model on purpose (positions, times and fingers never do):
+//  - dead notes stay in the Score (Technique::dead_note); the hand mutes with them;
+//  - bend curves are the file's points (alphaTab simplifies recognised shapes, dropping e.g. the
+//    moment a bend reaches full height);
+//  - a beat's vibrato or right-hand tap marks every note of the beat;
+//  - bounds for hostile files: partners searched at most 4096 beats away, missing bars padded
+//    with at most 4 voices (alphaTab: bar 1's voice count; padded voices hold no notes), tempos
+//    outside timing.hpp's kMinBpm..kMaxBpm ignored.
 #pragma once
 
 #include <frethand/score.hpp>

@@ -17,7 +17,7 @@ def _open_without_u(file, mode="r", *args, **kwargs):
 
 
 builtins.open = _open_without_u
-if not hasattr(numpy, "bool"):
+if "bool" not in vars(numpy):
     numpy.bool = bool
 
 import bpy  # noqa: E402

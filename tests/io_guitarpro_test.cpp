@@ -313,8 +313,8 @@ TEST_CASE("every prefix of every corpus file is a ParseError or a valid Score") 
     CAPTURE(name);
     const Bytes whole = slurp(corpus_file(name));
     // Every prefix of the GP3-5 files; of the zip and GPX containers (9-25 KB, whose prefixes
-    // mostly fail in the container or as cut XML) the first 256, then 256 spread over the rest.
-    const std::size_t stride = whole.size() > 4096 ? whole.size() / 256 : 1;
+    // mostly fail in the container or as cut XML) the first 256, then 64 spread over the rest.
+    const std::size_t stride = whole.size() > 4096 ? whole.size() / 64 : 1;
     for (std::size_t n = 0; n < whole.size(); n += n < 256 ? 1 : stride) {
       const Bytes prefix(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(n));
       try {

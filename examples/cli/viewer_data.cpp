@@ -38,6 +38,19 @@ int parse_viewer_options(const Args& args, const char* command,
   }
   request.compare = own["--compare"];
   request.viewer_dir = own["--viewer"];
+  // A file to compare is a take written earlier; only .glb, which carries its buffers inside (a
+  // .gltf's .bin would have to travel with it). Checked before any performing.
+  const std::string& c = request.compare;
+  std::error_code ec;
+  if (!c.empty() && c != "procedural" && c != "neural" && c != "neural-no-ik" &&
+      (std::filesystem::path(c).extension() != ".glb" ||
+       !std::filesystem::is_regular_file(c, ec))) {
+    std::fprintf(stderr,
+                 "frethand %s: --compare %s: not procedural, neural, neural-no-ik or an existing "
+                 ".glb file\n",
+                 command, c.c_str());
+    return kExitUsage;
+  }
   return parse_perform_options(rest, command, request.perform, help);
 }
 
@@ -129,16 +142,8 @@ int write_viewer_data(const ViewerRequest& request, ViewerData& data) {
       return rc;
     label = performer_label(other);
   } else {
-    // A take written earlier; only .glb, which carries its buffers inside (a .gltf's .bin would
-    // have to travel with it).
-    const std::filesystem::path file(c);
+    const std::filesystem::path file(c); // checked by parse_viewer_options
     std::error_code ec;
-    if (file.extension() != ".glb" || !std::filesystem::is_regular_file(file, ec)) {
-      std::fprintf(stderr,
-                   "--compare %s: not procedural, neural, neural-no-ik or an existing .glb file\n",
-                   c.c_str());
-      return kExitUsage;
-    }
     std::filesystem::copy_file(file, dir / "b.glb", ec);
     if (ec) {
       std::fprintf(stderr, "--compare %s: %s\n", c.c_str(), ec.message().c_str());

@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libglm-dev          # the header-only core
   libpugixml-dev zlib1g-dev         # tab readers (frethand::io)
   doctest-dev libbenchmark-dev      # tests, benchmarks
+  nlohmann-json3-dev blender        # export tests: glTF read back, Blender imports BVH and GLB
   clang-14 libclang-rt-14-dev clang-format  # fuzzers, sanitizer runtime, format check
   python3 python3-numpy python3-scipy python3-torch python3-matplotlib libopenblas0-pthread
   nodejs npm                        # the alphaTab oracle (npm registry)

@@ -3,8 +3,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
-if [[ -f tests/alphatab/package-lock.json ]]; then
-  (cd tests/alphatab && npm ci --no-audit --no-fund --loglevel=error)
-fi
+# npm oracles and tools, pinned by their package-lock.json files.
+for dir in tests/alphatab tests/gltf; do
+  (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+done
 scripts/build.sh
 ctest --test-dir build --output-on-failure -j "$(nproc)"

@@ -38,6 +38,10 @@ inline FingerIkResult place_fingertip(const HandSkeleton& hand, const Fretboard&
   return r;
 }
 
+// The direction a hand backs away from the neck when a finger meets its edge: up and to the
+// treble side, where the hand comes from.
+inline Vec3 away_from_neck() { return glm::normalize(Vec3(-0.6, 0.8, 0.0)); }
+
 struct IkRefineOptions {
   int blend_frames = 5;               // paper §5.5
   double drift_threshold = 0.04;      // m: prediction this far from its goal releases it
@@ -55,6 +59,7 @@ public:
     assigned_.fill(0);
     weight_.fill(0.0);
     wrist_offset_ = Vec3(0.0);
+    clearance_ = Vec3(0.0);
   }
 
   // lookahead[k] is the goal set k frames from now (k = 0: this frame), k < frames.
@@ -102,31 +107,45 @@ public:
 
     // 2. Blend weights: towards 1 while assigned, back to 0 when released.
     const double step = 1.0 / std::max(1, opt_.blend_frames);
-    Pose out = pose;
-    for (int i = 0; i < 3; ++i) out[pose_index::wrist_position + i] += wrist_offset_[i];
-    Vec3 residual(0.0);
-    int residual_count = 0;
-    for (int f = 1; f <= kFingerCount; ++f) {
+    for (int f = 1; f <= kFingerCount; ++f)
       weight_[f] =
           finger_goal[f] ? std::min(1.0, weight_[f] + step) : std::max(0.0, weight_[f] - step);
-      Vec3 target = tip[f] + (target_[f] - tip[f]) * weight_[f];
-      if (weight_[f] == 0.0) {
-        // 3. A free finger on a string it should not press is lifted clear of it; one inside the
-        //    neck is lifted out (place_fingertip).
-        const double clear = board.string_height + ContactOptions{}.contact_threshold +
-                             opt_.lift_clearance + hand.pad_radius;
-        const FretCell cell = board.nearest_cell(tip[f]);
-        const bool on_wrong_string = cell.string != 0 && cell.fret != 0 && tip[f].y < clear;
-        if (on_wrong_string)
-          target.y = clear;
-        else if (finger_penetration(pose, f, board, hand) < 1e-4)
-          continue;
+
+    // 3. Fingertips to their blended targets. A free finger on a string it should not press is
+    //    lifted clear of it; one inside the neck is lifted out (place_fingertip); if segments
+    //    still meet the neck's edge, the wrist backs away a little (fading when not needed).
+    clearance_ *= opt_.wrist_relax;
+    Pose out = pose;
+    Vec3 residual(0.0);
+    int residual_count = 0;
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      out = pose;
+      for (int i = 0; i < 3; ++i)
+        out[pose_index::wrist_position + i] += wrist_offset_[i] + clearance_[i];
+      residual = Vec3(0.0);
+      residual_count = 0;
+      double deepest = 0;
+      for (int f = 1; f <= kFingerCount; ++f) {
+        Vec3 target = tip[f] + (target_[f] - tip[f]) * weight_[f];
+        if (weight_[f] == 0.0) {
+          const double clear = board.string_height + ContactOptions{}.contact_threshold +
+                               opt_.lift_clearance + hand.pad_radius;
+          const FretCell cell = board.nearest_cell(tip[f]);
+          const bool on_wrong_string = cell.string != 0 && cell.fret != 0 && tip[f].y < clear;
+          if (on_wrong_string)
+            target.y = clear;
+          else if (finger_penetration(out, f, board, hand) < 1e-4)
+            continue;
+        }
+        const FingerIkResult r = place_fingertip(hand, board, limits, out, f, target);
+        if (finger_goal[f] && weight_[f] >= 1.0 && !r.reached) {
+          residual += target - r.tip;
+          ++residual_count;
+        }
+        deepest = std::max(deepest, finger_penetration(out, f, board, hand));
       }
-      const FingerIkResult r = place_fingertip(hand, board, limits, out, f, target);
-      if (finger_goal[f] && weight_[f] >= 1.0 && !r.reached) {
-        residual += target - r.tip;
-        ++residual_count;
-      }
+      if (deepest < 3e-4) break;
+      clearance_ += away_from_neck() * 0.002;
     }
 
     // 4. Wrist correction for goals out of reach, relaxing when none are.
@@ -149,6 +168,7 @@ private:
   std::array<double, kFingerCount + 1> weight_{};
   std::array<Vec3, kFingerCount + 1> target_{};
   Vec3 wrist_offset_{0.0};
+  Vec3 clearance_{0.0};
 };
 
 } // namespace frethand

@@ -414,7 +414,6 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
   // A finger whose segments meet the edge of the neck cannot always be freed by lifting its
   // tip; then the wrist backs away from the board (up and to the treble side), a few mm at a
   // time, and the correction fades once it is no longer needed.
-  const Vec3 away = glm::normalize(Vec3(-0.6, 0.8, 0.0));
   Vec3 clearance(0.0);
   for (std::size_t k = 0; k < frames; ++k) {
     const double t = static_cast<double>(k) / o.fps;
@@ -432,7 +431,7 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
         deepest = std::max(deepest, finger_penetration(p, f, board, hand));
       }
       if (deepest < 3e-4) break;
-      clearance += away * 0.002;
+      clearance += away_from_neck() * 0.002;
     }
     clamp_pose(p, limits);
     perf.poses[k] = p;

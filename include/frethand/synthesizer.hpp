@@ -143,10 +143,15 @@ private:
     int string, fret;
   };
 
+  // The model file's clamp limits, within hand.hpp's (the kinematics assume those; a file's
+  // float32 copy of them would otherwise poke out by rounding).
   static JointLimits limits_from(const Model& m) {
     JointLimits l = table2_limits();
     if (m.lower().size() == kPoseSize && m.upper().size() == kPoseSize)
-      for (int i = 0; i < kPoseSize; ++i) l.lower[i] = m.lower()[i], l.upper[i] = m.upper()[i];
+      for (int i = 0; i < kPoseSize; ++i) {
+        l.lower[i] = std::max(l.lower[i], static_cast<double>(m.lower()[i]));
+        l.upper[i] = std::min(l.upper[i], static_cast<double>(m.upper()[i]));
+      }
     return l;
   }
 

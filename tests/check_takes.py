@@ -86,7 +86,8 @@ def main(root):
         for name, shape in h["arrays"].items():
             if list(arrays[name].shape) != shape:
                 problems.append(f"{d.name}: {name} shape {arrays[name].shape} != {shape}")
-            if arrays[name].dtype.kind == "f" and not np.isfinite(arrays[name]).all():
+            if name != "capture_fingertips" and arrays[name].dtype.kind == "f" \
+                and not np.isfinite(arrays[name]).all():
                 problems.append(f"{d.name}: {name} has non-finite values")
         if h["frames"] != entry["frames"] or h["split"] != entry["split"]:
             problems.append(f"{d.name}: header and index.json disagree")

@@ -1,4 +1,4 @@
-// `frethand takes --out DIR [--scale S] [--seed N] [--max-takes N] [--no-augment]`: writes the
+// `frethand takes --out DIR [--scale S] [--seed N] [--kind K] [--max-takes N] [--no-augment]`: the
 // synthetic training data set (include/frethand/take_file.hpp, docs/take_format.md): every
 // repertoire take performed, captured with noise, cleaned up (paper §4.2), augmented (§5.1),
 // labelled, one directory per take variant under DIR/<split>/, and DIR/index.json.
@@ -15,10 +15,13 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: frethand takes --out DIR [--scale S] [--seed N] [--max-takes N] [--no-augment]\n"
+    "usage: frethand takes --out DIR [--scale S] [--seed N] [--kind K] [--max-takes N]\n"
+    "                      [--no-augment]\n"
     "  --out DIR      where to write (DIR/{train,validation,test}/<take>/, DIR/index.json)\n"
     "  --scale S      repertoire size: takes per kind and their length (default 1; 0 < S <= 100)\n"
     "  --seed N       seeds the repertoire, the capture noise and the augmentation (default 1)\n"
+    "  --kind K       only takes of kind K (scale, spider, finger_pairs, random, two_note,\n"
+    "                 chords, arpeggio)\n"
     "  --max-takes N  only the first N repertoire takes (quick checks)\n"
     "  --no-augment   only the original of each take (no speed / reverse variants)\n";
 
@@ -35,6 +38,7 @@ int run_takes(const frethand::cli::Args& args) {
   repertoire::RepertoireOptions rep;
   takes::PipelineOptions pipe;
   double max_takes = -1;
+  std::string kind;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     double v = 0;
@@ -55,6 +59,8 @@ int run_takes(const frethand::cli::Args& args) {
                v == static_cast<int>(v)) {
       max_takes = v;
       ++i;
+    } else if (a == "--kind" && has_value) {
+      kind = args[++i];
     } else if (a == "--no-augment") {
       pipe.augment = false;
     } else {
@@ -69,6 +75,16 @@ int run_takes(const frethand::cli::Args& args) {
   const Fretboard board;
   const HandSkeleton hand = HandSkeleton::from_hand_length();
   std::vector<repertoire::TakeSpec> specs = repertoire::build_repertoire(rep);
+  if (!kind.empty()) {
+    std::vector<repertoire::TakeSpec> keep;
+    for (repertoire::TakeSpec& s : specs)
+      if (s.kind == kind) keep.push_back(std::move(s));
+    if (keep.empty()) {
+      std::fprintf(stderr, "frethand takes: no takes of kind '%s'\n", kind.c_str());
+      return kExitUsage;
+    }
+    specs = std::move(keep);
+  }
   if (max_takes > 0 && specs.size() > static_cast<std::size_t>(max_takes))
     specs.resize(static_cast<std::size_t>(max_takes));
 

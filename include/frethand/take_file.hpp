@@ -37,6 +37,7 @@ constexpr int kFormatVersion = 1;
 template <class T> struct NpyType;
 template <> struct NpyType<float> { static constexpr const char* descr = "<f4"; };
 template <> struct NpyType<double> { static constexpr const char* descr = "<f8"; };
+template <> struct NpyType<std::int32_t> { static constexpr const char* descr = "<i4"; };
 template <> struct NpyType<std::int8_t> { static constexpr const char* descr = "|i1"; };
 
 inline bool little_endian() {
@@ -100,6 +101,11 @@ struct TakeRecord {
   Score score;
   std::vector<Pose> poses;       // cleaned poses (the training data)
   std::vector<Pose> truth_poses; // the noise-free performance, same augmentation
+  // The clean-up's input and decisions at the capture rate (original variant only; empty
+  // otherwise): captured and true fingertips, the adjusted targets, contact windows.
+  double capture_fps = 120;
+  std::vector<Fingertips> capture_fingertips, capture_truth_fingertips, capture_targets;
+  std::vector<std::int32_t> capture_contacts; // (finger 1..4, begin, end) triples
   // Clean-up quality of the source take (120 fps, before augmentation).
   cleanup::ContactScore contact_score;
   double max_ik_error = 0;
@@ -162,6 +168,15 @@ inline std::vector<TakeRecord> make_take_variants(const repertoire::TakeSpec& sp
   };
   std::vector<TakeRecord> out;
   out.push_back(variant("original", cleaned, truth));
+  TakeRecord& original = out.back();
+  original.capture_fps = opt.capture_fps;
+  original.capture_fingertips = cap.fingertips;
+  original.capture_truth_fingertips = cap.truth_fingertips;
+  original.capture_targets = clean.targets;
+  for (int f = 1; f <= kFingerCount; ++f)
+    for (const cleanup::ContactWindow& w : clean.contacts[static_cast<std::size_t>(f - 1)].windows)
+      for (std::size_t v : {static_cast<std::size_t>(f), w.begin, w.end})
+        original.capture_contacts.push_back(static_cast<std::int32_t>(v));
   if (opt.augment) {
     // One warp seed for the cleaned and the true motion, so both get the same warp.
     const std::uint64_t warp = derive_seed(spec.seed, 2), warp_rev = derive_seed(spec.seed, 3);
@@ -247,6 +262,22 @@ inline TakeArrays write_take(const std::filesystem::path& dir, const TakeRecord&
   write_npy(d / "label_fingers.npy", a.label_fingers, {n, s});
   write_npy(d / "goal_frets.npy", a.goal_frets, {n, s});
   write_npy(d / "notes.npy", a.notes, {r.score.notes.size(), 4});
+  const bool has_capture = !r.capture_fingertips.empty();
+  if (has_capture) {
+    const auto flat = [](const std::vector<Fingertips>& tips) {
+      std::vector<float> v;
+      for (const Fingertips& t : tips)
+        for (const Vec3& p : t)
+          for (int c = 0; c < 3; ++c) v.push_back(static_cast<float>(p[c]));
+      return v;
+    };
+    const std::size_t m = r.capture_fingertips.size();
+    write_npy(d / "capture_fingertips.npy", flat(r.capture_fingertips), {m, kFingerCount, 3});
+    write_npy(d / "capture_truth_fingertips.npy", flat(r.capture_truth_fingertips),
+              {m, kFingerCount, 3});
+    write_npy(d / "capture_targets.npy", flat(r.capture_targets), {m, kFingerCount, 3});
+    write_npy(d / "capture_contacts.npy", r.capture_contacts, {r.capture_contacts.size() / 3, 3});
+  }
 
   std::ostringstream j;
   const auto vec = [](const Vec3& v) {
@@ -283,7 +314,14 @@ inline TakeArrays write_take(const std::filesystem::path& dir, const TakeRecord&
     << "  \"arrays\": {\"poses\": [" << n << ", 31], \"truth_poses\": [" << n
     << ", 31], \"fingertips\": [" << n << ", 4, 3], \"goals\": [" << n << ", 12], \"labels\": ["
     << n << ", 6], \"label_fingers\": [" << n << ", 6], \"goal_frets\": [" << n
-    << ", 6], \"notes\": [" << r.score.notes.size() << ", 4]}\n}\n";
+    << ", 6], \"notes\": [" << r.score.notes.size() << ", 4]";
+  if (has_capture) {
+    const std::size_t m = r.capture_fingertips.size();
+    j << ", \"capture_fingertips\": [" << m << ", 4, 3], \"capture_truth_fingertips\": [" << m
+      << ", 4, 3], \"capture_targets\": [" << m << ", 4, 3], \"capture_contacts\": ["
+      << r.capture_contacts.size() / 3 << ", 3]";
+  }
+  j << "},\n  \"capture_fps\": " << json_number(has_capture ? r.capture_fps : 0) << "\n}\n";
   std::ofstream out(d / "header.json");
   out << j.str();
   if (!out) throw std::runtime_error("write failed: " + (d / "header.json").string());

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -110,14 +111,17 @@ public:
 
 private:
   void handle(int client) {
-    // A client that sends nothing must not hold the only thread for long.
+    // A client that sends nothing, or a byte at a time, must not hold the only thread for long:
+    // 5 s per read or write, 10 s for the whole request header.
     timeval timeout{5, 0};
     ::setsockopt(client, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
     ::setsockopt(client, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     std::string request;
     char buf[2048];
     while (request.find("\r\n\r\n") == std::string::npos) {
       if (request.size() > 16384) return reply(client, 431, "request header too large");
+      if (std::chrono::steady_clock::now() > deadline) return;
       const ssize_t n = ::recv(client, buf, sizeof buf, 0);
       if (n <= 0) return;
       request.append(buf, static_cast<std::size_t>(n));

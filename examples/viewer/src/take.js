@@ -70,6 +70,24 @@ export class Take {
     this.bones = skinned ? skinned.skeleton.bones : [];
     if (!this.bones.length && wrist) wrist.traverse((o) => this.bones.push(o));
     this.fretboard = this.scene.getObjectByName('fretboard');
+    this.addInlays();
+  }
+
+  // Position dots on the board (3, 5, 7, 9, 12, ... as on most guitars) to read positions by,
+  // midway between the fret wires, on the board surface (y = 0) under the neck's centre line.
+  addInlays() {
+    const wires = this.fretWireDistances();
+    const disc = new THREE.CircleGeometry(0.0028, 20).rotateX(-Math.PI / 2);
+    const material = new THREE.MeshBasicMaterial({ color: 0xe9e2cc });
+    for (const fret of [3, 5, 7, 9, 12, 15, 17, 19, 21, 24]) {
+      if (fret >= wires.length) continue;
+      const z = -(wires[fret - 1] + wires[fret]) / 2;
+      for (const x of fret % 12 ? [0] : [-0.009, 0.009]) {
+        const dot = new THREE.Mesh(disc, material);
+        dot.position.set(x, 0.0002, z);
+        this.scene.add(dot);
+      }
+    }
   }
 
   // Seconds -> frame index, the same rule as the exporter's STEP marker keys (frame k holds for

@@ -207,6 +207,14 @@ inline FingerChain finger_chain(const HandSkeleton& s, int finger, const Vec3& m
   return c;
 }
 
+// One fingertip (pad centre, finger 1..4) in the fretboard frame, without the whole-hand FK.
+inline Vec3 fingertip_position(const HandSkeleton& s, const Pose& p, int finger) {
+  const FingerChain c = finger_chain(s, finger, euler_at(p, pose_index::mcp(finger)),
+                                     p[pose_index::pip(finger)], p[pose_index::dip(finger)]);
+  return wrist_position(p) +
+         euler_to_matrix(euler_at(p, pose_index::wrist_rotation)) * c.position[3];
+}
+
 inline HandFrames forward_kinematics(const HandSkeleton& s, const Pose& p) {
   HandFrames f;
   const Mat3 wrist_rot = euler_to_matrix(euler_at(p, pose_index::wrist_rotation));

@@ -44,11 +44,11 @@ inline Vec3 away_from_neck() { return glm::normalize(Vec3(-0.6, 0.8, 0.0)); }
 
 struct IkRefineOptions {
   int blend_frames = 5;               // paper §5.5
-  double drift_threshold = 0.04;      // m: prediction this far from its goal releases it
+  double drift_threshold = 0.10;      // m: prediction this far from its goal releases it
   double lift_clearance = 0.004;      // m above the contact threshold for a lifted free finger
   double wrist_follow = 0.5;          // share of the residual the wrist takes per frame
   double wrist_relax = 0.9;           // per-frame decay of the wrist correction when not needed
-  double max_wrist_correction = 0.03; // m
+  double max_wrist_correction = 0.05; // m
 };
 
 class IkRefiner {
@@ -56,7 +56,7 @@ public:
   explicit IkRefiner(IkRefineOptions options = {}) : opt_(options) {}
 
   void reset() {
-    assigned_.fill(0);
+    assigned_.fill(Assignment{});
     weight_.fill(0.0);
     wrist_offset_ = Vec3(0.0);
     clearance_ = Vec3(0.0);
@@ -70,27 +70,40 @@ public:
     std::array<Vec3, kFingerCount + 1> tip{};
     for (int f = 1; f <= kFingerCount; ++f) tip[f] = predicted.position[fingertip_joint(f)];
 
-    // 1. Goals now or starting within the blend window: keep or make assignments.
-    std::array<int, kMaxStrings> goal_fret{};
-    for (int s = 0; s < kMaxStrings; ++s) {
-      for (int k = 0; k < std::min(frames, opt_.blend_frames + 1); ++k) {
-        if (lookahead[k].fret[s] > 0) {
-          goal_fret[s] = lookahead[k].fret[s];
-          break;
+    // 1. Goals: per string the one sounding now, and the next different one starting within
+    //    blend_frames - 1 frames (so its blend reaches it on its onset frame; a new note on a
+    //    busy string is taken by another finger while the first still holds). Assignments are
+    //    kept by (string, fret) while the goal lasts and its finger's prediction stays near.
+    struct Goal {
+      int string, fret;
+    };
+    std::array<Goal, 2 * kMaxStrings> goals{};
+    int goal_count = 0;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int s = 0; s < kMaxStrings; ++s) {
+        const int now = frames > 0 ? lookahead[0].fret[s] : 0;
+        if (pass == 0) {
+          if (now > 0) goals[goal_count++] = Goal{s + 1, now};
+          continue;
+        }
+        for (int k = 1; k < std::min(frames, opt_.blend_frames); ++k) {
+          const int next = lookahead[k].fret[s];
+          if (next > 0 && next != now) {
+            goals[goal_count++] = Goal{s + 1, next};
+            break;
+          }
         }
       }
     }
-    std::array<int, kFingerCount + 1> finger_goal{}; // string per finger, 0 = free
-    for (int s = 0; s < kMaxStrings; ++s) {
-      int& f = assigned_[s];
-      if (goal_fret[s] == 0) {
-        f = 0;
-        continue;
-      }
-      const Vec3 goal = pad_contact_point(board, hand, s + 1, goal_fret[s]);
-      if (f != 0 && (assigned_fret_[s] != goal_fret[s] || finger_goal[f] != 0 ||
-                     glm::length(tip[f] - goal) > opt_.drift_threshold))
-        f = 0;
+    std::array<int, kFingerCount + 1> finger_goal{}; // 1 + goal index per finger, 0 = free
+    std::array<Assignment, kFingerCount + 1> kept{};
+    for (int g = 0; g < goal_count; ++g) {
+      const Vec3 goal = pad_contact_point(board, hand, goals[g].string, goals[g].fret);
+      int f = 0;
+      for (int c = 1; c <= kFingerCount; ++c)
+        if (assigned_[c].string == goals[g].string && assigned_[c].fret == goals[g].fret &&
+            finger_goal[c] == 0 && glm::length(tip[c] - goal) <= opt_.drift_threshold)
+          f = c;
       if (f == 0) {
         double best = std::numeric_limits<double>::infinity();
         for (int c = 1; c <= kFingerCount; ++c) {
@@ -98,12 +111,12 @@ public:
           if (finger_goal[c] == 0 && d < best) best = d, f = c;
         }
       }
-      assigned_fret_[s] = goal_fret[s];
-      if (f != 0) {
-        finger_goal[f] = s + 1;
-        target_[f] = goal;
-      }
+      if (f == 0) continue; // more goals than fingers
+      finger_goal[f] = g + 1;
+      target_[f] = goal;
+      kept[f] = Assignment{goals[g].string, goals[g].fret};
     }
+    assigned_ = kept;
 
     // 2. Blend weights: towards 1 while assigned, back to 0 when released.
     const double step = 1.0 / std::max(1, opt_.blend_frames);
@@ -111,51 +124,64 @@ public:
       weight_[f] =
           finger_goal[f] ? std::min(1.0, weight_[f] + step) : std::max(0.0, weight_[f] - step);
 
-    // 3. Fingertips to their blended targets. A free finger on a string it should not press is
+    // 3. Wrist correction: the wrist takes a share of what the assigned fingers lack to reach
+    //    their goals (from the look-ahead on, so it has arrived by the onset); it relaxes when
+    //    nothing is out of reach.
+    {
+      Pose test = pose;
+      for (int i = 0; i < 3; ++i) test[pose_index::wrist_position + i] += wrist_offset_[i];
+      Vec3 need(0.0);
+      int lacking = 0;
+      for (int f = 1; f <= kFingerCount; ++f) {
+        if (!finger_goal[f]) continue;
+        Pose probe = test;
+        const FingerIkResult r =
+            solve_finger_ik(hand, limits, probe, f, target_[f], 1e-4, IkSearch::closed_form);
+        if (r.error > 1e-3) need += target_[f] - r.tip, ++lacking;
+      }
+      if (lacking > 0) {
+        wrist_offset_ += need * (opt_.wrist_follow / lacking);
+        const double len = glm::length(wrist_offset_);
+        if (len > opt_.max_wrist_correction) wrist_offset_ *= opt_.max_wrist_correction / len;
+      } else {
+        wrist_offset_ *= opt_.wrist_relax;
+      }
+    }
+
+    // 4. Fingertips to their blended targets. A free finger on a string it should not press is
     //    lifted clear of it; one inside the neck is lifted out (place_fingertip); if segments
     //    still meet the neck's edge, the wrist backs away a little (fading when not needed).
     clearance_ *= opt_.wrist_relax;
     Pose out = pose;
-    Vec3 residual(0.0);
-    int residual_count = 0;
     for (int attempt = 0; attempt < 4; ++attempt) {
       out = pose;
       for (int i = 0; i < 3; ++i)
         out[pose_index::wrist_position + i] += wrist_offset_[i] + clearance_[i];
-      residual = Vec3(0.0);
-      residual_count = 0;
       double deepest = 0;
+      const double clear = board.string_height + ContactOptions{}.contact_threshold +
+                           opt_.lift_clearance + hand.pad_radius;
       for (int f = 1; f <= kFingerCount; ++f) {
         Vec3 target = tip[f] + (target_[f] - tip[f]) * weight_[f];
+        // Blending in or out, the pad travels above the strings: it touches only its own goal,
+        // and only once the blend is complete.
+        if (weight_[f] > 0.0 && weight_[f] < 1.0) target.y = std::max(target.y, clear);
         if (weight_[f] == 0.0) {
-          const double clear = board.string_height + ContactOptions{}.contact_threshold +
-                               opt_.lift_clearance + hand.pad_radius;
-          const FretCell cell = board.nearest_cell(tip[f]);
-          const bool on_wrong_string = cell.string != 0 && cell.fret != 0 && tip[f].y < clear;
+          // Where the wrist corrections put this free fingertip.
+          const Vec3 now = fingertip_position(hand, out, f);
+          const FretCell cell = board.nearest_cell(now);
+          const bool on_wrong_string = cell.string != 0 && cell.fret != 0 && now.y < clear;
           if (on_wrong_string)
-            target.y = clear;
+            target = Vec3(now.x, clear, now.z);
           else if (finger_penetration(out, f, board, hand) < 1e-4)
             continue;
         }
-        const FingerIkResult r = place_fingertip(hand, board, limits, out, f, target);
-        if (finger_goal[f] && weight_[f] >= 1.0 && !r.reached) {
-          residual += target - r.tip;
-          ++residual_count;
-        }
+        place_fingertip(hand, board, limits, out, f, target);
         deepest = std::max(deepest, finger_penetration(out, f, board, hand));
       }
       if (deepest < 3e-4) break;
       clearance_ += away_from_neck() * 0.002;
     }
 
-    // 4. Wrist correction for goals out of reach, relaxing when none are.
-    if (residual_count > 0) {
-      wrist_offset_ += residual * (opt_.wrist_follow / residual_count);
-      const double len = glm::length(wrist_offset_);
-      if (len > opt_.max_wrist_correction) wrist_offset_ *= opt_.max_wrist_correction / len;
-    } else {
-      wrist_offset_ *= opt_.wrist_relax;
-    }
     pose = out;
   }
 
@@ -163,8 +189,10 @@ public:
 
 private:
   IkRefineOptions opt_;
-  std::array<int, kMaxStrings> assigned_{};      // finger per string, 0 = none
-  std::array<int, kMaxStrings> assigned_fret_{}; // the fret that assignment was for
+  struct Assignment {
+    int string = 0, fret = 0; // the goal a finger is assigned to; 0 = none
+  };
+  std::array<Assignment, kFingerCount + 1> assigned_{};
   std::array<double, kFingerCount + 1> weight_{};
   std::array<Vec3, kFingerCount + 1> target_{};
   Vec3 wrist_offset_{0.0};

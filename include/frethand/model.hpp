@@ -214,11 +214,14 @@ public:
         seq = nn::Lstm::forward_pair(wrist_lstm_, w + p.wrist_in, w + p.wrist_rnn, finger_lstm_,
                                      w + p.finger_in, w + p.finger_rnn, B, fast);
       const float *wseq = seq.first, *fseq = seq.second;
-      // Hand b's flattened sequence starts at b * N_m * Hp.
-      const int ldw = nm * nn::simd::padded(arch_.wrist_hidden);
-      const int ldf = nm * nn::simd::padded(arch_.finger_hidden);
-      wrist_fc_.forward(wseq, ldw, B, block + seg_[2], ld, &act, fast);
-      finger_fc_.forward(fseq, ldf, B, block + seg_[3], ld, &act, fast);
+      // Flatten without the per-frame padding: at batch 1 the FC streams its weights once per
+      // frame, and padded columns would be a quarter (finger) to a half (wrist) of them.
+      flatten(wseq, B, nm, arch_.wrist_hidden, w + p.wrist_flat);
+      flatten(fseq, B, nm, arch_.finger_hidden, w + p.finger_flat);
+      wrist_fc_.forward(w + p.wrist_flat, nm * arch_.wrist_hidden, B, block + seg_[2], ld, &act,
+                        fast);
+      finger_fc_.forward(w + p.finger_flat, nm * arch_.finger_hidden, B, block + seg_[3], ld,
+                         &act, fast);
     }
     for (const nn::ResidualDenseBlock& r : rdb_) r.forward(block, ld, B, act, fast, w + p.scratch);
     decoder_.forward(block, ld, B, w + p.out, decoder_.out_rows(), nullptr, fast);
@@ -235,8 +238,8 @@ private:
   friend class Workspace;
 
   struct Plan {
-    std::size_t goal_in, tip_in, wrist_in, finger_in, hidden, wrist_rnn, finger_rnn, block, scratch,
-        out, end;
+    std::size_t goal_in, tip_in, wrist_in, finger_in, hidden, wrist_rnn, finger_rnn, wrist_flat,
+        finger_flat, block, scratch, out, end;
   };
   Plan plan(int capacity) const {
     const std::size_t B = static_cast<std::size_t>(capacity);
@@ -254,6 +257,8 @@ private:
     p.hidden = take(B * hidden_rows_);
     p.wrist_rnn = take(rnn_floats(true, capacity));
     p.finger_rnn = take(rnn_floats(false, capacity));
+    p.wrist_flat = take(B * arch_.n_motion_frames * arch_.wrist_hidden);
+    p.finger_flat = take(B * arch_.n_motion_frames * arch_.finger_hidden);
     p.block = take(B * block_rows_);
     p.scratch = take(B * f_.rows);
     p.out = take(B * decoder_.out_rows());
@@ -392,8 +397,9 @@ private:
         finger_lstm_ =
             recurrent<nn::Lstm>(t, "finger.rnn.", a.finger_features, a.finger_hidden, L, nm);
       }
-      wrist_fc_ = dense(t, "wrist.fc.", a.wrist_width, sequence(a.wrist_hidden, nm));
-      finger_fc_ = dense(t, "finger.fc.", a.finger_width, sequence(a.finger_hidden, nm));
+      wrist_fc_ = dense(t, "wrist.fc.", a.wrist_width, Layout::dense(nm * a.wrist_hidden, false));
+      finger_fc_ =
+          dense(t, "finger.fc.", a.finger_width, Layout::dense(nm * a.finger_hidden, false));
       // The concatenation [goal, tip, wrist, finger], each part at a packet boundary.
       const int parts[] = {a.tip_width2, a.wrist_width, a.finger_width};
       for (int i = 0; i < 3; ++i) {
@@ -447,14 +453,12 @@ private:
     return {};
   }
 
-  // The flattened RNN output: frame t, unit j at row t * Hp + j (PyTorch index t * H + j).
-  static nn::Layout sequence(int hidden, int frames) {
-    nn::Layout l;
+  // PyTorch's flatten of the RNN output [B, N, H] -> [B, N H] from rows padded to Hp.
+  static void flatten(const float* seq, int batch, int frames, int hidden, float* dst) noexcept {
     const int hp = nn::simd::padded(hidden);
-    for (int t = 0; t < frames; ++t)
-      for (int j = 0; j < hidden; ++j) l.pos.push_back(t * hp + j);
-    l.rows = frames * hp;
-    return l;
+    for (int r = 0; r < batch * frames; ++r)
+      std::memcpy(dst + static_cast<std::size_t>(r) * hidden,
+                  seq + static_cast<std::size_t>(r) * hp, sizeof(float) * hidden);
   }
 
   Architecture arch_;

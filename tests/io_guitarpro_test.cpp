@@ -155,7 +155,7 @@ const char* const kFiles[] = {"effects.gp3",
 
 TEST_CASE("every corpus Guitar Pro file, patched variant and GPIF fixture gives alphaTab's notes") {
   const std::vector<Expected> all = all_expected();
-  CHECK(all.size() == 19); // 16 corpus files, 2 patched, 1 GPIF
+  CHECK(all.size() == 20); // 16 corpus files, 2 patched, 2 GPIF
   for (const Expected& e : all) {
     const std::string& name = e.name;
     CAPTURE(name);
@@ -213,6 +213,15 @@ TEST_CASE("tempo changes: GP3-5 mix tables and GPIF automations, as alphaTab pla
   CHECK(has(bass->techniques, Technique::tie_origin));
   // The muted note is kept as a dead note (alphaTab drops it).
   CHECK(count(s, Technique::dead_note, false) == 1);
+
+  // pickup.gpif: the same score with <Anacrusis/> and a shorter first bar, which then lasts as
+  // long as its longest voice (the drums' three quarters): bar 2 starts 3 + 1/8 quarters in.
+  const Expected p = expected_from(kExpected / "pickup.gpif.notes");
+  const Score pickup = io::read_gpif("pickup.gpif", p.input);
+  const auto bar2 = std::find_if(pickup.notes.begin(), pickup.notes.end(),
+                                 [](const Note& n) { return n.string == 1 && n.fret == 5; });
+  REQUIRE(bar2 != pickup.notes.end());
+  CHECK(bar2->onset == doctest::Approx(3.125 * 60 / 100));
 }
 
 TEST_CASE("tunings of any string count; fingers in the GP3-5 byte and GPIF letter encodings") {

@@ -330,14 +330,7 @@ private:
   TexBar& bar() {
     if (bar_ >= 100'000) fail("more than 100000 bars");
     while (voice().size() <= bar_) voice().emplace_back();
-    while (master.size() <= bar_) {
-      MasterBar m;
-      if (!master.empty()) {
-        m.num = master.back().num;
-        m.den = master.back().den;
-      }
-      master.push_back(m);
-    }
+    if (master.size() <= bar_) master.resize(bar_ + 1);
     return voice()[bar_];
   }
   bool staff_has_content(const TexStaff& st) const {
@@ -393,9 +386,7 @@ private:
       } else {
         fail_at(at, "\\ts expects two numbers");
       }
-      // A time signature holds for the following bars too.
-      for (std::size_t i = bar_ + 1; i < master.size(); ++i)
-        master[i].num = m.num, master[i].den = m.den;
+      m.ts_set = true; // bars after it without their own \ts inherit it (build_score)
     } else if (name == "tempo") {
       const std::vector<Value> args = tag_args(3, true);
       if (args.empty() || args[0].kind != Value::number) fail_at(at, "\\tempo expects a number");
@@ -785,6 +776,13 @@ std::size_t simile_of(const TexStaff& st, std::size_t bar) {
 Score build_score(Parser& p, const ReadOptions& options) {
   Score score;
   if (p.tracks.empty()) p.tracks.emplace_back();
+  // A time signature holds until the next one.
+  for (std::size_t i = 1; i < p.master.size(); ++i) {
+    if (!p.master[i].ts_set) {
+      p.master[i].num = p.master[i - 1].num;
+      p.master[i].den = p.master[i - 1].den;
+    }
+  }
   std::vector<long> bar_start(p.master.size() + 1, 0);
   for (std::size_t i = 0; i < p.master.size(); ++i)
     bar_start[i + 1] = bar_start[i] + p.master[i].length();

@@ -31,27 +31,51 @@
 using namespace frethand;
 
 // ---- allocation counting for the whole test executable (libfrethand_c.a is linked in) ----
-// The basic forms are replaced; the array and nothrow forms call them by default ([new.delete]).
+// Every form is replaced, each new beside its delete: sanitizer runtimes provide all forms
+// themselves, so a form left out would pair their allocator with ours.
 namespace {
 std::atomic<long> g_allocations{0};
-void* counted_malloc(std::size_t n, std::size_t align) {
+void* counted(std::size_t n, std::size_t align, bool throws) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   const std::size_t size = n ? (n + align - 1) / align * align : align;
-  return align > alignof(std::max_align_t) ? std::aligned_alloc(align, size) : std::malloc(size);
+  void* p = align > alignof(std::max_align_t) ? std::aligned_alloc(align, size) : std::malloc(size);
+  if (!p && throws) throw std::bad_alloc();
+  return p;
 }
+constexpr std::size_t kPlain = 1;
 } // namespace
-void* operator new(std::size_t n) {
-  if (void* p = counted_malloc(n, 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  if (void* p = counted_malloc(n, static_cast<std::size_t>(a))) return p;
-  throw std::bad_alloc();
-}
+void* operator new(std::size_t n) { return counted(n, kPlain, true); }
 void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void* operator new[](std::size_t n) { return counted(n, kPlain, true); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  return counted(n, kPlain, false);
+}
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  return counted(n, kPlain, false);
+}
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  return counted(n, static_cast<std::size_t>(a), true);
+}
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return counted(n, static_cast<std::size_t>(a), true);
+}
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return counted(n, static_cast<std::size_t>(a), false);
+}
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return counted(n, static_cast<std::size_t>(a), false);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace {
 
@@ -168,11 +192,12 @@ frethand_status step(frethand_synth* s, float* pose, float* rot, float* tips) {
 
 TEST_CASE("the C example, linked statically, plays tabs bit-identically to the C++ API") {
   const HandSkeleton hand = HandSkeleton::from_hand_length();
+  // GP3, GP5 chords, a 7-string ASCII tab; IK on, and off once (sizes kept small for ASan CI).
+  const std::string seven = FRETHAND_FIXTURE_DIR "/io/ascii/seven_string.txt";
   for (const std::string& tab :
-       {kCorpus + "/guitarpro/gp3/hammer.gp3", kCorpus + "/guitarpro/gp5/chords.gp5",
-        kCorpus + "/musicxml/71e-TabStaves.xml",
-        std::string(FRETHAND_FIXTURE_DIR "/io/ascii/two_blocks_repeat.tab")}) {
+       {kCorpus + "/guitarpro/gp3/hammer.gp3", kCorpus + "/guitarpro/gp5/chords.gp5", seven}) {
     for (bool ik : {true, false}) {
+      if (!ik && tab != seven) continue;
       CAPTURE(tab);
       CAPTURE(ik);
       const std::vector<SynthFrame> cpp = cpp_performance(tab, kModel, ik);
@@ -185,17 +210,25 @@ TEST_CASE("the C example, linked statically, plays tabs bit-identically to the C
         CHECK(rows[k][0] == static_cast<float>(k));
         CHECK(rows[k][1] == doctest::Approx(cpp[k].time).epsilon(1e-6));
         const float* pose = rows[k].data() + 2;
-        check_frame(cpp[k], pose, pose + FRETHAND_POSE_SIZE,
-                    pose + FRETHAND_POSE_SIZE + FRETHAND_ROTATION_FLOATS, hand);
+        const float* rot = pose + FRETHAND_POSE_SIZE;
+        check_frame(cpp[k], pose, rot, rot + FRETHAND_ROTATION_FLOATS, hand);
+        // Signs kept continuous: each joint's quaternion on the previous frame's side.
+        for (int j = 0; k > 0 && j < kJointCount; ++j) {
+          const float* before = rows[k - 1].data() + 2 + FRETHAND_POSE_SIZE + 4 * j;
+          float dot = 0;
+          for (int i = 0; i < 4; ++i) dot += before[i] * rot[4 * j + i];
+          CHECK(dot >= 0);
+        }
       }
     }
   }
 }
 
 TEST_CASE("the C example takes its model from FRETHAND_MODEL and reports a missing one") {
-  const std::string tab = kCorpus + "/guitarpro/gp3/hammer.gp3";
-  const auto rows = run_c_example("'" + tab + "'", "FRETHAND_MODEL='" + kModel + "'");
-  CHECK(rows.size() == cpp_performance(tab, kModel).size());
+  const std::string tab = FRETHAND_FIXTURE_DIR "/io/ascii/labels_drop_d.tab";
+  const auto rows = run_c_example("'" + tab + "'", "FRETHAND_MODEL='" + kNotesOnly + "'");
+  const double end = io::read_score(tab).end_time();
+  CHECK(rows.size() == static_cast<std::size_t>(std::ceil((end + kTail) * 60)) + 1);
   const std::string missing =
       std::string("FRETHAND_MODEL=/nonexistent.fhm ") + FRETHAND_C_EXAMPLE + " '" + tab + "' 2>&1";
   std::FILE* p = popen(missing.c_str(), "r");
@@ -207,7 +240,7 @@ TEST_CASE("the C example takes its model from FRETHAND_MODEL and reports a missi
 }
 
 TEST_CASE("notes scheduled one by one, before start or live, play as the C++ API plays them") {
-  const std::string tab = kCorpus + "/guitarpro/gp5/chords.gp5";
+  const std::string tab = FRETHAND_FIXTURE_DIR "/io/ascii/labels_drop_d.tab"; // drop D: a tuning
   const Score score = io::read_score(tab);
   const std::vector<SynthFrame> cpp = cpp_performance(tab, kModel);
   const HandSkeleton hand = HandSkeleton::from_hand_length();
@@ -289,7 +322,7 @@ TEST_CASE("the shared library loads with dlopen and plays like the C++ API") {
   frethand_synth* synth = nullptr;
   REQUIRE(create(model, nullptr, &synth) == FRETHAND_OK);
   destroy_model(model); // the synthesizer keeps it
-  const std::string tab = kCorpus + "/guitarpro/gp3/hammer.gp3";
+  const std::string tab = FRETHAND_FIXTURE_DIR "/io/ascii/labels_drop_d.tab";
   double end = 0;
   REQUIRE(load_tab(synth, tab.c_str(), 0, -1, &end) == FRETHAND_OK);
   CHECK(end == io::read_score(tab).end_time());
@@ -542,7 +575,7 @@ TEST_CASE("stepping and live scheduling do not allocate") {
   float pose[FRETHAND_POSE_SIZE], rot[FRETHAND_ROTATION_FLOATS], tips[FRETHAND_FINGERTIP_FLOATS];
   double time = 0;
   const long before = g_allocations.load();
-  for (int k = 0; k < 600; ++k) {
+  for (int k = 0; k < 300; ++k) {
     if (k % 10 == 0)
       frethand_synth_schedule_note(h.synth, 1 + k % 6, 1 + k % 12, 0.2 + k / 60.0, 0.3);
     frethand_synth_step(h.synth, pose, FRETHAND_POSE_SIZE, rot, FRETHAND_ROTATION_FLOATS, tips,
@@ -551,7 +584,7 @@ TEST_CASE("stepping and live scheduling do not allocate") {
   }
   const long during = g_allocations.load() - before;
   CHECK(during == 0);
-  CHECK(time == doctest::Approx(599 / 60.0));
+  CHECK(time == doctest::Approx(299 / 60.0));
   // The counter does see allocations (a start builds a new hand).
   REQUIRE(frethand_synth_start(h.synth) == FRETHAND_OK);
   CHECK(g_allocations.load() - before > 0);

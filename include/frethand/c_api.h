@@ -2,7 +2,9 @@
  * hosts that load native code through C (Unity P/Invoke, Unreal modules, Godot GDExtension).
  * C99; libraries frethand::c_static (libfrethand_c.a, position-independent, for linking into a
  * plugin) and frethand::c_shared (libfrethand_c.so). A P/Invoke binding:
- * examples/unity/Frethand.cs.
+ * examples/unity/Frethand.cs. The static library is C++ inside: link it with the C++ driver
+ * (in CMake, enable CXX in the consuming project and find_package(frethand) does the rest) or
+ * add the C++ runtime (-lstdc++ -lm) yourself; the shared library needs nothing extra.
  *
  * Use:
  *   frethand_model* model;  frethand_model_load_file("baseline.fhm", &model);
@@ -40,7 +42,8 @@
  *    Joint frames: x along the bone (distal), y palmar, z = x cross y. Joint rotations are local
  *    (relative to the parent joint's frame; the wrist's parent is the neck frame itself) as
  *    unit quaternions in (x, y, z, w) order, the glTF convention; they are the exporters'
- *    M R M, i.e. the fretboard-frame quaternion (w, x, y, z) becomes (-x, -y, z, w).
+ *    M R M, i.e. the fretboard-frame quaternion (w, x, y, z) becomes (-x, -y, z, w), with
+ *    the sign (q or -q) nearest the previous frame's, as the glTF exporter keeps it.
  *    The wrist joint's translation in the engine frame is (pose[0], pose[1], -pose[2]); every
  *    other joint's translation is its constant bone offset (frethand_synth_bone_offsets).
  *    Unity (left-handed) takes a right-handed value by negating x: position (-x, y, z),

@@ -11,6 +11,7 @@
 #endif
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdarg>
@@ -19,6 +20,7 @@
 #include <memory>
 #include <new>
 #include <optional>
+#include <tuple>
 
 using namespace frethand;
 
@@ -33,6 +35,9 @@ struct frethand_synth {
   HandSkeleton hand;
   Score score; // the notes the next start plays (and takes its initial pose from, §5.4)
   std::optional<Synthesizer> running;
+  // Last frame's engine-frame rotations (x, y, z, w), for sign continuity.
+  std::array<std::array<float, 4>, kJointCount> last_rotation{};
+  bool has_last = false;
 };
 
 namespace {
@@ -99,12 +104,16 @@ bool valid_options(const frethand_synth_options& o) {
 }
 
 // The engine frame of engine_skeleton.hpp: p' = M p, R' = M R M with M = diag(1, 1, -1); for a
-// quaternion (w, x, y, z) M R M is (w, -x, -y, z) (the axis becomes -M a).
-void engine_quaternion(const Quat& q, float* xyzw) {
-  xyzw[0] = static_cast<float>(-q.x);
-  xyzw[1] = static_cast<float>(-q.y);
-  xyzw[2] = static_cast<float>(q.z);
-  xyzw[3] = static_cast<float>(q.w);
+// quaternion (w, x, y, z) M R M is (w, -x, -y, z) (the axis becomes -M a). q and -q are the same
+// rotation; the sign nearest the previous frame's keeps engines' interpolation on the short arc
+// (as the glTF exporter does, docs/skeleton.md §5).
+void engine_quaternion(const Quat& q, std::array<float, 4>& last, bool has_last, float* xyzw) {
+  std::array<float, 4> e = {static_cast<float>(-q.x), static_cast<float>(-q.y),
+                            static_cast<float>(q.z), static_cast<float>(q.w)};
+  if (has_last && e[0] * last[0] + e[1] * last[1] + e[2] * last[2] + e[3] * last[3] < 0)
+    for (float& v : e) v = -v;
+  last = e;
+  std::copy(e.begin(), e.end(), xyzw);
 }
 void engine_point(const Vec3& p, float* xyz) {
   const Vec3 e = mirror_to_engine(p);
@@ -125,6 +134,7 @@ void start(frethand_synth& s, const Pose* initial) {
   s.running.emplace(*s.model, s.board, s.hand, so);
   s.running->schedule(s.score); // the notes were checked when they were scheduled or read
   s.running->start(initial ? *initial : initial_pose(s.score, s.board, s.hand));
+  s.has_last = false;
 }
 
 } // namespace
@@ -328,9 +338,11 @@ frethand_status frethand_synth_step(frethand_synth* synth, float* pose, size_t p
     const SynthFrame& f = synth->running->step();
     if (pose)
       for (int i = 0; i < kPoseSize; ++i) pose[i] = static_cast<float>(f.pose[i]);
-    if (rotations)
-      for (int j = 0; j < kJointCount; ++j)
-        engine_quaternion(f.local_rotation[j], rotations + 4 * j);
+    float ignored[4];
+    for (int j = 0; j < kJointCount; ++j) // tracked even when not wanted: signs stay continuous
+      engine_quaternion(f.local_rotation[j], synth->last_rotation[j], synth->has_last,
+                        rotations ? rotations + 4 * j : ignored);
+    synth->has_last = true;
     if (fingertips)
       for (int k = 0; k < kFingerCount; ++k) engine_point(f.fingertip[k], fingertips + 3 * k);
     if (time) *time = f.time;

@@ -522,6 +522,19 @@ TEST_CASE("misuse gets a status and a message, never a crash") {
   }
 }
 
+TEST_CASE("frethand_synth_load_tab passes tempo and track to the readers") {
+  Handles h;
+  const std::string tab = FRETHAND_FIXTURE_DIR "/io/ascii/labels_drop_d.tab"; // no tempo: 120
+  const double end = io::read_score(tab).end_time();
+  double at_120 = -1, at_60 = -1;
+  REQUIRE(frethand_synth_load_tab(h.synth, tab.c_str(), 0, -1, &at_120) == FRETHAND_OK);
+  REQUIRE(frethand_synth_load_tab(h.synth, tab.c_str(), 60, 0, &at_60) == FRETHAND_OK);
+  CHECK(at_120 == end);
+  CHECK(at_60 == doctest::Approx(2 * end));
+  CHECK(frethand_synth_load_tab(h.synth, tab.c_str(), 0, 1, nullptr) == FRETHAND_ERROR_BAD_TAB);
+  CHECK(std::strstr(frethand_last_error(), "does not exist") != nullptr);
+}
+
 TEST_CASE("frethand_last_error is per thread") {
   CHECK(frethand_synth_start(nullptr) == FRETHAND_ERROR_NULL_ARGUMENT);
   const std::string mine = frethand_last_error();

@@ -7,8 +7,10 @@
 //   step()                             the next frame: network forward -> clamp (Table 2)
 //                                      -> IK refinement -> FK; no allocation, lock or exception
 //
-// The history holds the clamped network outputs, not the IK-refined poses: the network was
-// trained on its own outputs (scheduled sampling, §5.4) and the paper's IK is a post-process.
+// The history holds the poses the hand actually showed (after IK refinement when it is on): the
+// network continues from what was displayed, which stays near the teacher's poses it was trained
+// on. Measured on the Table 4 scales with an in-training Baseline, this halved the frame errors
+// against feeding back the raw network output (see docs/evaluation.md for the shipped numbers).
 // Frame k is at time k / fps; goal features of frame t + j for j = 0..N_g-1 come from the notes
 // sounding then (goals.hpp), so other frame rates resample the goal track.
 #pragma once
@@ -121,12 +123,12 @@ public:
 
     frame_out_.time = t;
     frame_out_.network_pose = p;
-    push_history(p);
-    previous_ = p;
     if (opt_.ik)
       refiner_.refine(p, lookahead_.data(), static_cast<int>(lookahead_.size()), board_, hand_,
                       limits_);
     clamp_pose(p, limits_);
+    push_history(p);
+    previous_ = p;
     frame_out_.pose = p;
     const HandFrames frames = forward_kinematics(hand_, p);
     for (int j = 0; j < kJointCount; ++j)

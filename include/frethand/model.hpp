@@ -146,6 +146,7 @@ private:
   const Model* model_ = nullptr;
   int capacity_ = 0;
   nn::AlignedFloats buf_;
+  std::vector<int> nz_; // non-zero goal inputs of one hand
 };
 
 class Model {
@@ -196,7 +197,10 @@ public:
     const int ld = block_rows_;
 
     normalise(in.goals, B, goal_mean_, goal_std_, w + p.goal_in);
-    goal0_.forward(w + p.goal_in, arch_.goal_inputs(), B, w + p.hidden, hidden_rows_, &act, fast);
+    if (B == 1) // a frame's goals are mostly zero (one note: 2 of 12 features per frame)
+      goal0_.forward_sparse(w + p.goal_in, ws.nz_.data(), w + p.hidden, &act, fast);
+    else
+      goal0_.forward(w + p.goal_in, arch_.goal_inputs(), B, w + p.hidden, hidden_rows_, &act, fast);
     goal1_.forward(w + p.hidden, hidden_rows_, B, block + seg_[0], ld, &act, fast);
     if (arch_.baseline()) {
       normalise(in.tips, B, tip_mean_, tip_std_, w + p.tip_in);
@@ -220,8 +224,8 @@ public:
       flatten(fseq, B, nm, arch_.finger_hidden, w + p.finger_flat);
       wrist_fc_.forward(w + p.wrist_flat, nm * arch_.wrist_hidden, B, block + seg_[2], ld, &act,
                         fast);
-      finger_fc_.forward(w + p.finger_flat, nm * arch_.finger_hidden, B, block + seg_[3], ld,
-                         &act, fast);
+      finger_fc_.forward(w + p.finger_flat, nm * arch_.finger_hidden, B, block + seg_[3], ld, &act,
+                         fast);
     }
     for (const nn::ResidualDenseBlock& r : rdb_) r.forward(block, ld, B, act, fast, w + p.scratch);
     decoder_.forward(block, ld, B, w + p.out, decoder_.out_rows(), nullptr, fast);
@@ -477,6 +481,7 @@ private:
 
 inline Workspace::Workspace(const Model& model, int capacity)
     : model_(&model), capacity_(capacity < 1 ? 1 : capacity),
-      buf_(model.plan(capacity < 1 ? 1 : capacity).end) {}
+      buf_(model.plan(capacity < 1 ? 1 : capacity).end),
+      nz_(static_cast<std::size_t>(model.architecture().goal_inputs())) {}
 
 } // namespace frethand

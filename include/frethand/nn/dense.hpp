@@ -72,9 +72,10 @@ using simd::Packet;
 // Y[:, j] (MR packets) = bias + W * X[:, j] for NR columns j. S > 1 splits the k loop over S
 // accumulator sets: a short mat-vec (few row packets, long k) is otherwise one long chain of
 // dependent FMAs (latency-bound); S chains run in parallel and are summed at the end.
+// With `nz`, k counts the listed input rows nz[0..k) (the non-zero ones); the rest are skipped.
 template <int MR, int NR, int S = 1>
 inline void tile(const float* w, int ldw, int k, const float* x, int ldx, float* y, int ldy,
-                 const float* bias) noexcept {
+                 const float* bias, const int* nz = nullptr) noexcept {
   Packet acc[S][MR][NR];
   for (int i = 0; i < MR; ++i) {
     const Packet b = bias ? simd::pload<Packet>(bias + i * kLanes) : simd::pset1<Packet>(0.f);
@@ -84,6 +85,7 @@ inline void tile(const float* w, int ldw, int k, const float* x, int ldx, float*
     }
   }
   auto step = [&](int kk, Packet(&a)[MR][NR]) {
+    if (nz) kk = nz[kk];
     Packet wv[MR];
     for (int i = 0; i < MR; ++i) wv[i] = simd::pload<Packet>(w + kk * ldw + i * kLanes);
     for (int j = 0; j < NR; ++j) {
@@ -104,31 +106,31 @@ inline void tile(const float* w, int ldw, int k, const float* x, int ldx, float*
 
 // Mat-vec tile of MR packets with about 12 accumulators in flight.
 template <int MR>
-inline void vec_tile(const float* w, int ldw, int k, const float* x, float* y,
-                     const float* b) noexcept {
+inline void vec_tile(const float* w, int ldw, int k, const float* x, float* y, const float* b,
+                     const int* nz) noexcept {
   constexpr int split = MR >= 8 ? 1 : (12 / MR > 8 ? 8 : 12 / MR);
-  tile<MR, 1, split>(w, ldw, k, x, 0, y, 0, b);
+  tile<MR, 1, split>(w, ldw, k, x, 0, y, 0, b, nz);
 }
 
 // All row packets of NR columns; the widest tile first, then the remainder in one tile.
 template <int MR, int NR>
 inline void any_tile(const float* w, int ldw, int k, const float* x, int ldx, float* y, int ldy,
-                     const float* b) noexcept {
+                     const float* b, const int* nz) noexcept {
   if constexpr (NR == 1)
-    vec_tile<MR>(w, ldw, k, x, y, b);
+    vec_tile<MR>(w, ldw, k, x, y, b, nz);
   else
     tile<MR, NR>(w, ldw, k, x, ldx, y, ldy, b);
 }
 
 template <int MaxMR, int NR>
 inline void columns(const float* w, int packets, int k, const float* x, int ldx, float* y, int ldy,
-                    const float* bias) noexcept {
+                    const float* bias, const int* nz = nullptr) noexcept {
   static_assert(MaxMR <= 8, "the remainder switch covers tiles of 1..7 packets");
   const int ldw = packets * kLanes;
   int p = 0;
   for (; p + MaxMR <= packets; p += MaxMR)
     any_tile<MaxMR, NR>(w + p * kLanes, ldw, k, x, ldx, y + p * kLanes, ldy,
-                        bias ? bias + p * kLanes : nullptr);
+                        bias ? bias + p * kLanes : nullptr, nz);
   const int rest = packets - p;
   if (rest == 0) return;
   const float* b = bias ? bias + p * kLanes : nullptr;
@@ -136,13 +138,13 @@ inline void columns(const float* w, int packets, int k, const float* x, int ldx,
   y += p * kLanes;
   // Compile-time tile heights keep the accumulators in registers.
   switch (rest) {
-  case 1: return any_tile<1, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  case 2: return any_tile<2, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  case 3: return any_tile<3, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  case 4: return any_tile<4, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  case 5: return any_tile<5, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  case 6: return any_tile<6, NR>(w, ldw, k, x, ldx, y, ldy, b);
-  default: return any_tile<7, NR>(w, ldw, k, x, ldx, y, ldy, b); // rest < MaxMR <= 8
+  case 1: return any_tile<1, NR>(w, ldw, k, x, ldx, y, ldy, b, nz);
+  case 2: return any_tile<2, NR>(w, ldw, k, x, ldx, y, ldy, b, nz);
+  case 3: return any_tile<3, NR>(w, ldw, k, x, ldx, y, ldy, b, nz);
+  case 4: return any_tile<4, NR>(w, ldw, k, x, ldx, y, ldy, b, nz);
+  case 5: return any_tile<5, NR>(w, ldw, k, x, ldx, y, ldy, b, nz);
+  case 6: return any_tile<6, NR>(w, ldw, k, x, ldx, y, ldy, b, nz);
+  default: return any_tile<7, NR>(w, ldw, k, x, ldx, y, ldy, b, nz); // rest < MaxMR <= 8
   }
 }
 
@@ -187,6 +189,11 @@ struct PackedMatrix {
   void apply(const float* x, int ldx, int batch, float* y, int ldy) const noexcept {
     kernel::matmul(w.data(), rows, k, x, ldx, batch, y, ldy, b.data());
   }
+  // y = W x + b for one column whose non-zero rows are nz[0..count): the other weight columns
+  // are not even read (sparse goal features, DESIGN §5). Exact: skipped terms are 0 * w.
+  void apply_sparse(const float* x, const int* nz, int count, float* y) const noexcept {
+    kernel::columns<8, 1>(w.data(), rows / kernel::kLanes, count, x, 0, y, 0, b.data(), nz);
+  }
 };
 
 // Fully connected layer y = act(W x + b) (or linear), PyTorch nn.Linear semantics.
@@ -204,6 +211,19 @@ public:
   int in_rows() const { return m_.k; }
   std::size_t multiply_adds() const {
     return static_cast<std::size_t>(out_.size()) * static_cast<std::size_t>(in_count_);
+  }
+
+  // One hand whose input is mostly zero: nz receives the indices of its non-zero inputs
+  // (in_rows() ints of scratch); then as forward with batch 1.
+  void forward_sparse(const float* x, int* nz, float* y, const Activation* act,
+                      bool fast) const noexcept {
+    int count = 0;
+    for (int i = 0; i < m_.k; ++i) { // branch-free gather
+      nz[count] = i;
+      count += x[i] != 0.f;
+    }
+    m_.apply_sparse(x, nz, count, y);
+    if (act) apply(*act, fast, y, m_.rows);
   }
 
   // y (out_rows x batch, ld ldy, aligned) = W x + b, then the activation unless linear.

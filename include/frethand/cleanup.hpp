@@ -302,6 +302,9 @@ inline void adjust_contact_positions(std::array<FingerContacts, kFingerCount>& f
   for (FingerContacts& finger : fingers) {
     std::vector<Placed> mine;
     for (const ContactWindow& w : finger.windows) {
+      if (w.begin >= w.end || w.end > finger.positions.size() ||
+          finger.adjusted.size() != finger.positions.size())
+        throw std::invalid_argument("adjust_contact_positions: window outside the trajectory");
       const std::size_t len = w.end - w.begin;
       // S <- Mean(C[i][:][0]): one position across the strings for the whole contact.
       double sx = 0;

@@ -483,7 +483,8 @@ inline Pose sample_motion(const std::vector<Pose>& poses, double fps, double t) 
 
 // Clip reversal: the frames in reverse order, every note mirrored in time about the take's end.
 inline MotionTake reverse_take(const MotionTake& in) {
-  if (in.poses.empty()) throw std::invalid_argument("reverse_take: empty motion");
+  if (in.poses.empty() || !(in.fps > 0))
+    throw std::invalid_argument("reverse_take: empty motion or non-positive fps");
   MotionTake out = in;
   std::reverse(out.poses.begin(), out.poses.end());
   const double end = static_cast<double>(in.poses.size() - 1) / in.fps;
@@ -520,6 +521,7 @@ struct TimeWarp {
 // between frames (slower) or skipping frames (faster).
 inline MotionTake speed_scale_take(const MotionTake& in, std::uint64_t seed) {
   if (in.poses.size() < 2) throw std::invalid_argument("speed_scale_take: motion too short");
+  if (!(in.fps > 0)) throw std::invalid_argument("speed_scale_take: fps must be positive");
   Rng rng(seed);
   std::vector<double> onsets;
   for (const Note& n : in.score.notes)
@@ -559,6 +561,8 @@ inline MotionTake speed_scale_take(const MotionTake& in, std::uint64_t seed) {
 // Every frame k of a motion at `from_fps` resampled at `to_fps` (120 -> 60: every other frame).
 inline std::vector<Pose> resample_motion(const std::vector<Pose>& poses, double from_fps,
                                          double to_fps) {
+  if (!(from_fps > 0 && to_fps > 0))
+    throw std::invalid_argument("resample_motion: frame rates must be positive");
   if (poses.empty()) return {};
   const double end = static_cast<double>(poses.size() - 1) / from_fps;
   const auto frames = static_cast<std::size_t>(std::floor(end * to_fps + 1e-9)) + 1;

@@ -246,7 +246,8 @@ public:
         e.median = true;
       else if (e.median)
         continue;
-      e.ns = r.GetAdjustedRealTime();
+      e.ns = r.GetAdjustedCPUTime();
+      e.real_ns = r.GetAdjustedRealTime();
       for (const auto& [k, c] : r.counters) e.counters[k] = c.value;
     }
     ConsoleReporter::ReportRuns(runs);
@@ -257,12 +258,16 @@ public:
       auto it = entries_.find(n);
       return it == entries_.end() ? -1.0 : it->second.ns;
     };
+    auto real = [&](const std::string& n) {
+      auto it = entries_.find(n);
+      return it == entries_.end() ? -1.0 : it->second.real_ns;
+    };
     auto counter = [&](const std::string& n, const std::string& c) {
       auto it = entries_.find(n);
       return it == entries_.end() ? -1.0 : it->second.counters[c];
     };
     const double peak = counter("peak/fma", "gflops");
-    std::printf("\nsummary (%s times; the unit of each row is given)\n",
+    std::printf("\nsummary (%s CPU times, as the counters; wall-clock in brackets)\n",
                 entries_.count("frame/baseline/batch:1") &&
                         entries_["frame/baseline/batch:1"].median
                     ? "median"
@@ -274,8 +279,10 @@ public:
       if (ns(name) < 0) continue;
       const double g = counter(name, "gflops");
       const double batch = std::stod(std::string(name).substr(std::string(name).find(':') + 1));
-      std::printf("  %-30s %8.2f us/frame  %8.3f us/hand  %6.1f GFLOP/s = %4.1f %% of peak\n", name,
-                  ns(name) * 1e-3, ns(name) * 1e-3 / batch, g, peak > 0 ? 100 * g / peak : 0);
+      std::printf(
+          "  %-28s %9.2f us/frame [%9.2f]  %8.3f us/hand  %6.1f GFLOP/s = %4.1f %% of peak\n", name,
+          ns(name) * 1e-3, real(name) * 1e-3, ns(name) * 1e-3 / batch, g,
+          peak > 0 ? 100 * g / peak : 0);
     }
     const double macs = counter("frame/baseline/batch:1", "macs");
     if (macs > 0 && peak > 0)
@@ -285,8 +292,8 @@ public:
       const double t = ns(std::string("libtorch/baseline/batch:") + b);
       const double o = ns(std::string("frame/baseline/batch:") + b);
       if (t > 0 && o > 0)
-        std::printf("  libtorch / frethand at batch %-3s %8.1f x  (libtorch %.1f us)\n", b, t / o,
-                    t * 1e-3);
+        std::printf("  libtorch / frethand at batch %-3s %8.1f x  (libtorch %.1f us [%.1f])\n", b,
+                    t / o, t * 1e-3, real(std::string("libtorch/baseline/batch:") + b) * 1e-3);
     }
 #ifdef FRETHAND_HAVE_TORCH
     if (torch_max_diff >= 0)
@@ -296,7 +303,7 @@ public:
 
 private:
   struct Entry {
-    double ns = -1;
+    double ns = -1, real_ns = -1; // CPU time (what the counters use) and wall-clock time
     bool median = false;
     std::map<std::string, double> counters;
   };

@@ -2,10 +2,11 @@
 # Debian: libbenchmark-dev; the libtorch comparison needs libtorch-dev and is skipped without it.
 find_package(benchmark REQUIRED)
 
-add_executable(frethand_bench frethand_bench.cpp)
+add_executable(frethand_bench frethand_bench.cpp full_frame_bench.cpp)
 target_link_libraries(frethand_bench PRIVATE frethand::frethand benchmark::benchmark)
 target_compile_definitions(frethand_bench PRIVATE
-  FRETHAND_BENCH_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models")
+  FRETHAND_BENCH_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/models"
+  FRETHAND_SHIPPED_MODELS="${PROJECT_SOURCE_DIR}/weights_tool/models")
 frethand_warnings(frethand_bench)
 
 option(FRETHAND_BENCH_TORCH "Compare with libtorch (Debian libtorch-dev) in frethand_bench" ON)

@@ -21,7 +21,7 @@ DEFAULT_CLI = os.path.join("build", "bin", "frethand")
 
 
 def _play(cli, tab_path, csv_path, tempo):
-    subprocess.run([cli, "play", tab_path, "--tempo", str(tempo), "-o", csv_path], check=True,
+    subprocess.run([cli, "play", tab_path, "--performer", "procedural", "--tempo", str(tempo), "-o", csv_path], check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
 
 

@@ -11,7 +11,8 @@ packages=(
   nlohmann-json3-dev blender        # export tests: glTF read back, Blender imports BVH and GLB
   clang-14 libclang-rt-14-dev clang-format  # fuzzers, sanitizer runtime, format check
   python3 python3-numpy python3-scipy python3-torch python3-matplotlib libopenblas0-pthread
-  nodejs npm                        # the alphaTab oracle (npm registry)
+  nodejs npm                        # the alphaTab oracle, glTF validator, viewer (npm registry)
+  chromium fonts-liberation         # the viewer test and frethand render (headless, never downloaded)
   mono-mcs mono-runtime libmono-system-core4.0-cil  # the C# (Unity) binding check of the C ABI
 )
 

@@ -135,7 +135,8 @@ struct ModelOptions {
   bool fast_activations = false; // approximations of nn/activations.hpp (documented errors)
 };
 
-// Preallocated buffers for up to `capacity` hands of one model.
+// Preallocated buffers for up to `capacity` hands of one model. It is tied to that Model
+// object: after the Model is moved, forward() with this workspace returns false.
 class Workspace {
 public:
   Workspace(const Model& model, int capacity);

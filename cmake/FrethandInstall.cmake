@@ -16,6 +16,9 @@ install(TARGETS ${FRETHAND_EXPORT_TARGETS} EXPORT frethandTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The shipped trained models (issue 6; weights_tool/models/*.md are their cards).
+install(FILES weights_tool/models/baseline.fhm weights_tool/models/notes_only.fhm
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/frethand/models OPTIONAL)
 install(EXPORT frethandTargets NAMESPACE frethand:: DESTINATION ${FRETHAND_CMAKE_DIR})
 
 configure_package_config_file(cmake/frethandConfig.cmake.in

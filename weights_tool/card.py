@@ -42,9 +42,11 @@ def write(run_dir, model_path, name, config_path, out_path, notes=""):
         "- after IK: not measured here (the IK post-process of paper §5.5 is not part of this "
         "tool's evaluation).",
         f"- best epoch by validation F1: {s['best_epoch']} of {s['epochs_run']} run "
-        f"({s['steps']} optimiser steps); per-epoch validation scored the first "
-        f"{cfg.get('val_max_frames') or 'all'} frames of every validation take, the numbers above "
-        "score every frame.",
+        f"({s['steps']} optimiser steps); per-epoch validation scored "
+        f"{cfg.get('val_max_takes') or 'all'} evenly spaced validation takes, first "
+        f"{cfg.get('val_max_frames') or 'all'} frames each; the numbers above score every "
+        f"validation and test take, first {cfg.get('eval_max_frames') or 'all'} frames each "
+        "(20 s at 60 fps; the teacher's takes run 6-80 s).",
         "",
         "## Network",
         "",

@@ -7,7 +7,8 @@ Config keys (see weights_tool/configs/*.json): arch (network.Arch fields), data 
 dropout_rnn, eps_start, eps_decay (per epoch), eps_floor, loss_weights (L1..L5), max_steps
 (optional cap, smoke runs), max_train_seconds (stop after the epoch that passes it),
 val_max_frames / eval_max_frames (first frames of each take scored per epoch / at the end),
-val_max_takes (validation takes scored per epoch), takes_per_epoch, lanes,
+val_max_takes (validation takes scored per epoch), takes_per_epoch, lanes, init_from (a
+checkpoint whose weights start this run),
 seed.
 
 Scheduled sampling (§5.4): batches are consecutive frames of takes in order (`lanes` takes side
@@ -235,6 +236,9 @@ def train(config_path, out=None, data_dir=None, cli=None):
     net = netmod.Network(arch, cfg.get("dropout_encoder", 0.0), cfg.get("dropout_rnn", 0.0))
     a = net.arch
     set_normalisation(net, takes["train"])
+    if cfg.get("init_from"):
+        # Continue an earlier run (its weights; fresh optimiser moments, this config's eps).
+        net.load_state_dict(torch.load(os.path.abspath(cfg["init_from"]))["state_dict"])
     n_motion = max(a.n_motion_frames, 1)
     tt = {s: [TakeTensors(t, a.n_goal_frames, n_motion) for t in v] for s, v in takes.items()}
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.get("lr", 1e-4),

@@ -224,6 +224,17 @@ TEST_CASE("the C example, linked statically, plays tabs bit-identically to the C
   }
 }
 
+TEST_CASE("the C example's default model is the shipped Baseline") {
+  const std::string shipped = FRETHAND_SOURCE_DIR "/weights_tool/models/baseline.fhm";
+  const std::string tab = FRETHAND_FIXTURE_DIR "/io/ascii/labels_drop_d.tab";
+  const std::vector<SynthFrame> cpp = cpp_performance(tab, shipped);
+  const auto rows = run_c_example("'" + tab + "'", "env -u FRETHAND_MODEL");
+  REQUIRE(rows.size() == cpp.size());
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    for (int i = 0; i < kPoseSize; ++i)
+      REQUIRE(rows[k][2 + i] == static_cast<float>(cpp[k].pose[i]));
+}
+
 TEST_CASE("the C example takes its model from FRETHAND_MODEL and reports a missing one") {
   const std::string tab = FRETHAND_FIXTURE_DIR "/io/ascii/labels_drop_d.tab";
   const auto rows = run_c_example("'" + tab + "'", "FRETHAND_MODEL='" + kNotesOnly + "'");

@@ -14,7 +14,7 @@ namespace frethand::cli {
 
 const char* const kPerformOptionsUsage =
     "  FILE               a tab file in any format `frethand notes` reads\n"
-    "  --performer NAME   neural (the paper's network) or procedural (fingering planner + IK)\n"
+    "  --performer NAME   neural (the paper's network, default) or procedural (planner + IK)\n"
     "  --model PATH       neural: a model file (default: the shipped Baseline)\n"
     "  --no-ik            neural: no IK refinement (the paper's 'before IK')\n"
     "  --tempo BPM        play at BPM: the file's first tempo becomes BPM, later changes keep\n"

@@ -16,7 +16,7 @@ namespace frethand::cli {
 struct PerformOptions {
   std::string file;
   std::string output; // play only
-  std::string performer = "procedural";
+  std::string performer = "neural";
   std::string model;    // neural: model file; empty = the shipped Baseline
   bool ik = true;       // neural: IK refinement (paper §5.5)
   double tempo_bpm = 0; // > 0: overrides the tempo of tempo-less formats (ASCII tab)

@@ -43,8 +43,10 @@ inline FingerIkResult place_fingertip(const HandSkeleton& hand, const Fretboard&
 inline Vec3 away_from_neck() { return glm::normalize(Vec3(-0.6, 0.8, 0.0)); }
 
 struct IkRefineOptions {
-  int blend_frames = 5;               // paper §5.5
-  double drift_threshold = 0.10;      // m: prediction this far from its goal releases it
+  int blend_frames = 5; // paper §5.5
+  // m: a prediction this far from its goal releases it (paper §5.5). Off by default: with the
+  // wrist correction a held goal stays reachable, and releasing made weak predictions thrash.
+  double drift_threshold = 1.0;
   double lift_clearance = 0.004;      // m above the contact threshold for a lifted free finger
   double wrist_follow = 0.5;          // share of the residual the wrist takes per frame
   double wrist_relax = 0.9;           // per-frame decay of the wrist correction when not needed
@@ -138,6 +140,9 @@ public:
         const FingerIkResult r =
             solve_finger_ik(hand, limits, probe, f, target_[f], 1e-4, IkSearch::closed_form);
         if (r.error > 1e-3) need += target_[f] - r.tip, ++lacking;
+        // Reached, but through the neck's edge: the wrist must back away from the neck.
+        else if (const double pen = finger_penetration(probe, f, board, hand); pen > 3e-4)
+          need += away_from_neck() * (pen + 0.002), ++lacking;
       }
       if (lacking > 0) {
         wrist_offset_ += need * (opt_.wrist_follow / lacking);

@@ -1,0 +1,93 @@
+// The streaming runtime with the shipped models: long-run stability, IK refinement, limits.
+#include <frethand/initial_pose.hpp>
+#include <frethand/repertoire.hpp>
+#include <frethand/synthesizer.hpp>
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+
+using namespace frethand;
+
+namespace {
+
+const std::string models = std::string(FRETHAND_SOURCE_DIR) + "/weights_tool/models/";
+
+Model load(const std::string& name) {
+  nn::Result<Model> m = Model::load(models + name);
+  REQUIRE_MESSAGE(m.ok(), name << ": " << m.error().message);
+  return std::move(m).value();
+}
+
+// Exactly ten minutes of mixed test-split material (scales, spider exercises, random notes,
+// chords), so that the first and the last ten minutes of the hour play the same notes and a
+// difference between them can only be drift.
+constexpr double kLoopSeconds = 600.0;
+
+Score ten_minute_tab() {
+  repertoire::RepertoireOptions opt;
+  opt.seed = 77;
+  Score out;
+  double t = 0;
+  while (t < kLoopSeconds - 1.0) {
+    for (const repertoire::TakeSpec& take : repertoire::build_repertoire(opt)) {
+      if (take.split != repertoire::Split::test) continue;
+      for (Note n : take.score.notes) {
+        n.onset += t;
+        if (n.onset + n.duration < kLoopSeconds - 1.0) out.notes.push_back(n);
+      }
+      t += take.score.end_time() + 1.0;
+    }
+    ++opt.seed;
+  }
+  out.sort_notes();
+  return out;
+}
+
+} // namespace
+
+TEST_CASE("one hour of continuous synthesis: no NaN, no limit violation, no drift in F1") {
+  const Model model = load("baseline.fhm");
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  const Score tab = ten_minute_tab();
+  const double loop = kLoopSeconds;
+  constexpr std::size_t frames = 216000; // 60 min at 60 fps
+  REQUIRE(tab.notes.size() > 1000);
+
+  SynthesizerOptions opt;
+  opt.note_capacity = 1 << 15;
+  Synthesizer synth(model, board, hand, opt);
+  synth.start(initial_pose(tab, board, hand));
+  // The tab looped: schedule each repetition a loop ahead, as a live input would arrive.
+  double scheduled_until = 0;
+  NoteAccuracy first, last;
+  int violations = 0, non_finite = 0;
+  const JointLimits limits = synth.limits();
+  for (std::size_t k = 0; k < frames; ++k) {
+    const double t = static_cast<double>(k) / opt.fps;
+    while (scheduled_until < t + loop) {
+      for (Note n : tab.notes) {
+        n.onset += scheduled_until;
+        REQUIRE(synth.schedule(n));
+      }
+      scheduled_until += loop;
+    }
+    const SynthFrame& f = synth.step();
+    for (double v : f.pose) non_finite += !std::isfinite(v);
+    violations += count_limit_violations(f.pose, limits);
+    // The goal set of this frame, from the looped tab.
+    const double local = std::fmod(t, loop);
+    const FretSet goals = goals_at(tab, local);
+    const FretSet contacts = detect_contacts(forward_kinematics(hand, f.pose), board, hand);
+    if (k < 36000) first.add(goals, contacts);
+    if (k >= frames - 36000) last.add(goals, contacts);
+  }
+  MESSAGE("hour run: first 10 min F1 " << first.f1() << ", last 10 min F1 " << last.f1() << ", "
+                                       << violations << " violations, " << non_finite
+                                       << " non-finite values (tab loop " << loop << " s)");
+  CHECK(non_finite == 0);
+  CHECK(violations == 0);
+  CHECK(std::abs(first.f1() - last.f1()) <= 0.02);
+}

@@ -105,8 +105,10 @@ def main():
             paper = PAPER_TABLE4.get(name, {}).get(tempo)
             lines.append(f"| {name} | {tempo} | {p['f1']:.3f} | {p['precision']:.3f} | {p['recall']:.3f} | "
                          f"{p['violations']} | {p['penetration']:.2f} | {paper if paper is not None else '—'} |")
-    lines += ["", "Reproduce: `scripts/build.sh && /usr/bin/python3 -m weights_tool generate ... && "
-              "/usr/bin/python3 scripts/evaluate.py` (see the model cards for the data command).", ""]
+    lines += ["", "Reproduce: `scripts/build.sh`, then the training data of the model cards (written by",
+              "`/usr/bin/python3 -m weights_tool train weights_tool/configs/baseline.json` into its `data.dir`),",
+              f"then `/usr/bin/python3 scripts/evaluate.py --data DIR`. This file: `--data {os.path.relpath(a.data, ROOT)}`,",
+              f"`--cli {os.path.relpath(a.cli, ROOT)}`.", ""]
     with open(a.out, "w") as f:
         f.write("\n".join(lines))
     print("\n".join(lines))

@@ -19,8 +19,8 @@ int main() {
   pose[pose_index::wrist_position + 2] = target.z + hand.mcp_offset[0].z;
   const FingerIkResult ik = solve_finger_ik(hand, limits, pose, 1, target);
 
-  std::printf("index on string 3 fret 5: %s, error %.3f mm\n", ik.reached ? "reached" : "not reached",
-              ik.error * 1000);
+  std::printf("index on string 3 fret 5: %s, error %.3f mm\n",
+              ik.reached ? "reached" : "not reached", ik.error * 1000);
   std::printf("pose:");
   for (double v : pose) std::printf(" %.4f", v);
   std::printf("\n");

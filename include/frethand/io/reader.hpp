@@ -24,8 +24,8 @@ enum class Format { unknown, ascii_tab, musicxml, mxl, gp3, gp4, gp5, gpx, gp7, 
 const char* format_name(Format f);
 
 struct ReadOptions {
-  int track = -1;        // -1: all stringed tracks; otherwise the 0-based track index
-  double tempo_bpm = 0;  // > 0 overrides the tempo for formats without one (ASCII tab)
+  int track = -1;       // -1: all stringed tracks; otherwise the 0-based track index
+  double tempo_bpm = 0; // > 0 overrides the tempo for formats without one (ASCII tab)
 };
 
 // Picks the format from the content (magic bytes, root element) with the extension as a hint.

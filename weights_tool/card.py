@@ -19,7 +19,13 @@ def _cpu():
     return platform.processor() or "unknown CPU"
 
 
-def write(run_dir, model_path, name, config_path, out_path, notes=""):
+def cfg_out(config_path):
+    with open(config_path) as f:
+        return json.load(f)["out"]
+
+
+def write(run_dir, model_path, name, config_path, out_path, notes="", first_stages=()):
+    """first_stages: configs trained before config_path (whose run it continues, init_from)."""
     with open(os.path.join(run_dir, "summary.json")) as f:
         s = json.load(f)
     cfg = s["config"]
@@ -46,7 +52,7 @@ def write(run_dir, model_path, name, config_path, out_path, notes=""):
         f"{cfg.get('val_max_takes') or 'all'} evenly spaced validation takes, first "
         f"{cfg.get('val_max_frames') or 'all'} frames each; the numbers above score every "
         f"validation and test take, first {cfg.get('eval_max_frames') or 'all'} frames each "
-        "(20 s at 60 fps; the teacher's takes run 6-80 s).",
+        "(20 s at 60 fps; the takes run 9-83 s, 156 of 240 are longer than 20 s).",
         "",
         "## Network",
         "",
@@ -79,8 +85,9 @@ def write(run_dir, model_path, name, config_path, out_path, notes=""):
         "",
         "```sh",
         "cmake -S . -B build && cmake --build build -j2 --target frethand_cli",
+        *[f"/usr/bin/python3 -m weights_tool train {c}" for c in first_stages],
         f"/usr/bin/python3 -m weights_tool train {config_path}",
-        f"/usr/bin/python3 -m weights_tool export build/weights_tool/{name}/best.pt "
+        f"/usr/bin/python3 -m weights_tool export {cfg_out(config_path)}/best.pt "
         f"-o weights_tool/models/{name}.fhm",
         "```",
         "",

@@ -304,7 +304,8 @@ private:
         n.bend.push_back({offset / 60.0, value / 50.0});
       };
       point(bend_origin_offset, bend_origin_value);
-      const bool middle = static_cast<int>(bend_middle_value / 25) != 0;
+      // (int)(v / 25) != 0 without the cast, which a hostile value would overflow.
+      const bool middle = std::abs(bend_middle_value / 25) >= 1.0;
       if (middle && bend_middle_offset1 != 0) point(bend_middle_offset1, bend_middle_value);
       if (middle && bend_middle_offset2 != 0) point(bend_middle_offset2, bend_middle_value);
       if (middle && bend_middle_offset1 == 0 && bend_middle_offset2 == 0)

@@ -49,6 +49,21 @@ inline FretSet goals_at(const Score& score, double t) {
   return g;
 }
 
+// Goal features of one goal set into out[12] (paper §5.2): (x, z) of the goal point of strings
+// 1..6, zero where a string has no goal.
+inline void goal_features(const FretSet& g, const Fretboard& board, float* out) {
+  for (int s = 1; s <= kGoalStrings; ++s) {
+    float* xz = out + 2 * (s - 1);
+    if (g.fret[s - 1] > 0 && s <= board.string_count()) {
+      const Vec3 p = board.goal_point(s, g.fret[s - 1]);
+      xz[0] = static_cast<float>(p.x);
+      xz[1] = static_cast<float>(p.z);
+    } else {
+      xz[0] = xz[1] = 0.0f;
+    }
+  }
+}
+
 // Per-frame goal sets of a score sampled at fps: frame k is at time k / fps.
 class GoalTrack {
 public:
@@ -73,24 +88,16 @@ public:
     return frame < sets_.size() ? sets_[frame] : none;
   }
 
-  // Goal features of one frame into out[12]: (x, z) of each goal point of strings 1..6.
-  void frame_features(std::size_t frame, const Fretboard& board, float* out) const {
-    const FretSet& g = at(frame);
-    for (int s = 1; s <= kGoalStrings; ++s) {
-      float* xz = out + 2 * (s - 1);
-      if (g.fret[s - 1] > 0 && s <= board.string_count()) {
-        const Vec3 p = board.goal_point(s, g.fret[s - 1]);
-        xz[0] = static_cast<float>(p.x);
-        xz[1] = static_cast<float>(p.z);
-      } else {
-        xz[0] = xz[1] = 0.0f;
-      }
-    }
-  }
+  // Goal features of one frame into out[12] (goal_features below).
+  void frame_features(std::size_t frame, const Fretboard& board, float* out) const;
 
 private:
   double fps_ = 60.0;
   std::vector<FretSet> sets_;
 };
+
+inline void GoalTrack::frame_features(std::size_t frame, const Fretboard& board, float* out) const {
+  goal_features(at(frame), board, out);
+}
 
 } // namespace frethand

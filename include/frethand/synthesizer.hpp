@@ -94,6 +94,9 @@ public:
     clamp_pose(p, limits_);
     for (int k = 0; k < nm_; ++k) write_history(k, p);
     previous_ = p;
+    const HandFrames frames = forward_kinematics(hand_, p);
+    for (int f = 1; f <= kFingerCount; ++f)
+      frame_out_.fingertip[f - 1] = frames.position[fingertip_joint(f)];
     refiner_.reset();
   }
 
@@ -107,10 +110,10 @@ public:
     in.goals = goals_.data();
     std::array<float, 12> tips{};
     if (model_->architecture().baseline()) {
-      const HandFrames prev = forward_kinematics(hand_, previous_);
-      for (int f = 1; f <= kFingerCount; ++f)
+      // Fingertips at t-1: the previous step's (or start's) FK of previous_.
+      for (int f = 0; f < kFingerCount; ++f)
         for (int i = 0; i < 3; ++i)
-          tips[(f - 1) * 3 + i] = static_cast<float>(prev.position[fingertip_joint(f)][i]);
+          tips[f * 3 + i] = static_cast<float>(frame_out_.fingertip[f][i]);
       in.tips = tips.data();
       in.wrist = wrist_.data();
       in.fingers = fingers_.data();
@@ -176,16 +179,9 @@ private:
         if (n.onset <= tk && tk < n.end) lookahead_[k].add(n.string, n.fret);
       }
     }
-    for (int k = 0; k < ng_; ++k) {
-      float* xz = goals_.data() + static_cast<std::size_t>(k) * kGoalFeaturesPerFrame;
-      const FretSet& g = lookahead_[static_cast<std::size_t>(k)];
-      for (int s = 1; s <= kGoalStrings; ++s) {
-        const bool on = g.fret[s - 1] > 0 && s <= board_.string_count();
-        const Vec3 p = on ? board_.goal_point(s, g.fret[s - 1]) : Vec3(0.0);
-        xz[2 * (s - 1)] = static_cast<float>(p.x);
-        xz[2 * (s - 1) + 1] = static_cast<float>(p.z);
-      }
-    }
+    for (int k = 0; k < ng_; ++k)
+      goal_features(lookahead_[static_cast<std::size_t>(k)], board_,
+                    goals_.data() + static_cast<std::size_t>(k) * kGoalFeaturesPerFrame);
   }
 
   void write_history(int k, const Pose& p) {

@@ -19,12 +19,6 @@ constexpr const char* kUsage =
     "  --tempo BPM  tempo for files that carry none (ASCII tab: one dash column = a 16th)\n"
     "  --json       one JSON line: {\"tuning\",\"tempo_bpm\",\"notes\":[...]}\n";
 
-bool parse_number(const std::string& text, double& out) {
-  char* end = nullptr;
-  out = std::strtod(text.c_str(), &end);
-  return !text.empty() && end && *end == '\0';
-}
-
 int run_notes(const frethand::cli::Args& args) {
   using namespace frethand::cli;
   frethand::io::ReadOptions options;

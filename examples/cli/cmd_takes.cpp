@@ -25,12 +25,6 @@ constexpr const char* kUsage =
     "  --max-takes N  only the first N repertoire takes (quick checks)\n"
     "  --no-augment   only the original of each take (no speed / reverse variants)\n";
 
-bool parse_double(const std::string& text, double& out) {
-  char* end = nullptr;
-  out = std::strtod(text.c_str(), &end);
-  return !text.empty() && end && *end == '\0';
-}
-
 int run_takes(const frethand::cli::Args& args) {
   using namespace frethand;
   using namespace frethand::cli;
@@ -48,14 +42,14 @@ int run_takes(const frethand::cli::Args& args) {
       return kExitOk;
     } else if (a == "--out" && has_value) {
       out_dir = args[++i];
-    } else if (a == "--scale" && has_value && parse_double(args[i + 1], v) && v > 0 && v <= 100) {
+    } else if (a == "--scale" && has_value && parse_number(args[i + 1], v) && v > 0 && v <= 100) {
       rep.scale = v;
       ++i;
-    } else if (a == "--seed" && has_value && parse_double(args[i + 1], v) && v >= 0 && v < 9e15 &&
+    } else if (a == "--seed" && has_value && parse_number(args[i + 1], v) && v >= 0 && v < 9e15 &&
                v == static_cast<double>(static_cast<std::uint64_t>(v))) {
       rep.seed = static_cast<std::uint64_t>(v);
       ++i;
-    } else if (a == "--max-takes" && has_value && parse_double(args[i + 1], v) && v >= 1 &&
+    } else if (a == "--max-takes" && has_value && parse_number(args[i + 1], v) && v >= 1 &&
                v == static_cast<int>(v)) {
       max_takes = v;
       ++i;

@@ -2,6 +2,7 @@
 // holding a function and one FRETHAND_COMMAND line (CMakeLists.txt picks up cmd_*.cpp).
 #pragma once
 
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,13 @@ std::vector<Command>& commands();
 struct Registration {
   explicit Registration(Command c) { commands().push_back(c); }
 };
+
+// A whole argument as a number (strtod; false if anything is left over).
+inline bool parse_number(const std::string& text, double& out) {
+  char* end = nullptr;
+  out = std::strtod(text.c_str(), &end);
+  return !text.empty() && end && *end == '\0';
+}
 
 // Exit codes shared by the subcommands.
 inline constexpr int kExitOk = 0;

@@ -22,14 +22,6 @@ const char* const kPerformOptionsUsage =
     "  --fps N            frame rate of the animation (default 60)\n"
     "  --track N          only track N (0-based); default: all stringed tracks\n";
 
-namespace {
-bool number(const std::string& text, double& out) {
-  char* end = nullptr;
-  out = std::strtod(text.c_str(), &end);
-  return !text.empty() && end && *end == '\0';
-}
-} // namespace
-
 int parse_perform_options(const Args& args, const char* command, PerformOptions& opt, bool& help) {
   help = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -55,7 +47,7 @@ int parse_perform_options(const Args& args, const char* command, PerformOptions&
     } else if (a == "--no-ik") {
       opt.ik = false;
     } else if ((a == "--tempo" || a == "--fps" || a == "--track") && has_value &&
-               number(args[i + 1], v)) {
+               parse_number(args[i + 1], v)) {
       ++i;
       if (a == "--tempo" && !(v >= 1 && v <= 2000)) {
         std::fprintf(stderr, "frethand %s: --tempo must be 1..2000 BPM\n", command);

@@ -242,6 +242,42 @@ std::vector<Vec3> press_trajectory(const std::vector<Press>& presses, double sec
 
 } // namespace
 
+TEST_CASE("Algorithm 1 additions: a finger that only hovers has no contacts; a jittered hold is "
+          "one contact") {
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  const double contact = hand.pad_radius + board.pressed_height();
+  Rng rng(5);
+  const auto jitter = [&](std::vector<Vec3> p) {
+    for (Vec3& v : p) v += Vec3(rng.normal(), rng.normal(), rng.normal()) * 0.0003;
+    return p;
+  };
+  ContactParams params;
+  params.press_height = contact;
+  // A free finger moving between 1 and 3 cm over its pressing height: Otsu alone splits its
+  // heights into contacts.
+  const Vec3 over = board.goal_point(3, 5);
+  std::vector<Vec3> hover;
+  for (int k = 0; k < 600; ++k)
+    hover.push_back(Vec3(over.x, contact + 0.02 + 0.01 * std::sin(k * 0.05), over.z));
+  hover = jitter(hover);
+  CHECK_FALSE(detect_contacts(hover, ContactParams{}).windows.empty());
+  const FingerContacts free_finger = detect_contacts(hover, params);
+  CHECK(free_finger.windows.empty());
+  // Its heights are not pulled down to the board: its lowest point was not a press.
+  for (std::size_t k = 0; k < hover.size(); ++k)
+    CHECK(std::abs(free_finger.adjusted[k].y + contact - hover[k].y) < 0.0015); // 5 SD of jitter
+  // One press held 4 s: marker jitter must not split it.
+  const std::vector<Vec3> hold = jitter(press_trajectory({{0.5, 4.5, 2, 3}}, 5.0, board, contact));
+  const std::vector<ContactWindow> w = detect_contacts(hold, params).windows;
+  ContactParams split = params;
+  split.merge_rise = 0; // Algorithm 1 as printed: the velocity tests fire on the jitter
+  CHECK(detect_contacts(hold, split).windows.size() > 1);
+  REQUIRE(w.size() == 1);
+  CHECK(std::abs(static_cast<double>(w[0].begin) - 60) <= 6);
+  CHECK(std::abs(static_cast<double>(w[0].end) - 540) <= 6);
+}
+
 TEST_CASE("Algorithm 1 finds synthetic presses under capture noise (P, R >= 0.95)") {
   const Fretboard board;
   const HandSkeleton hand = HandSkeleton::from_hand_length();
@@ -426,12 +462,9 @@ TEST_CASE("noisy performer takes: Algorithm 1 recovers the true contacts, cleane
   const JointLimits limits = table2_limits();
   ContactScore total;
   int checked = 0;
+  std::map<std::string, ContactScore> by_kind;
   for (const TakeSpec& spec : build_repertoire({0.1, 21})) {
-    // The single-note kinds of the paper's Table 1 (scales, spider, finger pairs, random notes),
-    // one take of each split-0 variant.
-    if (spec.kind != "scale" && spec.kind != "spider" && spec.kind != "finger_pairs" &&
-        spec.kind != "random")
-      continue;
+    // Every kind (single notes, two-note chords, chords, arpeggios), two scale keys.
     if (spec.kind == "scale" && spec.key % 6 != 0) continue;
     ProceduralOptions po;
     po.fps = 120;
@@ -444,6 +477,7 @@ TEST_CASE("noisy performer takes: Algorithm 1 recovers the true contacts, cleane
       s += score_contacts(true_contact_windows(cap.truth_fingertips, f, board, hand),
                           clean.contacts[static_cast<std::size_t>(f - 1)].windows);
     total += s;
+    by_kind[spec.kind] += s;
     int violations = 0;
     for (const Pose& p : clean.poses) violations += count_limit_violations(p, limits);
     CHECK(violations == 0);
@@ -452,7 +486,10 @@ TEST_CASE("noisy performer takes: Algorithm 1 recovers the true contacts, cleane
   MESSAGE(checked << " noisy performer takes: contacts P " << total.precision() << " R "
                   << total.recall() << " (" << total.true_contacts << " true), frames P "
                   << total.frame_precision() << " R " << total.frame_recall());
-  CHECK(checked >= 6);
+  for (const auto& [kind, s] : by_kind)
+    MESSAGE(kind << ": contacts P " << s.precision() << " R " << s.recall() << " ("
+                 << s.true_contacts << " true)");
+  CHECK(by_kind.size() == 7);
   CHECK(total.precision() >= 0.95);
   CHECK(total.recall() >= 0.95);
   CHECK(total.frame_precision() >= 0.9);

@@ -116,6 +116,21 @@ struct ContactParams {
   // into a pressing and a hovering group with the largest between-group variance).
   double alpha = std::numeric_limits<double>::quiet_NaN();
   int smooth_window = 5, smooth_order = 1; // Smooth() of the heights (Savitzky-Golay)
+  // What the paper's hand tuning of alpha also decides, automated (our addition to Algorithm 1):
+  //  - a fingertip whose lowest point stays more than never_pressed_rise above press_height (the
+  //    height of a pressing fingertip pad centre; NaN = unknown, clean_take() sets it from the
+  //    board and hand) never pressed: no contacts. Otsu's split would otherwise cut its hovering
+  //    heights into a "pressed" and a "lifted" half. The margin covers the capture's board
+  //    misalignment (CaptureNoise::board_offset, 1.5 mm per axis, plus its tilt);
+  //  - H_start is at most max_start_height above the lowest point: a finger that presses, hovers
+  //    and sometimes lifts far has three height groups, and Otsu may split hovering from lifting.
+  double press_height = std::numeric_limits<double>::quiet_NaN();
+  double never_pressed_rise = 0.007;
+  double max_start_height = 0.007;
+  //  - two contacts with a gap in which the fingertip never rises more than merge_rise above
+  //    their pressing height are one contact: under marker jitter the velocity tests of the end
+  //    condition also fire inside a long hold (a lifted finger rises past the string top, 3 mm).
+  double merge_rise = 0.002; // m
 };
 
 struct ContactWindow {
@@ -124,9 +139,10 @@ struct ContactWindow {
 
 struct FingerContacts {
   std::vector<ContactWindow> windows;
-  std::vector<Vec3> positions; // F: gap-filled, height smoothed, minimum height subtracted
+  std::vector<Vec3> positions; // F: gap-filled, height smoothed, min_height subtracted
   std::vector<Vec3> adjusted;  // F': F with the heights inside contacts set to 0
-  double min_height = 0;       // subtracted from the (smoothed) heights
+  double min_height = 0;       // subtracted from the (smoothed) heights: the lowest one, or
+                               // press_height for a finger that never pressed
   double alpha = 0, h_start = 0, h_end = 0;
 };
 
@@ -207,6 +223,31 @@ inline std::vector<ContactWindow> contact_windows(const std::vector<Vec3>& f,
   return windows;
 }
 
+// Joins consecutive windows whose gap stays within `rise` of both windows' median heights.
+inline std::vector<ContactWindow> merge_held_contacts(const std::vector<ContactWindow>& windows,
+                                                      const std::vector<double>& y, double rise) {
+  const auto level = [&](const ContactWindow& w) {
+    return median(std::vector<double>(y.begin() + static_cast<std::ptrdiff_t>(w.begin),
+                                      y.begin() + static_cast<std::ptrdiff_t>(w.end)));
+  };
+  std::vector<ContactWindow> out;
+  for (const ContactWindow& w : windows) {
+    if (!out.empty()) {
+      ContactWindow& last = out.back();
+      const double ceiling = std::min(level(last), level(w)) + rise;
+      const bool held = std::all_of(y.begin() + static_cast<std::ptrdiff_t>(last.end),
+                                    y.begin() + static_cast<std::ptrdiff_t>(w.begin),
+                                    [&](double h) { return h < ceiling; });
+      if (held) {
+        last.end = w.end;
+        continue;
+      }
+    }
+    out.push_back(w);
+  }
+  return out;
+}
+
 } // namespace detail
 
 // Algorithm 1 on one fingertip's trajectory F (fretboard frame; NaN samples are gap-filled).
@@ -242,7 +283,16 @@ inline FingerContacts detect_contacts(const std::vector<Vec3>& trajectory,
   const double med = detail::median(y), sd = detail::stddev(y);
   out.alpha =
       std::isnan(p.alpha) ? (sd > 0 ? (detail::otsu_threshold(y) - med) / sd : 0.0) : p.alpha;
-  out.h_start = med + out.alpha * sd;
+  out.h_start = std::min(med + out.alpha * sd, p.max_start_height);
+  out.positions = f;
+  out.adjusted = f;
+  if (out.min_height - p.press_height > p.never_pressed_rise) {
+    // Never pressed: its lowest point is not the board, so heights count from press_height.
+    for (std::size_t k = 0; k < n; ++k)
+      out.positions[k].y = out.adjusted[k].y += out.min_height - p.press_height;
+    out.min_height = p.press_height;
+    return out;
+  }
   const auto pressed_end_height = [](const std::vector<double>& pressed) {
     return detail::median(pressed) + detail::stddev(pressed);
   };
@@ -258,8 +308,7 @@ inline FingerContacts detect_contacts(const std::vector<Vec3>& trajectory,
     out.h_end = pressed_end_height(pressed);
     out.windows = detail::contact_windows(f, vel, mean_speed, out.h_start, out.h_end, p);
   }
-  out.positions = f;
-  out.adjusted = f;
+  out.windows = detail::merge_held_contacts(out.windows, y, p.merge_rise);
   for (const ContactWindow& w : out.windows)
     for (std::size_t k = w.begin; k < w.end; ++k) out.adjusted[k].y = 0.0;
   return out;
@@ -393,9 +442,11 @@ inline CleanupResult clean_take(const std::vector<Pose>& poses,
   CleanupResult out;
   std::array<std::vector<Vec3>, kFingerCount> smoothed;
   std::vector<Vec3> trajectory(n);
+  ContactParams cp = p.contact;
+  if (std::isnan(cp.press_height)) cp.press_height = contact_height(p, board, hand);
   for (std::size_t f = 0; f < static_cast<std::size_t>(kFingerCount); ++f) {
     for (std::size_t k = 0; k < n; ++k) trajectory[k] = fingertips[k][f];
-    out.contacts[f] = detect_contacts(trajectory, p.contact);
+    out.contacts[f] = detect_contacts(trajectory, cp);
   }
   adjust_contact_positions(out.contacts, board);
   const double lift = contact_height(p, board, hand);

@@ -79,8 +79,9 @@ TEST_CASE("unreachable targets return the closest reachable point and reached = 
           const double q[3] = {box.lo[0] + (box.hi[0] - box.lo[0]) * a / steps,
                                box.lo[1] + (box.hi[1] - box.lo[1]) * b / steps,
                                box.lo[2] + (box.hi[2] - box.lo[2]) * c / steps};
-          best = std::min(best,
-                          glm::length(mcp + detail::tip_from_angles(s, finger, 0.0, q) - target));
+          const Vec3 tip =
+              euler_to_matrix(Vec3(0.0, q[0], q[1])) * detail::planar_tip(s, finger, q[2]);
+          best = std::min(best, glm::length(mcp + tip - target));
         }
     CHECK(res.error <= best + 1e-6);
     CHECK(res.reached == (res.error <= 1e-4));
@@ -101,4 +102,35 @@ TEST_CASE("unreachable targets return the closest reachable point and reached = 
                              << "closest distance at most " << worst_gap * 1000 << " mm");
   CHECK(unreached > 100);
   CHECK(worst_gap <= 1e-6);
+}
+
+TEST_CASE("the finger chain's analytic Jacobian matches central differences of the FK formula") {
+  const HandSkeleton s = HandSkeleton::from_hand_length();
+  const JointLimits l = table2_limits();
+  Sampler r;
+  double worst = 0;
+  for (int n = 0; n < 400; ++n) {
+    const int finger = 1 + n % 4;
+    const detail::FingerBox box = detail::finger_box(s, l, finger);
+    const double twist = r.uniform(-0.3, 0.3);
+    const Mat3 rx = axis_rotation(0, twist);
+    double q[3];
+    for (int i = 0; i < 3; ++i) q[i] = r.uniform(box.lo[i], box.hi[i]);
+    Mat3 jac;
+    const Vec3 tip = detail::tip_from_angles(s, finger, rx, q, &jac);
+    // The oracle: the pose convention's rotation (euler_to_matrix) times the planar chain.
+    const auto fk = [&](const double a[3]) {
+      return euler_to_matrix(Vec3(twist, a[0], a[1])) * detail::planar_tip(s, finger, a[2]);
+    };
+    CHECK(glm::length(tip - fk(q)) < 1e-15);
+    for (int i = 0; i < 3; ++i) {
+      const double h = 1e-6;
+      double qp[3] = {q[0], q[1], q[2]}, qm[3] = {q[0], q[1], q[2]};
+      qp[i] += h, qm[i] -= h;
+      const Vec3 numeric = (fk(qp) - fk(qm)) / (2 * h);
+      worst = std::max(worst, glm::length(jac[i] - numeric));
+    }
+  }
+  MESSAGE("Jacobian vs central differences: max error " << worst << " m/rad");
+  CHECK(worst < 1e-9);
 }

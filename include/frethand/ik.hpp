@@ -28,12 +28,15 @@ struct FingerIkResult {
 
 namespace detail {
 
-// Planar finger beyond the MCP: tip in the MCP frame (z = 0 plane) for a PIP angle.
-inline Vec3 planar_tip(const HandSkeleton& s, int finger, double pip) {
+// Planar finger beyond the MCP: tip in the MCP frame (z = 0 plane) for a PIP angle, and its
+// derivative by the PIP angle if asked (DIP = dip_per_pip * PIP moves with it).
+inline Vec3 planar_tip(const HandSkeleton& s, int finger, double pip, Vec3* d_pip = nullptr) {
   const auto& len = s.bone[finger];
-  const double a1 = pip, a2 = pip * (1.0 + s.dip_per_pip);
-  return Vec3(len[0] + len[1] * std::cos(a1) + len[2] * std::cos(a2),
-              len[1] * std::sin(a1) + len[2] * std::sin(a2), 0.0);
+  const double k = 1.0 + s.dip_per_pip;
+  const double c1 = std::cos(pip), s1 = std::sin(pip), c2 = std::cos(k * pip),
+               s2 = std::sin(k * pip);
+  if (d_pip) *d_pip = Vec3(-len[1] * s1 - len[2] * k * s2, len[1] * c1 + len[2] * k * c2, 0.0);
+  return Vec3(len[0] + len[1] * c1 + len[2] * c2, len[1] * s1 + len[2] * s2, 0.0);
 }
 
 struct FingerBox {
@@ -53,9 +56,21 @@ inline FingerBox finger_box(const HandSkeleton& s, const JointLimits& l, int fin
   return b;
 }
 
-// Tip relative to the MCP (in the hand frame) for the three free angles.
-inline Vec3 tip_from_angles(const HandSkeleton& s, int finger, double twist, const double q[3]) {
-  return euler_to_matrix(Vec3(twist, q[0], q[1])) * planar_tip(s, finger, q[2]);
+// Tip relative to the MCP (in the hand frame) for the three free angles (abduction, flexion,
+// PIP) under the kept twist rotation Rx(twist); with `jac`, also d tip / d q (columns). The
+// chain is Rx Ry(ab) Rz(fl) planar(pip), and d/dθ R_axis(θ) v = e_axis x (R_axis(θ) v).
+inline Vec3 tip_from_angles(const HandSkeleton& s, int finger, const Mat3& twist_rotation,
+                            const double q[3], Mat3* jac = nullptr) {
+  const Mat3 ry = axis_rotation(1, q[0]), rz = axis_rotation(2, q[1]);
+  Vec3 d_pip;
+  const Vec3 w = rz * planar_tip(s, finger, q[2], jac ? &d_pip : nullptr);
+  const Vec3 v = ry * w;
+  if (jac) {
+    (*jac)[0] = twist_rotation * glm::cross(Vec3(0, 1, 0), v);
+    (*jac)[1] = twist_rotation * (ry * glm::cross(Vec3(0, 0, 1), w));
+    (*jac)[2] = twist_rotation * (ry * (rz * d_pip));
+  }
+  return twist_rotation * v;
 }
 
 } // namespace detail
@@ -88,14 +103,10 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
     pip = hi;
   } else {
     // Safeguarded Newton on r(pip) - dist inside the bracket [lo, hi] (r falls as pip grows).
-    const auto& len = s.bone[finger];
-    const double k1 = 1.0 + s.dip_per_pip;
     pip = 0.5 * (lo + hi);
     for (int it = 0; it < 40; ++it) {
-      const double c1 = std::cos(pip), s1 = std::sin(pip), c2 = std::cos(k1 * pip),
-                   s2 = std::sin(k1 * pip);
-      const Vec3 v(len[0] + len[1] * c1 + len[2] * c2, len[1] * s1 + len[2] * s2, 0.0);
-      const Vec3 dv(-len[1] * s1 - len[2] * k1 * s2, len[1] * c1 + len[2] * k1 * c2, 0.0);
+      Vec3 dv;
+      const Vec3 v = detail::planar_tip(s, finger, pip, &dv);
       const double r = glm::length(v);
       const double f = r - dist;
       if (std::abs(f) < 1e-12) break;
@@ -113,22 +124,18 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
   const Vec3 planar = detail::planar_tip(s, finger, pip);
   const double phi = std::atan2(planar.y, planar.x);
   const double horizontal = std::sqrt(u.x * u.x + u.z * u.z);
-  const auto residual = [&](const double a[3]) {
-    return detail::tip_from_angles(s, finger, twist, a) - u0;
+  const Mat3 twist_rotation = axis_rotation(0, twist);
+  const auto residual = [&](const double a[3], Mat3* jac = nullptr) {
+    return detail::tip_from_angles(s, finger, twist_rotation, a, jac) - u0;
   };
-  // Box-projected Levenberg-Marquardt from q (bounded iterations); returns the squared error.
+  // Box-projected Levenberg-Marquardt from q (bounded iterations, analytic Jacobian); returns
+  // the squared error.
   const auto refine = [&](double q[3]) {
-    Vec3 r0 = residual(q);
+    Mat3 jac; // columns: d tip / d q_i at q
+    Vec3 r0 = residual(q, &jac);
     double err2 = glm::dot(r0, r0);
     double lambda = 1e-3;
     for (int it = 0; it < 50 && err2 > 1e-16; ++it) {
-      Mat3 jac; // columns: d tip / d q_i (forward differences)
-      for (int i = 0; i < 3; ++i) {
-        double qh[3] = {q[0], q[1], q[2]};
-        const double h = 1e-7;
-        qh[i] += h;
-        jac[i] = (residual(qh) - r0) / h;
-      }
       Mat3 jtj = glm::transpose(jac) * jac;
       Vec3 jtr = glm::transpose(jac) * r0;
       // Variables held at a bound by the descent direction are frozen for this step.
@@ -144,15 +151,34 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
       for (int tries = 0; tries < 8 && !improved; ++tries) {
         Mat3 damped = jtj;
         for (int i = 0; i < 3; ++i) damped[i][i] += lambda * (1.0 + jtj[i][i]);
-        const Vec3 step = -(glm::inverse(damped) * jtr);
+        Vec3 g = jtr;
+        Vec3 step = -(glm::inverse(damped) * g);
+        // A variable at a bound that the step pushes outward stays there: solve without it
+        // (clamping alone would leave a step bent by the coupling, and tiny steps after it).
+        bool frozen = false;
+        for (int i = 0; i < 3; ++i) {
+          if (!((q[i] <= box.lo[i] && step[i] < 0) || (q[i] >= box.hi[i] && step[i] > 0))) continue;
+          for (int k = 0; k < 3; ++k) damped[i][k] = damped[k][i] = 0.0;
+          damped[i][i] = 1.0;
+          g[i] = 0.0;
+          frozen = true;
+        }
+        if (frozen) step = -(glm::inverse(damped) * g);
         double qn[3];
         for (int i = 0; i < 3; ++i) qn[i] = std::clamp(q[i] + step[i], box.lo[i], box.hi[i]);
-        const Vec3 rn = residual(qn);
+        Mat3 jn;
+        const Vec3 rn = residual(qn, &jn);
         if (glm::dot(rn, rn) < err2) {
+          // Damping from the gain ratio (actual / linear-model reduction): far from a zero
+          // residual the Gauss-Newton model overshoots, and a fixed decrease would oscillate.
+          const Vec3 linear = r0 + jac * Vec3(qn[0] - q[0], qn[1] - q[1], qn[2] - q[2]);
+          const double predicted = err2 - glm::dot(linear, linear);
+          const double gain = predicted > 0 ? (err2 - glm::dot(rn, rn)) / predicted : 0.0;
+          lambda = gain > 0.75 ? std::max(lambda * 0.3, 1e-9) : gain < 0.25 ? lambda * 2 : lambda;
+          jac = jn;
           std::copy(qn, qn + 3, q);
           r0 = rn;
           err2 = glm::dot(rn, rn);
-          lambda = std::max(lambda * 0.3, 1e-9);
           improved = true;
         } else {
           lambda *= 10.0;
@@ -191,7 +217,6 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
     double g[3][grid];
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k < grid; ++k) g[i][k] = box.lo[i] + (box.hi[i] - box.lo[i]) * k / (grid - 1);
-    const Mat3 twist_rotation = axis_rotation(0, twist);
     Vec3 bent[grid][grid]; // [fl][pip]: Rz(fl) * planar(pip)
     for (int c = 0; c < grid; ++c) {
       const Vec3 planar_c = detail::planar_tip(s, finger, g[2][c]);
@@ -225,7 +250,7 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
   res.mcp_euler = Vec3(twist, q[0], q[1]);
   res.pip = q[2];
   res.dip = q[2] * s.dip_per_pip;
-  res.tip = mcp + detail::tip_from_angles(s, finger, twist, q);
+  res.tip = mcp + detail::tip_from_angles(s, finger, twist_rotation, q);
   res.error = std::sqrt(err2);
   res.reached = res.error <= tolerance;
   return res;

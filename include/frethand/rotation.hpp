@@ -84,9 +84,15 @@ inline Vec3 rotate_euler(const Vec3& euler, const Vec3& v) { return euler_to_mat
 
 // Rotation about one principal axis (0 = x, 1 = y, 2 = z), as used by the 1-DOF finger joints.
 inline Mat3 axis_rotation(int axis, double angle) {
-  Vec3 e(0.0);
-  e[axis] = angle;
-  return euler_to_matrix(e);
+  // Equal to euler_to_matrix with the other two angles 0, with one sin/cos instead of three.
+  const double c = std::cos(angle), s = std::sin(angle);
+  const int i = (axis + 1) % 3, j = (axis + 2) % 3; // R e_i = c e_i + s e_j, R e_j = c e_j - s e_i
+  Mat3 m(1.0);
+  m[i][i] = c;
+  m[i][j] = s;
+  m[j][i] = -s;
+  m[j][j] = c;
+  return m;
 }
 
 } // namespace frethand

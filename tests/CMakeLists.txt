@@ -70,6 +70,13 @@ if(TARGET frethand_cli AND NOT FRETHAND_TORCH_MISSING)
       --cli $<TARGET_FILE:frethand_cli>
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(weights_tool_smoke PROPERTIES TIMEOUT 120)
+  # The same on `frethand takes` data (capture noise + clean-up, docs/take_format.md).
+  add_test(NAME weights_tool_smoke_takes
+    COMMAND ${FRETHAND_TORCH_PYTHON} -m weights_tool train weights_tool/configs/tiny_takes.json
+      --out ${PROJECT_BINARY_DIR}/weights_tool_smoke_takes
+      --data ${PROJECT_BINARY_DIR}/weights_tool_smoke_takes/data --cli $<TARGET_FILE:frethand_cli>
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(weights_tool_smoke_takes PROPERTIES TIMEOUT 180)
 endif()
 if(TARGET frethand_c_example AND TARGET frethand_io)
   # C ABI (issue 8): the C example (static) against the C++ API, the shared library by dlopen.

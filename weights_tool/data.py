@@ -1,10 +1,15 @@
 """Synthetic takes for training (paper §5.1 with our procedural teacher in place of capture).
 
-`generate` writes the repertoire of tabgen.py as ASCII tabs, performs each with
-`frethand play TAB -o TAKE.csv` (the procedural performer: fingering planner + IK, 60 fps) and
-keeps per take: poses [T, 31], fingertips [T, 4, 3] (C++ FK), goal fret per string [T, 6] and the
-teacher's contacts [T, 6]. Goal features [T, 12] are computed from the goal frets with the twin of
-fretboard.hpp / goals.hpp (kinematics.py).
+Two sources, both loaded by `load` into the same Take objects:
+  * `generate` writes the repertoire of tabgen.py as ASCII tabs, performs each with
+    `frethand play TAB -o TAKE.csv` (the procedural performer: fingering planner + IK, 60 fps) and
+    keeps per take: poses [T, 31], fingertips [T, 4, 3] (C++ FK), goal fret per string [T, 6] and
+    the teacher's contacts [T, 6] (noise-free motion);
+  * `generate_takes` runs `frethand takes --out DIR` (docs/take_format.md): the C++ repertoire
+    with its splits and augmentation, performed, put through capture noise and the paper's
+    clean-up (§4.2), with labels. Poses are the cleaned ones, contacts the clean-up's labels.
+Goal features [T, 12] are computed from the goal frets with the twin of fretboard.hpp / goals.hpp
+(kinematics.py); for `frethand takes` data they are checked against the C++ ones on load.
 """
 
 import json
@@ -70,6 +75,19 @@ def generate(out_dir, seed, counts, cli=DEFAULT_CLI, workers=2):
     return index
 
 
+def generate_takes(out_dir, scale, seed, cli=DEFAULT_CLI, kind=None, max_takes=None):
+    """`frethand takes` into out_dir (progress on stderr)."""
+    if not os.path.exists(cli):
+        raise FileNotFoundError(f"{cli}: build the frethand CLI first "
+                                "(cmake --build build --target frethand_cli)")
+    cmd = [cli, "takes", "--out", out_dir, "--scale", str(scale), "--seed", str(seed)]
+    if kind:
+        cmd += ["--kind", kind]
+    if max_takes:
+        cmd += ["--max-takes", str(max_takes)]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+
+
 class Take:
     def __init__(self, name, split, arrays, board=None):
         self.name, self.split = name, split
@@ -83,13 +101,32 @@ class Take:
         return len(self.poses)
 
 
+def _load_take_dir(path):
+    """One take variant written by `frethand takes` (docs/take_format.md) as Take arrays."""
+    arrays = {"poses": np.load(os.path.join(path, "poses.npy")).astype(np.float64),
+              "tips": np.load(os.path.join(path, "fingertips.npy")).astype(np.float64),
+              "goal_frets": np.load(os.path.join(path, "goal_frets.npy")).astype(np.int64),
+              "contacts": np.load(os.path.join(path, "labels.npy")).astype(np.int64)}
+    return arrays, np.load(os.path.join(path, "goals.npy"))
+
+
 def load(data_dir, splits=("train", "validation", "test")):
-    """{split: [Take]} in index order."""
+    """{split: [Take]} in index order, from `generate` or `generate_takes` output."""
     with open(os.path.join(data_dir, "index.json")) as f:
-        index = json.load(f)["takes"]
+        index = json.load(f)
     out = {s: [] for s in splits}
-    for t in index:
-        if t["split"] in out:
+    from_takes = index.get("format") == "frethand-takes"
+    for t in index["takes"]:
+        if t["split"] not in out:
+            continue
+        if from_takes:
+            arrays, cpp_goals = _load_take_dir(os.path.join(data_dir, t["path"]))
+            take = Take(t["name"], t["split"], arrays)
+            worst = float(np.max(np.abs(take.goals - cpp_goals), initial=0.0))
+            if worst > 1e-6:  # float32 storage; the twins agree far closer
+                raise ValueError(f"{t['path']}: goal features differ from kinematics.py by {worst}")
+        else:
             with np.load(os.path.join(data_dir, "takes", t["name"] + ".npz")) as z:
-                out[t["split"]].append(Take(t["name"], t["split"], dict(z)))
+                take = Take(t["name"], t["split"], dict(z))
+        out[t["split"]].append(take)
     return out

@@ -227,8 +227,14 @@ def train(config_path, out=None, data_dir=None, cli=None):
 
     d = cfg["data"]
     if not os.path.exists(os.path.join(d["dir"], "index.json")):
-        g = d["generate"]
-        datamod.generate(d["dir"], g["seed"], g["counts"], cli=d.get("cli", datamod.DEFAULT_CLI))
+        cli = d.get("cli", datamod.DEFAULT_CLI)
+        if "takes" in d:  # `frethand takes`: capture noise + clean-up (docs/take_format.md)
+            g = d["takes"]
+            datamod.generate_takes(d["dir"], g["scale"], g["seed"], cli, g.get("kind"),
+                                   g.get("max_takes"))
+        else:  # tabgen.py tabs through `frethand play` (noise-free teacher motion)
+            g = d["generate"]
+            datamod.generate(d["dir"], g["seed"], g["counts"], cli=cli)
     takes = datamod.load(d["dir"])
     t_data = time.time() - t_start
 

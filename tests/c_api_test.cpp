@@ -1,10 +1,6 @@
 // The C ABI (c_api.h, issue 8) against the C++ API it wraps: the C example (a C99 program
 // linked with libfrethand_c.a) plays tabs bit-identically to Synthesizer; the shared library
 // works through dlopen; misuse gets status codes; the frame path does not allocate.
-#if defined(__GNUC__) && !defined(__clang__)
-// The replacement operator new below takes its memory from malloc; GCC does not see that.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
 #include <frethand/c_api.h>
 #include <frethand/engine_skeleton.hpp>
 #include <frethand/initial_pose.hpp>
@@ -30,52 +26,8 @@
 
 using namespace frethand;
 
-// ---- allocation counting for the whole test executable (libfrethand_c.a is linked in) ----
-// Every form is replaced, each new beside its delete: sanitizer runtimes provide all forms
-// themselves, so a form left out would pair their allocator with ours.
-namespace {
-std::atomic<long> g_allocations{0};
-void* counted(std::size_t n, std::size_t align, bool throws) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t size = n ? (n + align - 1) / align * align : align;
-  void* p = align > alignof(std::max_align_t) ? std::aligned_alloc(align, size) : std::malloc(size);
-  if (!p && throws) throw std::bad_alloc();
-  return p;
-}
-constexpr std::size_t kPlain = 1;
-} // namespace
-void* operator new(std::size_t n) { return counted(n, kPlain, true); }
-void operator delete(void* p) noexcept { std::free(p); }
-void* operator new[](std::size_t n) { return counted(n, kPlain, true); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  return counted(n, kPlain, false);
-}
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  return counted(n, kPlain, false);
-}
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  return counted(n, static_cast<std::size_t>(a), true);
-}
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return counted(n, static_cast<std::size_t>(a), true);
-}
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return counted(n, static_cast<std::size_t>(a), false);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return counted(n, static_cast<std::size_t>(a), false);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+// Allocation counting for the whole test executable (libfrethand_c.a is linked in).
+#include "counting_new.hpp"
 
 namespace {
 
@@ -598,7 +550,7 @@ TEST_CASE("stepping and live scheduling do not allocate") {
   REQUIRE(frethand_synth_start(h.synth) == FRETHAND_OK);
   float pose[FRETHAND_POSE_SIZE], rot[FRETHAND_ROTATION_FLOATS], tips[FRETHAND_FINGERTIP_FLOATS];
   double time = 0;
-  const long before = g_allocations.load();
+  const long before = counting_new::allocations.load();
   for (int k = 0; k < 300; ++k) {
     if (k % 10 == 0)
       frethand_synth_schedule_note(h.synth, 1 + k % 6, 1 + k % 12, 0.2 + k / 60.0, 0.3);
@@ -606,12 +558,12 @@ TEST_CASE("stepping and live scheduling do not allocate") {
                         FRETHAND_FINGERTIP_FLOATS, &time);
     frethand_synth_step(h.synth, pose, 1, nullptr, 0, nullptr, 0, nullptr); // fails, no text alloc
   }
-  const long during = g_allocations.load() - before;
+  const long during = counting_new::allocations.load() - before;
   CHECK(during == 0);
   CHECK(time == doctest::Approx(299 / 60.0));
   // The counter does see allocations (a start builds a new hand).
   REQUIRE(frethand_synth_start(h.synth) == FRETHAND_OK);
-  CHECK(g_allocations.load() - before > 0);
+  CHECK(counting_new::allocations.load() - before > 0);
 }
 
 TEST_CASE("skeleton queries agree with hand.hpp and engine_skeleton.hpp") {

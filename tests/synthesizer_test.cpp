@@ -1,10 +1,12 @@
-// The streaming runtime with the shipped models: long-run stability, IK refinement, limits.
+// The streaming runtime with the shipped models: long-run stability, IK refinement, limits,
+// penetration.
 #include <frethand/initial_pose.hpp>
 #include <frethand/repertoire.hpp>
 #include <frethand/synthesizer.hpp>
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -64,6 +66,7 @@ TEST_CASE("one hour of continuous synthesis: no NaN, no limit violation, no drif
   double scheduled_until = 0;
   NoteAccuracy first, last;
   int violations = 0, non_finite = 0;
+  double deepest = 0; // the deepest any finger segment went into the neck, m
   const JointLimits limits = synth.limits();
   for (std::size_t k = 0; k < frames; ++k) {
     const double t = static_cast<double>(k) / opt.fps;
@@ -80,14 +83,18 @@ TEST_CASE("one hour of continuous synthesis: no NaN, no limit violation, no drif
     // The goal set of this frame, from the looped tab.
     const double local = std::fmod(t, loop);
     const FretSet goals = goals_at(tab, local);
-    const FretSet contacts = detect_contacts(forward_kinematics(hand, f.pose), board, hand);
+    const HandFrames posed = forward_kinematics(hand, f.pose);
+    const FretSet contacts = detect_contacts(posed, board, hand);
+    deepest = std::max(deepest, finger_penetration(posed, board, hand));
     if (k < 36000) first.add(goals, contacts);
     if (k >= frames - 36000) last.add(goals, contacts);
   }
   MESSAGE("hour run: first 10 min F1 " << first.f1() << ", last 10 min F1 " << last.f1() << ", "
                                        << violations << " violations, " << non_finite
-                                       << " non-finite values (tab loop " << loop << " s)");
+                                       << " non-finite values, max penetration " << deepest * 1e3
+                                       << " mm (tab loop " << loop << " s)");
   CHECK(non_finite == 0);
+  CHECK(deepest <= 0.001); // issue 7: no segment more than 1 mm into the board
   CHECK(violations == 0);
   CHECK(std::abs(first.f1() - last.f1()) <= 0.02);
 }

@@ -158,7 +158,7 @@ public:
     //    still meet the neck's edge, the wrist backs away a little (fading when not needed).
     clearance_ *= opt_.wrist_relax;
     Pose out = pose;
-    for (int attempt = 0; attempt < 4; ++attempt) {
+    for (int attempt = 0; attempt < 8; ++attempt) {
       out = pose;
       for (int i = 0; i < 3; ++i)
         out[pose_index::wrist_position + i] += wrist_offset_[i] + clearance_[i];
@@ -184,7 +184,9 @@ public:
         deepest = std::max(deepest, finger_penetration(out, f, board, hand));
       }
       if (deepest < 3e-4) break;
-      clearance_ += away_from_neck() * 0.002;
+      // Back away by the intrusion and a millimetre (a bone near the knuckle can meet the neck's
+      // edge with the fingertip already lifted; only the wrist moves it out).
+      clearance_ += away_from_neck() * (deepest + 0.001);
     }
 
     pose = out;

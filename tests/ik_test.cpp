@@ -134,3 +134,24 @@ TEST_CASE("the finger chain's analytic Jacobian matches central differences of t
   MESSAGE("Jacobian vs central differences: max error " << worst << " m/rad");
   CHECK(worst < 1e-9);
 }
+
+TEST_CASE("local search: never worse than the closed form, keeps the basin it starts in") {
+  const HandSkeleton s = HandSkeleton::from_hand_length();
+  const JointLimits l = table2_limits();
+  Sampler r;
+  for (int n = 0; n < 300; ++n) {
+    const int finger = 1 + n % 4;
+    const Vec3 mcp = s.mcp_offset[finger - 1];
+    const Vec3 dir = glm::normalize(Vec3(r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1)));
+    const Vec3 target = mcp + dir * r.uniform(0.0, 0.2);
+    const FingerIkResult closed =
+        solve_finger_ik_hand(s, l, finger, target, 0.0, 1e-4, IkSearch::closed_form);
+    const FingerIkResult global = solve_finger_ik_hand(s, l, finger, target, 0.0);
+    const double start[3] = {global.mcp_euler.y, global.mcp_euler.z, global.pip};
+    const FingerIkResult local =
+        solve_finger_ik_hand(s, l, finger, target, 0.0, 1e-4, IkSearch::local, start);
+    CHECK(local.error <= closed.error + 1e-12);
+    CHECK(local.error <= global.error + 1e-9); // started at the global optimum: stays there
+    CHECK(local.reached == (local.error <= 1e-4));
+  }
+}

@@ -78,13 +78,16 @@ inline Vec3 tip_from_angles(const HandSkeleton& s, int finger, const Mat3& twist
 // target: the fingertip (pad centre) target in the HAND frame. twist: the MCP twist to keep.
 // IkSearch::closest finds the closest reachable point when the target is out of reach;
 // IkSearch::closed_form stops at the clamped closed form (much cheaper, for cost functions that
-// only need to know how far off a target is).
-enum class IkSearch { closest, closed_form };
+// only need to know how far off a target is); IkSearch::local refines the closed form and the
+// finger's current angles `start` (abduction, flexion, PIP) without the global grid: the nearest
+// local optimum, which also keeps a frame-to-frame refinement in one basin (no jumps).
+enum class IkSearch { closest, closed_form, local };
 
 inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLimits& limits,
                                            int finger, const Vec3& target, double twist,
                                            double tolerance = 1e-4,
-                                           IkSearch search = IkSearch::closest) {
+                                           IkSearch search = IkSearch::closest,
+                                           const double* start = nullptr) {
   using detail::FingerBox;
   const FingerBox box = detail::finger_box(s, limits, finger);
   const Vec3 mcp = s.mcp_offset[finger - 1];
@@ -207,7 +210,13 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
   int best = seed_err2[0] <= seed_err2[1] ? 0 : 1;
 
   // 3. Closest reachable point under the limits. The problem is not convex: add the three best
-  //    cells of a coarse grid over the limit box as seeds, refine every seed, keep the best.
+  //    cells of a coarse grid over the limit box as seeds (or, local, the start angles), refine
+  //    every seed, keep the best.
+  if (search == IkSearch::local && start && seed_err2[best] > tolerance * tolerance) {
+    double* c = seed[seeds];
+    for (int i = 0; i < 3; ++i) c[i] = std::clamp(start[i], box.lo[i], box.hi[i]);
+    ++seeds;
+  }
   if (search == IkSearch::closest && seed_err2[best] > tolerance * tolerance) {
     // Slots 2..4 hold the three best grid cells, sorted.
     for (; seeds < max_seeds; ++seeds) seed_err2[seeds] = 1e300;
@@ -239,6 +248,8 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
           }
         }
     }
+  }
+  if (search != IkSearch::closed_form && seed_err2[best] > tolerance * tolerance) {
     for (int k = 0; k < seeds; ++k) seed_err2[k] = refine(seed[k]);
     for (int k = 0; k < seeds; ++k)
       if (seed_err2[k] < seed_err2[best]) best = k;
@@ -264,8 +275,9 @@ inline FingerIkResult solve_finger_ik(const HandSkeleton& s, const JointLimits& 
   const Vec3 wrist_pos = wrist_position(pose);
   const Vec3 local_target = glm::transpose(wrist_rot) * (target - wrist_pos);
   const int m = pose_index::mcp(finger);
+  const double start[3] = {pose[m + 1], pose[m + 2], pose[pose_index::pip(finger)]};
   FingerIkResult r =
-      solve_finger_ik_hand(s, limits, finger, local_target, pose[m + 0], tolerance, search);
+      solve_finger_ik_hand(s, limits, finger, local_target, pose[m + 0], tolerance, search, start);
   pose[m + 1] = r.mcp_euler.y;
   pose[m + 2] = r.mcp_euler.z;
   pose[pose_index::pip(finger)] = r.pip;

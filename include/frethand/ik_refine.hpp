@@ -27,13 +27,13 @@ namespace frethand {
 // closest point can), raise the target and solve again; bounded retries.
 inline FingerIkResult place_fingertip(const HandSkeleton& hand, const Fretboard& board,
                                       const JointLimits& limits, Pose& pose, int finger,
-                                      Vec3 target) {
-  FingerIkResult r = solve_finger_ik(hand, limits, pose, finger, target);
+                                      Vec3 target, IkSearch search = IkSearch::closest) {
+  FingerIkResult r = solve_finger_ik(hand, limits, pose, finger, target, 1e-4, search);
   for (int retry = 0; retry < 4; ++retry) {
     const double pen = finger_penetration(pose, finger, board, hand);
     if (pen < 1e-4) break;
     target.y += pen + 0.002;
-    r = solve_finger_ik(hand, limits, pose, finger, target);
+    r = solve_finger_ik(hand, limits, pose, finger, target, 1e-4, search);
   }
   return r;
 }
@@ -180,7 +180,7 @@ public:
           else if (finger_penetration(out, f, board, hand) < 1e-4)
             continue;
         }
-        place_fingertip(hand, board, limits, out, f, target);
+        place_fingertip(hand, board, limits, out, f, target, IkSearch::local);
         deepest = std::max(deepest, finger_penetration(out, f, board, hand));
       }
       if (deepest < 3e-4) break;

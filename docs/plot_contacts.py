@@ -47,7 +47,7 @@ for f, ax in enumerate(axes):
     ax.plot(t[sl], 1e3 * target[sl, f, 1], color="tab:blue", lw=1, label="cleaned target")
     for finger, b, e in contacts:
         if finger == f + 1 and e > lo and b < hi:
-            ax.plot([t[b], t[e - 1]], [1.0, 1.0], color="tab:orange", lw=5, solid_capstyle="butt",
+            ax.plot([t[max(b, lo)], t[min(e, hi) - 1]], [1.0, 1.0], color="tab:orange", lw=5, solid_capstyle="butt",
                     label="detected contact")
     ax.set_ylabel(f"{names[f]}\nheight (mm)")
     ax.set_ylim(0, 40)

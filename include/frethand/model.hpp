@@ -197,11 +197,11 @@ public:
     float* block = w + p.block;
     const int ld = block_rows_;
 
-    normalise(in.goals, B, goal_mean_, goal_std_, w + p.goal_in);
+    // The goal normalisation is folded into goal0_ (build()): the raw goal features go in.
     if (B == 1) // a frame's goals are mostly zero (one note: 2 of 12 features per frame)
-      goal0_.forward_sparse(w + p.goal_in, ws.nz_.data(), w + p.hidden, &act, fast);
+      goal0_.forward_sparse(in.goals, ws.nz_.data(), w + p.hidden, &act, fast);
     else
-      goal0_.forward(w + p.goal_in, arch_.goal_inputs(), B, w + p.hidden, hidden_rows_, &act, fast);
+      goal0_.forward(in.goals, arch_.goal_inputs(), B, w + p.hidden, hidden_rows_, &act, fast);
     goal1_.forward(w + p.hidden, hidden_rows_, B, block + seg_[0], ld, &act, fast);
     if (arch_.baseline()) {
       normalise(in.tips, B, tip_mean_, tip_std_, w + p.tip_in);
@@ -243,8 +243,8 @@ private:
   friend class Workspace;
 
   struct Plan {
-    std::size_t goal_in, tip_in, wrist_in, finger_in, hidden, wrist_rnn, finger_rnn, wrist_flat,
-        finger_flat, block, scratch, out, end;
+    std::size_t tip_in, wrist_in, finger_in, hidden, wrist_rnn, finger_rnn, wrist_flat, finger_flat,
+        block, scratch, out, end;
   };
   Plan plan(int capacity) const {
     const std::size_t B = static_cast<std::size_t>(capacity);
@@ -255,7 +255,6 @@ private:
       return here;
     };
     Plan p{};
-    p.goal_in = take(B * arch_.goal_inputs());
     p.tip_in = take(B * arch_.tip_features);
     p.wrist_in = take(B * arch_.n_motion_frames * arch_.wrist_features);
     p.finger_in = take(B * arch_.n_motion_frames * arch_.finger_features);
@@ -365,6 +364,32 @@ private:
     return nn::Dense(w.data(), b.data(), out, in);
   }
 
+  // The first goal layer with the goal normalisation folded in (exact algebra, in double):
+  // W'[:, c] = W[:, c] / std_c, b' = b - W' mean. Normalised, a zero goal feature would become
+  // -mean / std and the mostly-zero goal window (DESIGN §5) would be dense; raw, it stays sparse.
+  nn::Dense goal_input_layer(Tensors& t) const {
+    const Architecture& a = arch_;
+    const int n = a.goal_inputs();
+    std::vector<float> w = t.get("goal.0.weight", {u(a.goal_width1), u(n)});
+    std::vector<float> b = t.get("goal.0.bias", {u(a.goal_width1)});
+    if (!t.ok() || goal_std_.size() != static_cast<std::size_t>(a.goal_features))
+      return nn::Dense();
+    for (int r = 0; r < a.goal_width1; ++r) {
+      double bias = b[static_cast<std::size_t>(r)];
+      for (int c = 0; c < n; ++c) {
+        const std::size_t f = static_cast<std::size_t>(c % a.goal_features);
+        float& wc = w[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) +
+                      static_cast<std::size_t>(c)];
+        const double folded =
+            goal_std_[f] > 0.f ? double(wc) / goal_std_[f] : 0.0; // else: build() rejects the file
+        bias -= folded * goal_mean_[f];
+        wc = static_cast<float>(folded);
+      }
+      b[static_cast<std::size_t>(r)] = static_cast<float>(bias);
+    }
+    return nn::Dense(w.data(), b.data(), a.goal_width1, nn::Layout::dense(n, false));
+  }
+
   // norm.<part>_mean and norm.<part>_std, n values each.
   static void stats(Tensors& t, const std::string& part, int n, std::vector<float>& mean,
                     std::vector<float>& std) {
@@ -380,7 +405,7 @@ private:
     stats(t, "out", a.output_size, out_mean_, out_std_);
     lower_ = t.get("limits.lower", {u(a.output_size)});
     upper_ = t.get("limits.upper", {u(a.output_size)});
-    goal0_ = dense(t, "goal.0.", a.goal_width1, Layout::dense(a.goal_inputs(), false));
+    goal0_ = goal_input_layer(t);
     goal1_ = dense(t, "goal.1.", a.goal_width2, Layout::dense(a.goal_width1));
     hidden_rows_ = goal0_.out_rows();
     f_ = Layout::dense(a.goal_width2);
@@ -443,7 +468,6 @@ private:
     for (int i = 0; i < a.output_size; ++i)
       if (lower_[i] > upper_[i])
         return {nn::Errc::bad_value, "limits.lower[" + std::to_string(i) + "] > limits.upper"};
-    for (std::vector<float>* v : {&goal_mean_, &goal_std_}) expand(*v, a.n_goal_frames);
     for (std::vector<float>* v : {&wrist_mean_, &wrist_std_, &finger_mean_, &finger_std_})
       expand(*v, a.n_motion_frames);
     macs_ = goal0_.multiply_adds() + goal1_.multiply_adds() + decoder_.multiply_adds();

@@ -151,6 +151,7 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
         jtr[i] = 0.0;
       }
       bool improved = false;
+      double moved = 0; // largest angle change of the accepted step, rad
       for (int tries = 0; tries < 8 && !improved; ++tries) {
         Mat3 damped = jtj;
         for (int i = 0; i < 3; ++i) damped[i][i] += lambda * (1.0 + jtj[i][i]);
@@ -179,6 +180,8 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
           const double gain = predicted > 0 ? (err2 - glm::dot(rn, rn)) / predicted : 0.0;
           lambda = gain > 0.75 ? std::max(lambda * 0.3, 1e-9) : gain < 0.25 ? lambda * 2 : lambda;
           jac = jn;
+          moved =
+              std::max({std::abs(qn[0] - q[0]), std::abs(qn[1] - q[1]), std::abs(qn[2] - q[2])});
           std::copy(qn, qn + 3, q);
           r0 = rn;
           err2 = glm::dot(rn, rn);
@@ -187,7 +190,8 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
           lambda *= 10.0;
         }
       }
-      if (!improved) break;
+      // Converged: no better point, or the step moved the tip by well under a micrometre.
+      if (!improved || moved < 1e-9) break;
     }
     return err2;
   };

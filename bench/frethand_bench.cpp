@@ -1,9 +1,11 @@
 // Google Benchmark suite of the neural runtime (issue 5). One run measures: the FMA peak of one
-// core, each layer of the reference network, one frame at batch 1, 8, 64 and 256 (Baseline and
-// Notes Only), and the same network in libtorch with the same weights. Every network benchmark
+// core, each layer of the reference network (random weights of the shipped sizes), one frame of
+// the shipped models (weights_tool/models) at batch 1, 8, 64 and 256 (Baseline and Notes Only),
+// and the same shipped network in libtorch with the same weights. Every network benchmark
 // reports `macs` (multiply-adds per hand per frame) and `gflops` (achieved, 2 flops per MAC);
 // the summary at the end prints the ratios. Stable names (tracked across commits):
 //   frame/baseline/batch:1   frame/baseline/batch:256   libtorch/baseline/batch:1   peak/fma
+#include "frethand/hand.hpp"
 #include "frethand/model.hpp"
 
 #include <benchmark/benchmark.h>
@@ -28,27 +30,35 @@ using frethand::Model;
 using frethand::Workspace;
 namespace nn = frethand::nn;
 
-std::string model_path(const std::string& name) {
-  return std::string(FRETHAND_BENCH_MODELS) + "/reference_" + name;
+std::string reference_path(bool baseline) {
+  return std::string(FRETHAND_BENCH_MODELS) + "/reference_" +
+         (baseline ? "baseline.fhm" : "notes_only.fhm");
+}
+std::string shipped_path(bool baseline) {
+  return std::string(FRETHAND_SHIPPED_MODELS) + "/" +
+         (baseline ? "baseline.fhm" : "notes_only.fhm");
 }
 
-const Model& reference(bool baseline, bool fast = false) {
-  static std::map<std::pair<bool, bool>, Model> cache;
-  auto it = cache.find({baseline, fast});
+const Model& load(const std::string& path, bool fast = false) {
+  static std::map<std::pair<std::string, bool>, Model> cache;
+  auto it = cache.find({path, fast});
   if (it == cache.end()) {
-    auto m = Model::load(model_path(baseline ? "baseline.fhm" : "notes_only.fhm"),
-                         frethand::ModelOptions{fast});
+    auto m = Model::load(path, frethand::ModelOptions{fast});
     if (!m) {
-      std::fprintf(stderr, "cannot load the reference model: %s\n", m.error().message.c_str());
+      std::fprintf(stderr, "cannot load %s: %s\n", path.c_str(), m.error().message.c_str());
       std::exit(1);
     }
-    it = cache.emplace(std::make_pair(baseline, fast), std::move(m).value()).first;
+    it = cache.emplace(std::make_pair(path, fast), std::move(m).value()).first;
   }
   return it->second;
 }
+const Model& reference(bool baseline) { return load(reference_path(baseline)); }
+const Model& shipped(bool baseline, bool fast = false) {
+  return load(shipped_path(baseline), fast);
+}
 
-// Inputs like the real ones: one fretted note per goal frame (2 of 12 features non-zero),
-// smooth random pose history. The runtime does not exploit the sparsity.
+// Inputs like the real ones: one fretted note per goal frame (2 of 12 features non-zero; the
+// goal layer skips the zeros), a pose history near the rest pose.
 struct Frame {
   std::vector<float> goals, tips, wrist, fingers;
   Frame(const frethand::Architecture& a, int batch) {
@@ -60,13 +70,19 @@ struct Frame {
       goals[i * a.goal_features + 2 * s] = 0.01f * n(rng);
       goals[i * a.goal_features + 2 * s + 1] = 0.3f + 0.1f * n(rng);
     }
-    auto fill = [&](std::vector<float>& v, std::size_t count) {
-      v.resize(count);
-      for (float& x : v) x = 0.3f * n(rng);
-    };
-    fill(tips, static_cast<std::size_t>(batch) * 12);
-    fill(wrist, static_cast<std::size_t>(batch) * std::max(a.n_motion_frames, 1) * 6);
-    fill(fingers, static_cast<std::size_t>(batch) * std::max(a.n_motion_frames, 1) * 25);
+    const frethand::Pose rest = frethand::rest_pose();
+    const frethand::HandFrames posed =
+        frethand::forward_kinematics(frethand::HandSkeleton::from_hand_length(), rest);
+    for (int b = 0; b < batch; ++b)
+      for (int f = 1; f <= 4; ++f)
+        for (int i = 0; i < 3; ++i)
+          tips.push_back(
+              static_cast<float>(posed.position[frethand::fingertip_joint(f)][i] + 0.005 * n(rng)));
+    const int frames = batch * std::max(a.n_motion_frames, 1);
+    for (int k = 0; k < frames; ++k) {
+      for (int i = 0; i < 6; ++i) wrist.push_back(static_cast<float>(rest[i] + 0.01 * n(rng)));
+      for (int i = 6; i < 31; ++i) fingers.push_back(static_cast<float>(rest[i] + 0.05 * n(rng)));
+    }
   }
   Inputs inputs(int batch) const {
     return Inputs{goals.data(), tips.data(), wrist.data(), fingers.data(), batch};
@@ -82,7 +98,7 @@ void set_counters(benchmark::State& state, std::size_t macs, int batch) {
 // One iteration = one frame for `batch` hands.
 void frame(benchmark::State& state, bool baseline, bool fast) {
   const int batch = static_cast<int>(state.range(0));
-  const Model& m = reference(baseline, fast);
+  const Model& m = shipped(baseline, fast);
   const Frame f(m.architecture(), batch);
   Workspace ws(m, batch);
   std::vector<float> out(static_cast<std::size_t>(batch) * m.output_size());
@@ -115,7 +131,7 @@ struct Layers {
     }
     return nn::Gru(features, hidden, 30, w);
   }
-  Layers() : file(std::move(nn::ModelFile::read(model_path("baseline.fhm"))).value()) {
+  Layers() : file(std::move(nn::ModelFile::read(reference_path(true))).value()) {
     const frethand::Architecture& a = reference(true).architecture();
     goal0 = nn::Dense(t("goal.0.weight"), t("goal.0.bias"), a.goal_width1,
                       nn::Layout::dense(a.goal_inputs(), false));
@@ -191,7 +207,8 @@ void peak_fma(benchmark::State& state) {
 struct Torch {
   torch::jit::Module module;
   explicit Torch(bool baseline)
-      : module(torch::jit::load(model_path(baseline ? "baseline.pt" : "notes_only.pt"))) {
+      : module(torch::jit::load(std::string(FRETHAND_BENCH_MODELS) + "/shipped_" +
+                                (baseline ? "baseline.pt" : "notes_only.pt"))) {
     module.eval();
   }
 };
@@ -216,7 +233,7 @@ double torch_max_diff = -1.0;
 void libtorch(benchmark::State& state, bool baseline) {
   at::set_num_threads(1);
   const int batch = static_cast<int>(state.range(0));
-  const Model& m = reference(baseline);
+  const Model& m = shipped(baseline);
   const Frame f(m.architecture(), batch);
   Torch net(baseline);
   const std::vector<torch::jit::IValue> in = torch_inputs(f, m.architecture(), batch);

@@ -128,18 +128,21 @@ def tests(out):
 
 
 def bench(out):
-    """Reference configuration (docs in bench/README.md): default Arch, random weights,
-    as a model file for frethand and as TorchScript for the libtorch comparison."""
+    """Benchmark models (docs in bench/README.md): the reference configuration (default Arch,
+    random weights) as a model file for the layer benchmarks, and the shipped models
+    (weights_tool/models) as TorchScript for the libtorch comparison of the frame benchmarks."""
+    from .training_fixtures import network_from_file
     os.makedirs(out, exist_ok=True)
     torch.manual_seed(7)
     for name, arch in (("baseline", netmod.Arch()),
                        ("notes_only", netmod.Arch(variant=netmod.NOTES_ONLY))):
         net, a = random_network(arch, scale_stats=False)
         mf.write_network(os.path.join(out, f"reference_{name}.fhm"), net)
-        example = tuple(random_inputs(a, 1).values())
-        torch.jit.trace(net, example).save(os.path.join(out, f"reference_{name}.pt"))
-        print(f"{name}: {netmod.multiply_adds(a)} multiply-adds per frame, "
+        print(f"reference {name}: {netmod.multiply_adds(a)} multiply-adds per frame, "
               f"{sum(p.numel() for p in net.parameters())} parameters")
+        shipped = network_from_file(os.path.join(ROOT, "weights_tool", "models", f"{name}.fhm"))
+        example = tuple(random_inputs(shipped.arch, 1).values())
+        torch.jit.trace(shipped, example).save(os.path.join(out, f"shipped_{name}.pt"))
 
 
 def main():

@@ -155,19 +155,7 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
       for (int tries = 0; tries < 8 && !improved; ++tries) {
         Mat3 damped = jtj;
         for (int i = 0; i < 3; ++i) damped[i][i] += lambda * (1.0 + jtj[i][i]);
-        Vec3 g = jtr;
-        Vec3 step = -(glm::inverse(damped) * g);
-        // A variable at a bound that the step pushes outward stays there: solve without it
-        // (clamping alone would leave a step bent by the coupling, and tiny steps after it).
-        bool frozen = false;
-        for (int i = 0; i < 3; ++i) {
-          if (!((q[i] <= box.lo[i] && step[i] < 0) || (q[i] >= box.hi[i] && step[i] > 0))) continue;
-          for (int k = 0; k < 3; ++k) damped[i][k] = damped[k][i] = 0.0;
-          damped[i][i] = 1.0;
-          g[i] = 0.0;
-          frozen = true;
-        }
-        if (frozen) step = -(glm::inverse(damped) * g);
+        const Vec3 step = -(glm::inverse(damped) * jtr);
         double qn[3];
         for (int i = 0; i < 3; ++i) qn[i] = std::clamp(q[i] + step[i], box.lo[i], box.hi[i]);
         Mat3 jn;

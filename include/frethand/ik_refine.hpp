@@ -24,18 +24,19 @@
 namespace frethand {
 
 // Solve a finger's IK to `target` and, if the result enters the neck (an unreachable target's
-// closest point can), raise the target and solve again; bounded retries.
-inline FingerIkResult place_fingertip(const HandSkeleton& hand, const Fretboard& board,
-                                      const JointLimits& limits, Pose& pose, int finger,
-                                      Vec3 target, IkSearch search = IkSearch::closest) {
-  FingerIkResult r = solve_finger_ik(hand, limits, pose, finger, target, 1e-4, search);
-  for (int retry = 0; retry < 4; ++retry) {
-    const double pen = finger_penetration(pose, finger, board, hand);
-    if (pen < 1e-4) break;
+// closest point can), raise the target and solve again; bounded retries. Returns how deep the
+// finger still is in the neck, m.
+inline double place_fingertip(const HandSkeleton& hand, const Fretboard& board,
+                              const JointLimits& limits, Pose& pose, int finger, Vec3 target,
+                              IkSearch search = IkSearch::closest) {
+  solve_finger_ik(hand, limits, pose, finger, target, 1e-4, search);
+  double pen = finger_penetration(pose, finger, board, hand);
+  for (int retry = 0; retry < 4 && pen >= 1e-4; ++retry) {
     target.y += pen + 0.002;
-    r = solve_finger_ik(hand, limits, pose, finger, target, 1e-4, search);
+    solve_finger_ik(hand, limits, pose, finger, target, 1e-4, search);
+    pen = finger_penetration(pose, finger, board, hand);
   }
-  return r;
+  return pen;
 }
 
 // The direction a hand backs away from the neck when a finger meets its edge: up and to the
@@ -157,14 +158,14 @@ public:
     //    lifted clear of it; one inside the neck is lifted out (place_fingertip); if segments
     //    still meet the neck's edge, the wrist backs away a little (fading when not needed).
     clearance_ *= opt_.wrist_relax;
+    const double clear = board.string_height + ContactOptions{}.contact_threshold +
+                         opt_.lift_clearance + hand.pad_radius;
     Pose out = pose;
     for (int attempt = 0; attempt < 8; ++attempt) {
       out = pose;
       for (int i = 0; i < 3; ++i)
         out[pose_index::wrist_position + i] += wrist_offset_[i] + clearance_[i];
       double deepest = 0;
-      const double clear = board.string_height + ContactOptions{}.contact_threshold +
-                           opt_.lift_clearance + hand.pad_radius;
       for (int f = 1; f <= kFingerCount; ++f) {
         Vec3 target = tip[f] + (target_[f] - tip[f]) * weight_[f];
         // Blending in or out, the pad travels above the strings: it touches only its own goal,
@@ -180,8 +181,8 @@ public:
           else if (finger_penetration(out, f, board, hand) < 1e-4)
             continue;
         }
-        place_fingertip(hand, board, limits, out, f, target, IkSearch::local);
-        deepest = std::max(deepest, finger_penetration(out, f, board, hand));
+        deepest = std::max(deepest,
+                           place_fingertip(hand, board, limits, out, f, target, IkSearch::local));
       }
       if (deepest < 3e-4) break;
       // Back away by the intrusion and a millimetre (a bone near the knuckle can meet the neck's

@@ -427,8 +427,7 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
         // A score with no fretted notes: the fingers hover at position 4, over the middle strings.
         const Vec3 target = plan[f].path.empty() ? hover_point(board, hand, o, 3, 3 + f)
                                                  : sample_path(plan[f].path, t);
-        place_fingertip(hand, board, limits, p, f, target);
-        deepest = std::max(deepest, finger_penetration(p, f, board, hand));
+        deepest = std::max(deepest, place_fingertip(hand, board, limits, p, f, target));
       }
       if (deepest < 3e-4) break;
       clearance += away_from_neck() * 0.002;

@@ -25,6 +25,12 @@ from . import kinematics, tabgen
 DEFAULT_CLI = os.path.join("build", "bin", "frethand")
 
 
+def _require_cli(cli):
+    if not os.path.exists(cli):
+        raise FileNotFoundError(f"{cli}: build the frethand CLI first "
+                                "(cmake --build build --target frethand_cli)")
+
+
 def _play(cli, tab_path, csv_path, tempo):
     subprocess.run([cli, "play", tab_path, "--performer", "procedural", "--tempo", str(tempo), "-o", csv_path], check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -44,9 +50,7 @@ def generate(out_dir, seed, counts, cli=DEFAULT_CLI, workers=2):
     """Writes out_dir/tabs/*.txt, out_dir/takes/*.npz and out_dir/index.json. Built in a
     private folder renamed into place at the end, so two trainings started together on the
     same out_dir never read a half-written set."""
-    if not os.path.exists(cli):
-        raise FileNotFoundError(f"{cli}: build the frethand CLI first "
-                                "(cmake --build build --target frethand_cli)")
+    _require_cli(cli)
     takes = tabgen.repertoire(seed, counts)
     final, out_dir = out_dir, f"{out_dir}.partial-{os.getpid()}"
     os.makedirs(os.path.join(out_dir, "tabs"), exist_ok=True)
@@ -77,9 +81,7 @@ def generate(out_dir, seed, counts, cli=DEFAULT_CLI, workers=2):
 
 def generate_takes(out_dir, scale, seed, cli=DEFAULT_CLI, kind=None, max_takes=None):
     """`frethand takes` into out_dir (progress on stderr)."""
-    if not os.path.exists(cli):
-        raise FileNotFoundError(f"{cli}: build the frethand CLI first "
-                                "(cmake --build build --target frethand_cli)")
+    _require_cli(cli)
     cmd = [cli, "takes", "--out", out_dir, "--scale", str(scale), "--seed", str(seed)]
     if kind:
         cmd += ["--kind", kind]

@@ -442,14 +442,14 @@ inline CleanupResult clean_take(const std::vector<Pose>& poses,
   CleanupResult out;
   std::array<std::vector<Vec3>, kFingerCount> smoothed;
   std::vector<Vec3> trajectory(n);
+  const double lift = contact_height(p, board, hand);
   ContactParams cp = p.contact;
-  if (std::isnan(cp.press_height)) cp.press_height = contact_height(p, board, hand);
+  if (std::isnan(cp.press_height)) cp.press_height = lift;
   for (std::size_t f = 0; f < static_cast<std::size_t>(kFingerCount); ++f) {
     for (std::size_t k = 0; k < n; ++k) trajectory[k] = fingertips[k][f];
     out.contacts[f] = detect_contacts(trajectory, cp);
   }
   adjust_contact_positions(out.contacts, board);
-  const double lift = contact_height(p, board, hand);
   for (std::size_t f = 0; f < static_cast<std::size_t>(kFingerCount); ++f) {
     smoothed[f] = savgol_filter(out.contacts[f].adjusted, p.savgol_window, p.savgol_order);
     for (Vec3& v : smoothed[f]) v.y += lift;

@@ -88,16 +88,14 @@ public:
     return frame < sets_.size() ? sets_[frame] : none;
   }
 
-  // Goal features of one frame into out[12] (goal_features below).
-  void frame_features(std::size_t frame, const Fretboard& board, float* out) const;
+  // Goal features of one frame into out[12] (goal_features above).
+  void frame_features(std::size_t frame, const Fretboard& board, float* out) const {
+    goal_features(at(frame), board, out);
+  }
 
 private:
   double fps_ = 60.0;
   std::vector<FretSet> sets_;
 };
-
-inline void GoalTrack::frame_features(std::size_t frame, const Fretboard& board, float* out) const {
-  goal_features(at(frame), board, out);
-}
 
 } // namespace frethand

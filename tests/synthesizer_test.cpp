@@ -98,3 +98,45 @@ TEST_CASE("one hour of continuous synthesis: no NaN, no limit violation, no drif
   CHECK(violations == 0);
   CHECK(std::abs(first.f1() - last.f1()) <= 0.02);
 }
+
+TEST_CASE("the synthesizer feeds the network the goal features the models were trained on") {
+  // Training reads the goal features of `frethand play` CSVs (GoalTrack over the planner's
+  // fingering); streaming must build the same ones from scheduled notes, frame by frame.
+  repertoire::RepertoireOptions opt;
+  opt.seed = 5;
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  for (const char* name : {"baseline.fhm", "notes_only.fhm"}) {
+    const Model model = load(name);
+    const Architecture& a = model.architecture();
+    int takes = 0;
+    for (const repertoire::TakeSpec& take : repertoire::build_repertoire(opt)) {
+      if (take.split != repertoire::Split::test || ++takes > 6) continue;
+      const Fingering plan = plan_fingering(take.score);
+      const GoalTrack track(take.score, 60.0, 0.0, &plan);
+      SynthesizerOptions so;
+      so.ik = false;
+      Synthesizer synth(model, board, hand, so);
+      REQUIRE(synth.schedule(take.score) == 0);
+      synth.start(initial_pose(take.score, board, hand));
+      const auto frames = static_cast<std::size_t>(take.score.end_time() * 60.0) + 90;
+      std::vector<float> expected(static_cast<std::size_t>(a.goal_features));
+      double worst = 0;
+      for (std::size_t k = 0; k < frames; ++k) {
+        synth.step();
+        for (int j = 0; j < a.n_goal_frames; ++j) {
+          track.frame_features(k + static_cast<std::size_t>(j), board, expected.data(),
+                               a.goal_encoding);
+          for (int i = 0; i < a.goal_features; ++i)
+            worst = std::max(
+                worst,
+                static_cast<double>(std::abs(
+                    expected[static_cast<std::size_t>(i)] -
+                    synth.goal_inputs()[static_cast<std::size_t>(j * a.goal_features + i)])));
+        }
+      }
+      INFO(std::string(name) << " " << take.name);
+      CHECK(worst < 1e-6);
+    }
+  }
+}

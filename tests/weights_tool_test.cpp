@@ -11,6 +11,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -39,6 +42,9 @@ struct Twins {
   std::vector<float> poses = tensor(file, "poses"), tips = tensor(file, "tips");
   std::vector<float> goal_frets = tensor(file, "goal_frets");
   std::vector<float> goal_features = tensor(file, "goal_features");
+  std::vector<float> goal_fingers = tensor(file, "goal_fingers");
+  std::vector<float> hand_position = tensor(file, "hand_position");
+  std::vector<float> finger_goal_features = tensor(file, "finger_goal_features");
   std::vector<float> contacts = tensor(file, "contacts"), accuracy = tensor(file, "accuracy");
   std::size_t count() const { return poses.size() / kPoseSize; }
   Pose pose(std::size_t i) const {
@@ -50,6 +56,13 @@ struct Twins {
     FretSet g;
     for (int s = 0; s < kGoalStrings; ++s) g.fret[s] = static_cast<int>(goal_frets[i * 6 + s]);
     return g;
+  }
+  GoalFingers fingers(std::size_t i) const {
+    GoalFingers who;
+    for (int s = 0; s < kGoalStrings; ++s)
+      who.finger[s] = static_cast<int>(goal_fingers[i * 6 + s]);
+    who.position = static_cast<int>(hand_position[i]);
+    return who;
   }
 };
 
@@ -84,6 +97,24 @@ TEST_CASE("weights_tool: goal features twin matches Fretboard::goal_point") {
                         std::abs(p.z - t.goal_features[i * 12 + 2 * (s - 1) + 1])});
     }
   }
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("weights_tool: finger goal features twin matches finger_goal_features") {
+  const Twins t;
+  const Fretboard board;
+  double worst = 0;
+  int pressing = 0;
+  for (std::size_t i = 0; i < t.count(); ++i) {
+    float f[kFingerGoalFeaturesPerFrame];
+    finger_goal_features(t.goals(i), t.fingers(i), board, f);
+    for (int k = 0; k < kFingerGoalFeaturesPerFrame; ++k)
+      worst = std::max(worst, static_cast<double>(std::abs(
+                                  f[k] - t.finger_goal_features[i * kFingerGoalFeaturesPerFrame +
+                                                                static_cast<std::size_t>(k)])));
+    for (int finger = 0; finger < 4; ++finger) pressing += f[3 * finger] > 0;
+  }
+  CHECK(pressing > 200); // teacher frames with planned fingers and random ones
   CHECK(worst < 1e-6);
 }
 

@@ -37,13 +37,14 @@ def _play(cli, tab_path, csv_path, tempo):
 
 
 def read_play_csv(path):
-    """`frethand play` CSV -> dict of arrays (columns: time, 31 pose, 4x3 tips, 6 goal, 6
-    contact frets)."""
+    """`frethand play` CSV -> dict of arrays (columns: time, 31 pose, 4x3 tips, 6 goal frets,
+    6 contact frets, 6 goal fingers, hand position; src/io/export.hpp)."""
     a = np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.float64, ndmin=2)
-    if a.shape[1] != 1 + 31 + 12 + 12:
-        raise ValueError(f"{path}: expected 56 columns, got {a.shape[1]}")
+    if a.shape[1] != 1 + 31 + 12 + 6 + 6 + 6 + 1:
+        raise ValueError(f"{path}: expected 63 columns, got {a.shape[1]}")
     return {"poses": a[:, 1:32], "tips": a[:, 32:44].reshape(-1, 4, 3),
-            "goal_frets": a[:, 44:50].astype(np.int64), "contacts": a[:, 50:56].astype(np.int64)}
+            "goal_frets": a[:, 44:50].astype(np.int64), "contacts": a[:, 50:56].astype(np.int64),
+            "goal_fingers": a[:, 56:62].astype(np.int64), "hand_position": a[:, 62].astype(np.int64)}
 
 
 def generate(out_dir, seed, counts, cli=DEFAULT_CLI, workers=2):
@@ -97,7 +98,21 @@ class Take:
         self.tips = arrays["tips"]
         self.goal_frets = arrays["goal_frets"]
         self.contacts = arrays["contacts"]
-        self.goals = (board or kinematics.Fretboard()).goal_features(self.goal_frets)
+        self.board = board or kinematics.Fretboard()
+        self.goals = self.board.goal_features(self.goal_frets)  # string encoding (L5, metric)
+        # Who the planner gives each goal (data written before the finger encoding has none).
+        self.goal_fingers = arrays.get("goal_fingers")
+        self.hand_position = arrays.get("hand_position")
+
+    def goal_inputs(self, encoding):
+        """[T, goal_features] network goal inputs of the encoding (network.STRINGS/FINGERS)."""
+        if encoding == 0:
+            return self.goals
+        if self.goal_fingers is None:
+            raise ValueError(f"take {self.name}: no goal fingers (data from before the finger "
+                             "goal encoding; delete the data folder to regenerate it)")
+        return self.board.finger_goal_features(self.goal_frets, self.goal_fingers,
+                                               self.hand_position)
 
     def __len__(self):
         return len(self.poses)
@@ -108,7 +123,9 @@ def _load_take_dir(path):
     arrays = {"poses": np.load(os.path.join(path, "poses.npy")).astype(np.float64),
               "tips": np.load(os.path.join(path, "fingertips.npy")).astype(np.float64),
               "goal_frets": np.load(os.path.join(path, "goal_frets.npy")).astype(np.int64),
-              "contacts": np.load(os.path.join(path, "labels.npy")).astype(np.int64)}
+              "contacts": np.load(os.path.join(path, "labels.npy")).astype(np.int64),
+              "goal_fingers": np.load(os.path.join(path, "goal_fingers.npy")).astype(np.int64),
+              "hand_position": np.load(os.path.join(path, "hand_position.npy")).astype(np.int64)}
     return arrays, np.load(os.path.join(path, "goals.npy"))
 
 

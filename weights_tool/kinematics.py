@@ -116,6 +116,27 @@ class Fretboard:
             out[..., 2 * s + 1] = np.where(on, z, 0.0)
         return out
 
+    def finger_goal_features(self, goal_frets, goal_fingers, hand_position):
+        """[T, 6] goal frets, [T, 6] planner fingers (0 none), [T] hand position ->
+        [T, 13]: per finger index..little (pressing, x, z) of its goal (the highest-numbered
+        string where it holds several), then z of the hand position's fret (goals.hpp)."""
+        g = np.asarray(goal_frets, dtype=np.int64)
+        who = np.asarray(goal_fingers, dtype=np.int64)
+        xz = self.goal_features(g).reshape(g.shape[:-1] + (N_STRINGS, 2))
+        out = np.zeros(g.shape[:-1] + (13,), dtype=np.float64)
+        for s in range(N_STRINGS):  # later strings overwrite: the highest-numbered one wins
+            for f in range(1, 5):
+                on = (g[..., s] > 0) & (who[..., s] == f)
+                slot = out[..., 3 * (f - 1):3 * f]
+                slot[on] = np.stack([np.ones(int(on.sum())), xz[..., s, 0][on],
+                                     xz[..., s, 1][on]], -1)
+        pos = np.asarray(hand_position, dtype=np.int64)
+        front = self.fret_position(np.maximum(pos, 1))
+        back = self.fret_position(np.maximum(pos - 1, 0))
+        out[..., 12] = np.where(pos > 0, front - self.goal_fraction_behind_fret * (front - back),
+                                0.0)
+        return out
+
     def fret_zone(self, z):
         z = np.asarray(z, dtype=np.float64)
         inside = (z > 0.0) & (z <= self.fret_position(self.fret_count))

@@ -14,7 +14,7 @@ VERSION = 1
 HEADER_SIZE = 64
 ENTRY_SIZE = 96
 NAME_BYTES = 48
-ARCH_COUNT = 22
+ARCH_COUNT = 23  # 22 in files written before the goal encoding (field 22) existed
 FP32, FP16, BF16 = 0, 1, 2
 _ELEM = {FP32: 4, FP16: 2, BF16: 2}
 _NAME_CHARS = set("abcdefghijklmnopqrstuvwxyz0123456789_.")
@@ -50,7 +50,7 @@ def encode(tensors, arch_fields=None, dtypes=None):
     """Bytes of a model file.
 
     tensors: ordered mapping name -> array-like (any shape of rank 1..4).
-    arch_fields: the 22 architecture integers (weights_tool.network.Arch.fields()) or None
+    arch_fields: the 23 architecture integers (weights_tool.network.Arch.fields()) or None
     for a tensor container (fixtures). dtypes: optional mapping name -> FP32/FP16/BF16.
     """
     dtypes = dtypes or {}

@@ -16,12 +16,13 @@ BASELINE, NOTES_ONLY = 0, 1
 GRU, LSTM = 0, 1
 RELU, ELU, TANH, SIGMOID = 0, 1, 2, 3
 
-# Order of the 22 architecture fields in the model file (docs/model_format.md §3).
+# Order of the 23 architecture fields in the model file (docs/model_format.md §3).
+STRINGS, FINGERS = 0, 1  # goal encodings (include/frethand/goals.hpp)
 ARCH_FIELDS = (
     "variant", "cell", "activation", "n_goal_frames", "n_motion_frames", "goal_features",
     "tip_features", "wrist_features", "finger_features", "output_size", "goal_width1",
     "goal_width2", "tip_width1", "tip_width2", "rnn_layers", "wrist_hidden", "wrist_width",
-    "finger_hidden", "finger_width", "rdb_blocks", "rdb_layers", "rdb_growth",
+    "finger_hidden", "finger_width", "rdb_blocks", "rdb_layers", "rdb_growth", "goal_encoding",
 )
 
 
@@ -52,9 +53,13 @@ class Arch:
     rdb_blocks: int = 2
     rdb_layers: int = 3
     rdb_growth: int = 16
+    goal_encoding: int = STRINGS  # FINGERS: 13 goal features per frame (goals.hpp)
 
     def normalised(self):
-        """Notes Only carries no pose branches: their fields are 0 in the file."""
+        """Notes Only carries no pose branches: their fields are 0 in the file. The finger goal
+        encoding has 13 goal features per frame (goals.hpp)."""
+        if self.goal_encoding == FINGERS:
+            self.goal_features = 13
         if self.variant == NOTES_ONLY:
             for name in ("n_motion_frames", "tip_features", "wrist_features", "finger_features",
                          "tip_width1", "tip_width2", "rnn_layers", "wrist_hidden", "wrist_width",

@@ -4,7 +4,9 @@
 
 Config keys (see weights_tool/configs/*.json): arch (network.Arch fields), data {dir, generate
 {seed, counts}, cli}, out, epochs, batch, lr, weight_decay, grad_clip, dropout_encoder,
-dropout_rnn, eps_start, eps_decay (per epoch), eps_floor, loss_weights (L1..L5), max_steps
+dropout_rnn, eps_start, eps_decay (per epoch), eps_floor, loss_weights (L1..L5, optionally L6,
+the contact loss below), contact_margin (m, default 0.001), ema (decay of an exponential moving
+average of the weights that validation, the checkpoints and the export use; default none), max_steps
 (optional cap, smoke runs), max_train_seconds (stop after the epoch that passes it),
 val_max_frames / eval_max_frames (first frames of each take scored per epoch / at the end),
 val_max_takes (validation takes scored per epoch), takes_per_epoch, lanes, init_from (a
@@ -21,6 +23,7 @@ ones. Validation is fully autoregressive: frame by frame, every take from its fi
 history = previous clamped outputs, F1 of metrics.hpp via kinematics.py.
 """
 
+import copy
 import csv
 import json
 import math
@@ -49,7 +52,7 @@ def _stats(x, floor):
 
 def set_normalisation(net, takes):
     n = net.norm
-    n.goal_mean, n.goal_std = _stats([t.goals for t in takes], 1e-3)
+    n.goal_mean, n.goal_std = _stats([t.goal_inputs(net.arch.goal_encoding) for t in takes], 1e-3)
     if net.arch.variant == netmod.BASELINE:
         n.tip_mean, n.tip_std = _stats([t.tips.reshape(len(t), -1) for t in takes], 1e-3)
         n.wrist_mean, n.wrist_std = _stats([t.poses[:, 0:6] for t in takes], 1e-3)
@@ -64,11 +67,15 @@ class TakeTensors:
     goals get N_g zero frames after the end; history arrays get N_m copies of frame 0 before
     the start (the paper's inference start: an initial pose repeated N_m frames)."""
 
-    def __init__(self, take, n_goal, n_motion):
+    def __init__(self, take, n_goal, n_motion, encoding=netmod.STRINGS):
         f = lambda a: torch.tensor(a, dtype=torch.float32)
         self.n = len(take)
         self.n_motion = n_motion
-        self.goals = torch.cat([f(take.goals), torch.zeros(n_goal, take.goals.shape[1])])
+        goals = take.goal_inputs(encoding)
+        after = np.zeros((n_goal, goals.shape[1]))  # no goals after the take
+        if encoding == netmod.FINGERS:
+            after[:, 12] = goals[-1, 12]  # ... and the hand where it was (goals.hpp GoalTrack)
+        self.goals = torch.cat([f(goals), f(after)])
         self.poses = f(take.poses)
         self.tips = f(take.tips.reshape(self.n, 12))
         self.goal_xz = f(take.goals.reshape(self.n, 6, 2))
@@ -107,7 +114,29 @@ def goal_loss(tips, goal_xz, goal_on):
     return (nearest * on).sum() / on.sum().clamp(min=1.0)
 
 
-def losses(pred, truth, truth_tips, goal_xz, goal_on):
+# Height of the metric's contact threshold for the pad bottom (metrics.hpp): the unpressed
+# string's top plus 2 mm.
+CONTACT_PAD_BOTTOM = kin.Fretboard.string_height + 0.002
+
+
+def contact_loss(tips, truth_tips, margin):
+    """L6 (ours, not the paper's): the note metric only asks on which side of the contact
+    threshold each fingertip's pad is. Where the teacher's pad is at least `margin` below it
+    (pressing) or above it (free), the prediction pays, linearly, for every metre it lies on the
+    wrong side of that margin; fingers crossing the threshold in the teacher pay nothing. The
+    MSE losses alone leave the fingertips a few mm off, which is enough to hover over a string
+    (weights_tool/README.md)."""
+    r = kin.Skeleton().pad_radius
+    pred = tips[..., 1] - r
+    truth = truth_tips.reshape(-1, 4, 3)[..., 1] - r
+    pressing = (truth <= CONTACT_PAD_BOTTOM - margin).float()
+    free = (truth >= CONTACT_PAD_BOTTOM + margin).float()
+    relu = torch.nn.functional.relu
+    return (pressing * relu(pred - (CONTACT_PAD_BOTTOM - margin)) +
+            free * relu((CONTACT_PAD_BOTTOM + margin) - pred)).mean()
+
+
+def losses(pred, truth, truth_tips, goal_xz, goal_on, margin=0.001):
     tips = kin.fingertips(pred)
     mse = torch.nn.functional.mse_loss
     return torch.stack([
@@ -116,6 +145,7 @@ def losses(pred, truth, truth_tips, goal_xz, goal_on):
         mse(pred[:, POSITION], truth[:, POSITION]),    # L3 wrist position
         mse(tips.reshape(-1, 12), truth_tips),         # L4 IK loss
         goal_loss(tips, goal_xz, goal_on),             # L5 goal loss
+        contact_loss(tips, truth_tips, margin),        # L6 contact side (ours)
     ])
 
 
@@ -189,7 +219,7 @@ def plot(rows, path):
     import matplotlib.pyplot as plt
     ep = [r["epoch"] for r in rows]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for key in ("loss", "L1", "L2", "L3", "L4", "L5"):
+    for key in ("loss", "L1", "L2", "L3", "L4", "L5", "L6"):
         ax1.semilogy(ep, [max(r[key], 1e-12) for r in rows], label=key)
     ax1.set_xlabel("epoch")
     ax1.set_title("training loss (weighted terms, epoch mean)")
@@ -246,10 +276,17 @@ def train(config_path, out=None, data_dir=None, cli=None):
         # Continue an earlier run (its weights; fresh optimiser moments, this config's eps).
         net.load_state_dict(torch.load(os.path.abspath(cfg["init_from"]))["state_dict"])
     n_motion = max(a.n_motion_frames, 1)
-    tt = {s: [TakeTensors(t, a.n_goal_frames, n_motion) for t in v] for s, v in takes.items()}
+    tt = {s: [TakeTensors(t, a.n_goal_frames, n_motion, a.goal_encoding) for t in v]
+          for s, v in takes.items()}
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.get("lr", 1e-4),
                             weight_decay=cfg.get("weight_decay", 1e-3))
-    weights = torch.tensor(cfg.get("loss_weights", [1, 1, 1, 1, 1]), dtype=torch.float32)
+    weights = list(cfg.get("loss_weights", [1, 1, 1, 1, 1]))
+    weights = torch.tensor(weights + [0.0] * (6 - len(weights)), dtype=torch.float32)
+    margin = cfg.get("contact_margin", 0.001)
+    # Validation, checkpoints and export use the moving average of the weights when `ema` is
+    # set: single-step weights swing the fingertips across the contact threshold from one
+    # epoch to the next (per-epoch validation F1 0.08..0.71 in a pilot).
+    ema = copy.deepcopy(net) if cfg.get("ema") else net
     baseline = a.variant == netmod.BASELINE
     best_f1, rows, step = -1.0, [], 0
     max_steps = cfg.get("max_steps")
@@ -279,7 +316,7 @@ def train(config_path, out=None, data_dir=None, cli=None):
                 pending = list(range(len(train_takes)))
                 rng.shuffle(pending)
             order.append(pending.pop())
-        sums, n_batches = torch.zeros(5), 0
+        sums, n_batches = torch.zeros(6), 0
         for parts in lane_batches(train_takes, order, cfg.get("batch", 512), cfg.get("lanes", 8)):
             gt = not baseline or rng.random() < eps  # one draw per batch (§5.4)
             cols = [[] for _ in range(8)]
@@ -292,12 +329,16 @@ def train(config_path, out=None, data_dir=None, cli=None):
             g, tips, wrist, fingers, poses, true_tips, goal_xz, goal_on = (torch.cat(c)
                                                                           for c in cols)
             pred = net(g, tips, wrist, fingers) if baseline else net(g)
-            terms = losses(pred, poses, true_tips, goal_xz, goal_on)
+            terms = losses(pred, poses, true_tips, goal_xz, goal_on, margin)
             loss = (weights * terms).sum()
             opt.zero_grad(set_to_none=True)
             loss.backward()
             torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.get("grad_clip", 10.0))
             opt.step()
+            if ema is not net:
+                with torch.no_grad():
+                    for pe, p in zip(ema.parameters(), net.parameters()):
+                        pe.mul_(cfg["ema"]).add_(p, alpha=1.0 - cfg["ema"])
             if baseline:
                 # Clamp only after the loss (§5.4); the clamped outputs feed later history.
                 with torch.no_grad():
@@ -313,7 +354,7 @@ def train(config_path, out=None, data_dir=None, cli=None):
             if max_steps and step >= max_steps:
                 break
         t_train = time.time() - t0
-        acc, _ = autoregressive(net, val_takes, val_frames)
+        acc, _ = autoregressive(ema, val_takes, val_frames)
         mean = (sums / max(n_batches, 1)).tolist()
         row = {"epoch": epoch, "eps": eps, "loss": sum(mean), "steps": step,
                **{f"L{i + 1}": v for i, v in enumerate(mean)},
@@ -323,9 +364,9 @@ def train(config_path, out=None, data_dir=None, cli=None):
         rows.append(row)
         if acc.f1() > best_f1:
             best_f1 = acc.f1()
-            torch.save({"arch": asdict(a), "state_dict": net.state_dict(), "epoch": epoch,
+            torch.save({"arch": asdict(a), "state_dict": ema.state_dict(), "epoch": epoch,
                         "val_f1": best_f1}, os.path.join(out, "best.pt"))
-        torch.save({"arch": asdict(a), "state_dict": net.state_dict(), "epoch": epoch},
+        torch.save({"arch": asdict(a), "state_dict": ema.state_dict(), "epoch": epoch},
                    os.path.join(out, "last.pt"))
         with open(os.path.join(out, "curves.csv"), "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -380,6 +421,8 @@ def infer_arch(sd):
 
     a = netmod.Arch()
     a.goal_features = shape("norm.goal_mean")[0]
+    # 13 features per frame only exist in the finger encoding (goals.hpp)
+    a.goal_encoding = netmod.FINGERS if a.goal_features == 13 else netmod.STRINGS
     a.goal_width1, n_in = shape("goal.0.weight")
     a.n_goal_frames = n_in // a.goal_features
     a.goal_width2 = shape("goal.1.weight")[0]

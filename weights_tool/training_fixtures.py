@@ -1,7 +1,8 @@
 """Fixtures that keep the Python twins equal to the C++ library (tests/weights_tool_test.cpp):
 
 * tests/fixtures/weights_tool/twins.fhm: poses, their fingertips from the torch FK twin
-  (float64), goal frets and goal features, contacts and the F1 of the Python metric twin;
+  (float64), goal frets, planner fingers and hand positions and the goal features of both
+  encodings, contacts and the F1 of the Python metric twin;
 * tests/fixtures/weights_tool/roundtrip_<model>.fhm: recorded inputs of the shipped models
   (weights_tool/models/*.fhm) from an autoregressive run on a test take, and PyTorch's outputs.
 
@@ -42,18 +43,21 @@ def twin_poses(rng, cli):
     os.rmdir(tmp)
     teacher = arrays["poses"][::6]
     goals = arrays["goal_frets"][::6]
+    fingers = np.concatenate([arrays["goal_fingers"][::6]] * 2 +
+                             [rng.integers(0, 5, (200, 6))])
+    position = np.concatenate([arrays["hand_position"][::6]] * 2 + [rng.integers(0, 20, 200)])
     noisy = teacher + rng.normal(0.0, 0.03, teacher.shape)
     lower, upper = (x.numpy() for x in kin.cpp_table2_limits())
     random = rng.uniform(lower, upper, (200, 31))
     poses = np.concatenate([teacher, noisy, random])
     goal_frets = np.concatenate([goals, goals, rng.integers(0, 13, (200, 6)) *
                                  (rng.random((200, 6)) < 0.3)])
-    return poses.astype(np.float32).astype(np.float64), goal_frets
+    return poses.astype(np.float32).astype(np.float64), goal_frets, fingers, position
 
 
 def twins(cli):
     rng = np.random.default_rng(6)
-    poses, goal_frets = twin_poses(rng, cli)
+    poses, goal_frets, fingers, position = twin_poses(rng, cli)
     tips = kin.fingertips(torch.tensor(poses)).numpy()
     contacts = kin.detect_contacts(tips)
     acc = kin.NoteAccuracy()
@@ -61,6 +65,8 @@ def twins(cli):
     tensors = {
         "poses": poses, "tips": tips, "goal_frets": goal_frets.astype(np.float32),
         "goal_features": kin.Fretboard().goal_features(goal_frets),
+        "goal_fingers": fingers.astype(np.float32), "hand_position": position.astype(np.float32),
+        "finger_goal_features": kin.Fretboard().finger_goal_features(goal_frets, fingers, position),
         "contacts": contacts.astype(np.float32),
         "accuracy": np.array([acc.precision(), acc.recall(), acc.f1(), acc.micro_f1()]),
     }
@@ -83,7 +89,7 @@ def roundtrip(model_name, data_dir, frames=24):
     net = network_from_file(path)
     a = net.arch
     take = datamod.load(data_dir, ("test",))["test"][0]
-    tt = trainmod.TakeTensors(take, a.n_goal_frames, max(a.n_motion_frames, 1))
+    tt = trainmod.TakeTensors(take, a.n_goal_frames, max(a.n_motion_frames, 1), a.goal_encoding)
     _, (poses,) = trainmod.autoregressive(net, [tt], max_frames=400)
     # The history the run produced, as the network saw it, at `frames` evenly spaced frames.
     hist = tt.gt_hist.clone()

@@ -72,8 +72,9 @@ struct FingeredEvent {
 
 struct Fingering {
   std::vector<FingeredEvent> events;
-  std::vector<int> finger_of_note; // per Score note; -1 where the note is not a fretting goal
-  std::vector<int> unplayable;     // Score note indices left without a finger (see make_feasible)
+  std::vector<int> finger_of_note;   // per Score note; -1 where the note is not a fretting goal
+  std::vector<int> position_of_note; // per Score note: its event's hand position; 0 as above
+  std::vector<int> unplayable;       // Score note indices left without a finger (see make_feasible)
   double total_cost = 0;
 };
 
@@ -245,12 +246,15 @@ inline Fingering assemble(const Score& score, std::vector<FingeredEvent> events,
                           const std::vector<int>& choice) {
   Fingering out;
   out.finger_of_note.assign(score.notes.size(), -1);
+  out.position_of_note.assign(score.notes.size(), 0);
   for (std::size_t e = 0; e < events.size(); ++e) {
     const FingeringCandidate& cand = cands[e][choice[e]];
     events[e].position = cand.position;
     events[e].finger.assign(cand.finger.begin(), cand.finger.begin() + events[e].notes.size());
-    for (std::size_t i = 0; i < events[e].notes.size(); ++i)
+    for (std::size_t i = 0; i < events[e].notes.size(); ++i) {
       out.finger_of_note[events[e].notes[i].note] = events[e].finger[i];
+      out.position_of_note[events[e].notes[i].note] = cand.position;
+    }
     out.unplayable.insert(out.unplayable.end(), events[e].unplayable.begin(),
                           events[e].unplayable.end());
   }

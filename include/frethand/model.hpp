@@ -11,6 +11,7 @@
 // Real-time use: Model is immutable after load and can be shared between threads; each thread
 // or group of hands owns a Workspace sized at creation. forward() neither allocates, locks nor
 // throws.
+#include "frethand/goals.hpp"
 #include "frethand/model_file.hpp"
 #include "frethand/nn/gru.hpp"
 #include "frethand/nn/lstm.hpp"
@@ -24,11 +25,13 @@ namespace frethand {
 struct Architecture {
   enum class Variant : std::uint32_t { baseline = 0, notes_only = 1 };
   enum class Cell : std::uint32_t { gru = 0, lstm = 1 };
-  static constexpr std::size_t field_count = 22;
+  // Field 22, goal_encoding, came later: files with 22 fields have the paper's string encoding.
+  static constexpr std::size_t field_count = 23, paper_field_count = 22;
 
   Variant variant = Variant::baseline;
   Cell cell = Cell::gru;
   nn::Activation activation = nn::Activation::relu;
+  GoalEncoding goal_encoding = GoalEncoding::strings;
   int n_goal_frames = 0, n_motion_frames = 0, goal_features = 0, tip_features = 0,
       wrist_features = 0, finger_features = 0, output_size = 0, goal_width1 = 0, goal_width2 = 0,
       tip_width1 = 0, tip_width2 = 0, rnn_layers = 0, wrist_hidden = 0, wrist_width = 0,
@@ -43,8 +46,8 @@ struct Architecture {
   static nn::Result<Architecture> parse(const std::vector<std::uint32_t>& f) {
     using nn::Errc;
     auto fail = [](const std::string& m) { return nn::Error{Errc::bad_architecture, m}; };
-    if (f.size() != field_count)
-      return fail("network files have 22 architecture fields, this one has " +
+    if (f.size() != field_count && f.size() != paper_field_count)
+      return fail("network files have 22 or 23 architecture fields, this one has " +
                   std::to_string(f.size()));
     if (f[0] > 1) return fail("variant " + std::to_string(f[0]) + " (0 Baseline, 1 Notes Only)");
     if (f[1] > 1) return fail("cell " + std::to_string(f[1]) + " (0 GRU, 1 LSTM)");
@@ -112,7 +115,16 @@ struct Architecture {
                     (base ? "" : " for Notes Only"));
       *ints[i] = static_cast<int>(v);
     }
-    if (a.goal_features % 2) return fail("goal_features must be even (x, z per string)");
+    if (f.size() == field_count) {
+      if (f[22] > 1)
+        return fail("goal_encoding " + std::to_string(f[22]) + " (0 strings, 1 fingers)");
+      a.goal_encoding = static_cast<GoalEncoding>(f[22]);
+    }
+    if (a.goal_encoding == GoalEncoding::strings && a.goal_features % 2)
+      return fail("goal_features must be even (x, z per string)");
+    if (a.goal_encoding == GoalEncoding::fingers && a.goal_features != kFingerGoalFeaturesPerFrame)
+      return fail("goal_features = " + std::to_string(a.goal_features) +
+                  ", the finger goal encoding has 13");
     return a;
   }
 };

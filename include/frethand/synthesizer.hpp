@@ -52,9 +52,10 @@ public:
     const Architecture& a = model.architecture();
     ng_ = a.n_goal_frames;
     nm_ = a.n_motion_frames;
-    goals_.assign(static_cast<std::size_t>(ng_) * kGoalFeaturesPerFrame, 0.0f);
+    goals_.assign(static_cast<std::size_t>(ng_) * static_cast<std::size_t>(a.goal_features), 0.0f);
     lookahead_.assign(static_cast<std::size_t>(std::max(ng_, opt_.refine.blend_frames + 1)),
                       FretSet{});
+    lookahead_fingers_.assign(lookahead_.size(), GoalFingers{});
     wrist_.assign(static_cast<std::size_t>(std::max(nm_, 1)) * 6, 0.0f);
     fingers_.assign(static_cast<std::size_t>(std::max(nm_, 1)) * 25, 0.0f);
     notes_.reserve(opt_.note_capacity);
@@ -64,14 +65,18 @@ public:
   const JointLimits& limits() const { return limits_; }
   double fps() const { return opt_.fps; }
   std::size_t frame_index() const { return frame_; }
+  // The goal input of the latest step: [N_g, goal_features] (goals.hpp encodings).
+  const std::vector<float>& goal_inputs() const { return goals_; }
 
-  // Schedules a note (absolute times in seconds). False when the note buffer is full or the
-  // note is not finite; notes that are over are dropped as time goes on.
-  bool schedule(const Note& n) {
+  // Schedules a note (absolute times in seconds) that the fingering planner (fingering.hpp) gave
+  // `finger` (1..4; 0 thumb, played by the index; -1 none) and hand `position` (0 = unknown).
+  // False when the note buffer is full or the note is not finite; notes that are over are
+  // dropped as time goes on.
+  bool schedule(const Note& n, int finger, int position) {
     if (!(std::isfinite(n.onset) && std::isfinite(n.duration)) || n.duration <= 0) return false;
     if (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings) return true; // no goal
     if (notes_.size() >= opt_.note_capacity) return false;
-    ScheduledNote s{n.onset, n.onset + n.duration, n.string, n.fret};
+    ScheduledNote s{n.onset, n.onset + n.duration, n.string, n.fret, finger, position};
     // Kept sorted by onset; live notes arrive in order, so this is an append.
     auto at = std::upper_bound(
         notes_.begin(), notes_.end(), s,
@@ -79,10 +84,27 @@ public:
     notes_.insert(at, s);
     return true;
   }
-  // Every note of a score; returns how many could not be scheduled.
+  // A live note without a plan: the file's finger if it has one, else the finger over its fret
+  // in one-finger-per-fret placement, moving the hand (as little as possible) when the fret is out
+  // of its reach. For whole pieces schedule(score) plans the fingering properly.
+  bool schedule(const Note& n) {
+    if (n.is_fretting_goal()) {
+      const int annotated = n.finger ? std::max(1, *n.finger) : 0;
+      if (live_position_ == 0) live_position_ = std::max(1, n.fret - std::max(annotated - 1, 0));
+      if (n.fret < live_position_) live_position_ = n.fret;
+      if (n.fret > live_position_ + 3) live_position_ = n.fret - 3;
+      const int natural = n.fret - live_position_ + 1;
+      return schedule(n, annotated ? annotated : natural, live_position_);
+    }
+    return schedule(n, -1, 0);
+  }
+  // Every note of a score, fingered by the planner over the whole piece (as the procedural
+  // performer and the training takes are); returns how many could not be scheduled.
   std::size_t schedule(const Score& score) {
+    const Fingering plan = plan_fingering(score);
     std::size_t rejected = 0;
-    for (const Note& n : score.notes) rejected += !schedule(n);
+    for (std::size_t i = 0; i < score.notes.size(); ++i)
+      rejected += !schedule(score.notes[i], plan.finger_of_note[i], plan.position_of_note[i]);
     return rejected;
   }
 
@@ -90,6 +112,7 @@ public:
   // repeated N_m frames).
   void start(const Pose& initial) {
     frame_ = 0;
+    position_ = 0;
     Pose p = initial;
     clamp_pose(p, limits_);
     for (int k = 0; k < nm_; ++k) write_history(k, p);
@@ -103,8 +126,8 @@ public:
   // The next frame. Never allocates, locks or throws.
   const SynthFrame& step() {
     const double t = static_cast<double>(frame_) / opt_.fps;
-    drop_finished(t);
-    fill_lookahead(t);
+    drop_finished();
+    fill_lookahead();
 
     Inputs in;
     in.goals = goals_.data();
@@ -145,7 +168,7 @@ public:
 private:
   struct ScheduledNote {
     double onset, end;
-    int string, fret;
+    int string, fret, finger, position;
   };
 
   // The model file's clamp limits, within hand.hpp's (the kinematics assume those; a file's
@@ -160,28 +183,50 @@ private:
     return l;
   }
 
-  void drop_finished(double t) {
-    // Notes are sorted by onset; drop the leading run that is over (bounded by the buffer).
+  void drop_finished() {
+    // Notes are sorted by onset; the hand position is that of the latest one begun (goals.hpp).
+    for (const ScheduledNote& n : notes_) {
+      if (first_frame_at(n.onset, opt_.fps) > frame_) break;
+      if (n.position > 0) position_ = n.position;
+    }
+    // Drop the leading run that is over (bounded by the buffer).
     std::size_t n = 0;
-    while (n < notes_.size() && notes_[n].end <= t && notes_[n].onset <= t) ++n;
+    while (n < notes_.size() && first_frame_at(notes_[n].onset, opt_.fps) <= frame_ &&
+           !frame_before(frame_, opt_.fps, notes_[n].end))
+      ++n;
     if (n) notes_.erase(notes_.begin(), notes_.begin() + static_cast<std::ptrdiff_t>(n));
   }
 
   // Goal sets of frames t .. t + max(N_g, blend) - 1 and the network's goal features.
-  void fill_lookahead(double t) {
+  void fill_lookahead() {
     const std::size_t frames = lookahead_.size();
-    const double horizon = t + static_cast<double>(frames) / opt_.fps;
-    for (FretSet& g : lookahead_) g = FretSet{};
+    // Before the first note: the first note's hand position (goals.hpp).
+    int upcoming = position_;
+    for (std::size_t i = 0; upcoming == 0 && i < notes_.size(); ++i) upcoming = notes_[i].position;
+    for (std::size_t k = 0; k < frames; ++k) {
+      lookahead_[k] = FretSet{};
+      lookahead_fingers_[k] = GoalFingers{};
+      lookahead_fingers_[k].position = upcoming;
+    }
     for (const ScheduledNote& n : notes_) {
-      if (n.onset >= horizon) break;
-      for (std::size_t k = 0; k < frames; ++k) {
-        const double tk = t + static_cast<double>(k) / opt_.fps;
-        if (n.onset <= tk && tk < n.end) lookahead_[k].add(n.string, n.fret);
+      const std::size_t first = first_frame_at(n.onset, opt_.fps);
+      if (first >= frame_ + frames) break;
+      for (std::size_t k = first > frame_ ? first - frame_ : 0; k < frames; ++k) {
+        if (n.position > 0) lookahead_fingers_[k].position = n.position;
+        if (frame_before(frame_ + k, opt_.fps, n.end))
+          add_fingered_goal(lookahead_[k], lookahead_fingers_[k], n.string, n.fret, n.finger);
       }
     }
-    for (int k = 0; k < ng_; ++k)
-      goal_features(lookahead_[static_cast<std::size_t>(k)], board_,
-                    goals_.data() + static_cast<std::size_t>(k) * kGoalFeaturesPerFrame);
+    // The model's goal_features per frame (the encoding's count for the shipped models; other
+    // widths, for layer tests, get the encoding's first values or zeros after them).
+    const auto width = static_cast<std::size_t>(model_->architecture().goal_features);
+    std::array<float, kMaxGoalFeaturesPerFrame> frame{};
+    for (int k = 0; k < ng_; ++k) {
+      encode_goals(model_->architecture().goal_encoding, lookahead_[static_cast<std::size_t>(k)],
+                   lookahead_fingers_[static_cast<std::size_t>(k)], board_, frame.data());
+      float* out = goals_.data() + static_cast<std::size_t>(k) * width;
+      for (std::size_t i = 0; i < width; ++i) out[i] = i < frame.size() ? frame[i] : 0.0f;
+    }
   }
 
   void write_history(int k, const Pose& p) {
@@ -209,6 +254,9 @@ private:
   std::vector<ScheduledNote> notes_;
   std::vector<float> goals_, wrist_, fingers_;
   std::vector<FretSet> lookahead_;
+  std::vector<GoalFingers> lookahead_fingers_;
+  int position_ = 0;      // hand position of the latest note begun (fill_lookahead)
+  int live_position_ = 0; // schedule(note) without a plan: the hand position it assumes
   Pose previous_ = rest_pose();
   SynthFrame frame_out_;
   std::size_t frame_ = 0;

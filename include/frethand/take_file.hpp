@@ -194,7 +194,7 @@ inline std::vector<TakeRecord> make_take_variants(const repertoire::TakeSpec& sp
 struct TakeArrays {
   std::size_t frames = 0;
   std::vector<float> poses, truth_poses, fingertips, goals;
-  std::vector<std::int8_t> labels, label_fingers, goal_frets;
+  std::vector<std::int8_t> labels, label_fingers, goal_frets, goal_fingers, hand_position;
   std::vector<double> notes;
   NoteAccuracy label_accuracy; // labels against the goal sets (metrics.hpp)
 };
@@ -204,8 +204,11 @@ inline TakeArrays take_arrays(const TakeRecord& r, const Fretboard& board, const
   TakeArrays a;
   a.frames = r.poses.size();
   const auto strings = static_cast<std::size_t>(kGoalStrings);
-  const GoalTrack goals(r.score, r.fps);
+  const Fingering fingering = plan_fingering(r.score);
+  const GoalTrack goals(r.score, r.fps, 0.0, &fingering);
   a.goals.resize(a.frames * kGoalFeaturesPerFrame);
+  a.goal_fingers.resize(a.frames * strings);
+  a.hand_position.resize(a.frames);
   a.labels.resize(a.frames * strings);
   a.label_fingers.resize(a.frames * strings);
   a.goal_frets.resize(a.frames * strings);
@@ -226,7 +229,9 @@ inline TakeArrays take_arrays(const TakeRecord& r, const Fretboard& board, const
       a.labels[k * strings + s] = static_cast<std::int8_t>(label.frets.fret[s]);
       a.label_fingers[k * strings + s] = static_cast<std::int8_t>(label.finger[s]);
       a.goal_frets[k * strings + s] = static_cast<std::int8_t>(goals.at(k).fret[s]);
+      a.goal_fingers[k * strings + s] = static_cast<std::int8_t>(goals.fingers_at(k).finger[s]);
     }
+    a.hand_position[k] = static_cast<std::int8_t>(goals.fingers_at(k).position);
     a.label_accuracy.add(goals.at(k), label.frets);
   }
   for (const Note& n : r.score.notes) {
@@ -261,6 +266,8 @@ inline TakeArrays write_take(const std::filesystem::path& dir, const TakeRecord&
   write_npy(d / "labels.npy", a.labels, {n, s});
   write_npy(d / "label_fingers.npy", a.label_fingers, {n, s});
   write_npy(d / "goal_frets.npy", a.goal_frets, {n, s});
+  write_npy(d / "goal_fingers.npy", a.goal_fingers, {n, s});
+  write_npy(d / "hand_position.npy", a.hand_position, {n});
   write_npy(d / "notes.npy", a.notes, {r.score.notes.size(), 4});
   const bool has_capture = !r.capture_fingertips.empty();
   if (has_capture) {
@@ -314,7 +321,8 @@ inline TakeArrays write_take(const std::filesystem::path& dir, const TakeRecord&
     << "  \"arrays\": {\"poses\": [" << n << ", 31], \"truth_poses\": [" << n
     << ", 31], \"fingertips\": [" << n << ", 4, 3], \"goals\": [" << n << ", 12], \"labels\": ["
     << n << ", 6], \"label_fingers\": [" << n << ", 6], \"goal_frets\": [" << n
-    << ", 6], \"notes\": [" << r.score.notes.size() << ", 4]";
+    << ", 6], \"goal_fingers\": [" << n << ", 6], \"hand_position\": [" << n << "], \"notes\": ["
+    << r.score.notes.size() << ", 4]";
   if (has_capture) {
     const std::size_t m = r.capture_fingertips.size();
     j << ", \"capture_fingertips\": [" << m << ", 4, 3], \"capture_truth_fingertips\": [" << m

@@ -21,9 +21,11 @@ void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, co
     out << ',' << f << "_tip_x," << f << "_tip_y," << f << "_tip_z";
   for (int s = 1; s <= kGoalStrings; ++s) out << ",goal_s" << s;
   for (int s = 1; s <= kGoalStrings; ++s) out << ",contact_s" << s;
-  out << '\n';
+  for (int s = 1; s <= kGoalStrings; ++s) out << ",goal_finger_s" << s;
+  out << ",hand_position\n";
 
-  const GoalTrack goals(score, fps);
+  const Fingering fingering = plan_fingering(score);
+  const GoalTrack goals(score, fps, 0.0, &fingering);
   char buf[32];
   const auto num = [&](double v) {
     std::snprintf(buf, sizeof buf, "%.7g", v);
@@ -41,7 +43,8 @@ void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, co
     const FretSet contacts = detect_contacts(frames, board, hand);
     for (int s = 0; s < kGoalStrings; ++s) out << ',' << goals.at(k).fret[s];
     for (int s = 0; s < kGoalStrings; ++s) out << ',' << contacts.fret[s];
-    out << '\n';
+    for (int s = 0; s < kGoalStrings; ++s) out << ',' << goals.fingers_at(k).finger[s];
+    out << ',' << goals.fingers_at(k).position << '\n';
   }
 }
 

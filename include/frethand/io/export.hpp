@@ -15,6 +15,8 @@ namespace frethand::io {
 // CSV, one row per frame (header row first):
 //   time | the 31 pose values (hand.hpp order) | fingertip pad centres of index..little (x,y,z)
 //   | goal fret per string 1..6 (0 = none) | contacted fret per string 1..6 (metrics.hpp)
+//   | finger the planner gave each goal, strings 1..6 (fingering.hpp; 0 = none) | the planner's
+//   hand position (goals.hpp GoalFingers: the fret under the index finger)
 void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, const Score& score,
                const Fretboard& board, const HandSkeleton& hand);
 

@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -57,18 +58,27 @@ const Model& shipped(bool baseline, bool fast = false) {
   return load(shipped_path(baseline), fast);
 }
 
-// Inputs like the real ones: one fretted note per goal frame (2 of 12 features non-zero; the
-// goal layer skips the zeros), a pose history near the rest pose.
+// Inputs like the real ones: one fretted note per goal frame in the model's goal encoding
+// (goals.hpp; 2 of 12 or 4 of 13 features non-zero, and the goal layer skips the zeros), a pose
+// history near the rest pose.
 struct Frame {
   std::vector<float> goals, tips, wrist, fingers;
   Frame(const frethand::Architecture& a, int batch) {
     std::mt19937 rng(42);
     std::normal_distribution<float> n(0.f, 1.f);
     goals.assign(static_cast<std::size_t>(batch) * a.goal_inputs(), 0.f);
+    const frethand::Fretboard board;
+    std::array<float, frethand::kMaxGoalFeaturesPerFrame> one{};
+    const auto width = std::min<std::size_t>(static_cast<std::size_t>(a.goal_features), one.size());
     for (int i = 0; i < batch * a.n_goal_frames; ++i) {
-      const int s = static_cast<int>(rng() % 6);
-      goals[i * a.goal_features + 2 * s] = 0.01f * n(rng);
-      goals[i * a.goal_features + 2 * s + 1] = 0.3f + 0.1f * n(rng);
+      frethand::FretSet g;
+      frethand::GoalFingers who;
+      const int string = 1 + static_cast<int>(rng() % 6), fret = 1 + static_cast<int>(rng() % 12),
+                finger = 1 + static_cast<int>(rng() % 4);
+      frethand::add_fingered_goal(g, who, string, fret, finger);
+      who.position = std::max(1, fret - finger + 1);
+      frethand::encode_goals(a.goal_encoding, g, who, board, one.data());
+      std::copy_n(one.data(), width, goals.data() + static_cast<std::size_t>(i) * a.goal_features);
     }
     const frethand::Pose rest = frethand::rest_pose();
     const frethand::HandFrames posed =
@@ -178,9 +188,11 @@ void layer_rdb(benchmark::State& state) {
   Layers& l = Layers::get();
   nn::AlignedFloats buf(static_cast<std::size_t>(l.rdb.rows()));
   nn::AlignedFloats scratch(static_cast<std::size_t>(l.rdb.features().rows));
+  std::vector<int> nz(static_cast<std::size_t>(l.rdb.rows()));
   std::fill(buf.data(), buf.data() + l.rdb.features().rows, 0.1f);
   for (auto _ : state) {
-    l.rdb.forward(buf.data(), l.rdb.rows(), 1, nn::Activation::relu, false, scratch.data());
+    l.rdb.forward(buf.data(), l.rdb.rows(), 1, nn::Activation::relu, false, scratch.data(),
+                  nz.data());
     benchmark::DoNotOptimize(buf.data());
   }
   set_counters(state, l.rdb.multiply_adds(), 1);

@@ -153,6 +153,17 @@ TEST_CASE("residual dense block matches weights_tool.network.ResidualDenseBlock"
   const int batch = static_cast<int>(x.size()) / g0;
   AlignedFloats buf = columns(x, batch, g0, rdb.rows());
   AlignedFloats scratch(static_cast<std::size_t>(simd::padded(g0)) * batch);
-  rdb.forward(buf.data(), rdb.rows(), batch, Activation::elu, false, scratch.data());
+  std::vector<int> nz(static_cast<std::size_t>(rdb.rows()));
+  rdb.forward(buf.data(), rdb.rows(), batch, Activation::elu, false, scratch.data(), nz.data());
   CHECK(max_abs_diff(rows(buf.data(), batch, g0, rdb.rows()), tensor(f, "y")) < 1e-5f);
+  // Batch 1 takes the sparse path (zero inputs skipped): each hand alone, same result.
+  REQUIRE(batch > 1);
+  const std::vector<float> y = tensor(f, "y");
+  for (int j = 0; j < batch; ++j) {
+    const std::vector<float> xj(x.begin() + j * g0, x.begin() + (j + 1) * g0),
+        yj(y.begin() + j * g0, y.begin() + (j + 1) * g0);
+    AlignedFloats one = columns(xj, 1, g0, rdb.rows());
+    rdb.forward(one.data(), rdb.rows(), 1, Activation::elu, false, scratch.data(), nz.data());
+    CHECK(max_abs_diff(rows(one.data(), 1, g0, rdb.rows()), yj) < 1e-5f);
+  }
 }

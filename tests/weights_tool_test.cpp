@@ -168,3 +168,29 @@ TEST_CASE("weights_tool: shipped models give PyTorch's outputs (<= 1e-5)") {
     CHECK(worst <= 1e-5f);
   }
 }
+
+TEST_CASE("weights_tool: shipped models use the finger goal encoding, and field 22 is validated") {
+  for (const std::string name : {"baseline", "notes_only"}) {
+    CAPTURE(name);
+    const std::string path =
+        std::string(FRETHAND_SOURCE_DIR) + "/weights_tool/models/" + name + ".fhm";
+    std::ifstream f(path, std::ios::binary);
+    std::vector<unsigned char> b((std::istreambuf_iterator<char>(f)), {});
+    auto good = Model::load(b.data(), b.size());
+    REQUIRE(good.ok());
+    CHECK(good.value().architecture().goal_encoding == GoalEncoding::fingers);
+    CHECK(good.value().architecture().goal_features == kFingerGoalFeaturesPerFrame);
+    const auto with_encoding = [&](std::uint32_t e) {
+      std::vector<unsigned char> c = b;
+      std::memcpy(c.data() + 64 + 4 * 22, &e, 4);
+      std::uint64_t payload;
+      std::memcpy(&payload, c.data() + 32, 8);
+      const std::uint32_t meta = nn::crc32(c.data() + 64, payload - 64, nn::crc32(c.data(), 56));
+      std::memcpy(c.data() + 60, &meta, 4);
+      auto m = Model::load(c.data(), c.size());
+      return m.ok() ? std::string() : m.error().message;
+    };
+    CHECK(with_encoding(2).find("goal_encoding 2") != std::string::npos);
+    CHECK(with_encoding(0).find("goal_features must be even") != std::string::npos);
+  }
+}

@@ -123,9 +123,12 @@ def _load_take_dir(path):
     arrays = {"poses": np.load(os.path.join(path, "poses.npy")).astype(np.float64),
               "tips": np.load(os.path.join(path, "fingertips.npy")).astype(np.float64),
               "goal_frets": np.load(os.path.join(path, "goal_frets.npy")).astype(np.int64),
-              "contacts": np.load(os.path.join(path, "labels.npy")).astype(np.int64),
-              "goal_fingers": np.load(os.path.join(path, "goal_fingers.npy")).astype(np.int64),
-              "hand_position": np.load(os.path.join(path, "hand_position.npy")).astype(np.int64)}
+              "contacts": np.load(os.path.join(path, "labels.npy")).astype(np.int64)}
+    # Folders written before the finger goal encoding have no planner fingers (Take.goal_inputs
+    # says so if a config asks for that encoding).
+    if os.path.exists(os.path.join(path, "goal_fingers.npy")):
+        for name in ("goal_fingers", "hand_position"):
+            arrays[name] = np.load(os.path.join(path, name + ".npy")).astype(np.int64)
     return arrays, np.load(os.path.join(path, "goals.npy"))
 
 

@@ -159,7 +159,7 @@ private:
   const Model* model_ = nullptr;
   int capacity_ = 0;
   nn::AlignedFloats buf_;
-  std::vector<int> nz_; // non-zero goal inputs of one hand
+  std::vector<int> nz_; // non-zero inputs of one hand (goal layer, RDB layers)
 };
 
 class Model {
@@ -240,7 +240,8 @@ public:
       finger_fc_.forward(w + p.finger_flat, nm * arch_.finger_hidden, B, block + seg_[3], ld, &act,
                          fast);
     }
-    for (const nn::ResidualDenseBlock& r : rdb_) r.forward(block, ld, B, act, fast, w + p.scratch);
+    for (const nn::ResidualDenseBlock& r : rdb_)
+      r.forward(block, ld, B, act, fast, w + p.scratch, ws.nz_.data());
     decoder_.forward(block, ld, B, w + p.out, decoder_.out_rows(), nullptr, fast);
     const int n = arch_.output_size;
     for (int b = 0; b < B; ++b)
@@ -519,6 +520,7 @@ private:
 inline Workspace::Workspace(const Model& model, int capacity)
     : model_(&model), capacity_(capacity < 1 ? 1 : capacity),
       buf_(model.plan(capacity < 1 ? 1 : capacity).end),
-      nz_(static_cast<std::size_t>(model.architecture().goal_inputs())) {}
+      nz_(static_cast<std::size_t>(
+          std::max(model.architecture().goal_inputs(), model.block_rows_))) {}
 
 } // namespace frethand

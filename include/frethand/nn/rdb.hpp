@@ -40,13 +40,20 @@ public:
   }
 
   // In place on buf (rows() x batch, ld, top f rows = the input features); scratch holds
-  // f.rows x batch floats.
-  void forward(float* buf, int ld, int batch, Activation act, bool fast,
-               float* scratch) const noexcept {
-    for (std::size_t c = 0; c < layers_.size(); ++c)
-      layers_[c].forward(buf, ld, batch, buf + offsets_[c], ld, &act, fast);
+  // f.rows x batch floats, nz rows() ints. At batch 1 the layers skip zero inputs (ReLU outputs
+  // are about half zeros; exact, the skipped terms are 0 * w), as the goal layer does.
+  void forward(float* buf, int ld, int batch, Activation act, bool fast, float* scratch,
+               int* nz) const noexcept {
     const int fr = f_.rows;
-    fuse_.forward(buf, ld, batch, scratch, fr, nullptr, fast);
+    if (batch == 1) {
+      for (std::size_t c = 0; c < layers_.size(); ++c)
+        layers_[c].forward_sparse(buf, nz, buf + offsets_[c], &act, fast);
+      fuse_.forward_sparse(buf, nz, scratch, nullptr, fast);
+    } else {
+      for (std::size_t c = 0; c < layers_.size(); ++c)
+        layers_[c].forward(buf, ld, batch, buf + offsets_[c], ld, &act, fast);
+      fuse_.forward(buf, ld, batch, scratch, fr, nullptr, fast);
+    }
     using namespace simd;
     for (int b = 0; b < batch; ++b)
       for (int p = 0; p < fr; p += kLanes) {

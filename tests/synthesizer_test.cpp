@@ -140,3 +140,18 @@ TEST_CASE("the synthesizer feeds the network the goal features the models were t
     }
   }
 }
+
+TEST_CASE("notes at times far past any take are scheduled without overflowing frame indices") {
+  const Model model = load("notes_only.fhm");
+  Synthesizer synth(model, Fretboard{}, HandSkeleton::from_hand_length());
+  Note far;
+  far.string = 2;
+  far.fret = 5;
+  far.onset = 1e300;
+  far.duration = 1e300;
+  REQUIRE(synth.schedule(far));
+  synth.start(rest_pose());
+  for (int k = 0; k < 3; ++k) CHECK(std::isfinite(synth.step().pose[0]));
+  CHECK(std::all_of(synth.goal_inputs().begin(), synth.goal_inputs().end(),
+                    [](float v) { return v == 0.0f || std::isfinite(v); }));
+}

@@ -36,10 +36,6 @@ constexpr int kMaxGoalFeaturesPerFrame = kFingerGoalFeaturesPerFrame;
 
 enum class GoalEncoding : std::uint32_t { strings = 0, fingers = 1 };
 
-inline int goal_features_per_frame(GoalEncoding e) {
-  return e == GoalEncoding::fingers ? kFingerGoalFeaturesPerFrame : kGoalFeaturesPerFrame;
-}
-
 // Fret per string (index 0 = string 1); 0 = no goal / no contact on that string.
 struct FretSet {
   std::array<int, kMaxStrings> fret{};
@@ -127,14 +123,19 @@ inline void encode_goals(GoalEncoding e, const FretSet& g, const GoalFingers& wh
     goal_features(g, board, out);
 }
 
-// Frame k (at time k / fps) shows a note from frame ceil(onset * fps) on while k / fps < end; one
-// rule for the training takes (GoalTrack) and the streaming runtime (synthesizer.hpp), with a
-// tolerance so that onsets on a frame boundary land on that frame in both.
+// Frame k (at time k / fps) shows a note for k in [first_frame_at(onset), end_frame_at(end)):
+// from frame ceil(onset * fps) on while k / fps < end. One rule for the training takes
+// (GoalTrack) and the streaming runtime (synthesizer.hpp), with tolerances so that times on a
+// frame boundary land alike in both. Times far past any take saturate at 2^53 frames.
 inline std::size_t first_frame_at(double time, double fps) {
-  return static_cast<std::size_t>(std::max(0.0, std::ceil(time * fps - 1e-9)));
+  return static_cast<std::size_t>(std::clamp(std::ceil(time * fps - 1e-9), 0.0, 0x1p53));
 }
-inline bool frame_before(std::size_t frame, double fps, double end) {
-  return static_cast<double>(frame) / fps < end - 1e-12;
+inline std::size_t end_frame_at(double end, double fps) {
+  const auto shown = [&](std::size_t k) { return static_cast<double>(k) / fps < end - 1e-12; };
+  auto k = static_cast<std::size_t>(std::clamp(std::ceil(end * fps), 0.0, 0x1p53));
+  while (k > 0 && !shown(k - 1)) --k; // the estimate is within a frame of the exact answer
+  while (k < (std::size_t{1} << 53) && shown(k)) ++k;
+  return k;
 }
 
 // Per-frame goal sets of a score sampled at fps: frame k is at time k / fps. With a fingering
@@ -153,8 +154,8 @@ public:
       const Note& n = score.notes[i];
       if (!n.is_fretting_goal()) continue;
       const int finger = fingering ? fingering->finger_of_note[i] : -1;
-      for (std::size_t k = first_frame_at(n.onset, fps);
-           k < frames && frame_before(k, fps, n.onset + n.duration); ++k)
+      const std::size_t end = std::min(frames, end_frame_at(n.onset + n.duration, fps));
+      for (std::size_t k = first_frame_at(n.onset, fps); k < end; ++k)
         add_fingered_goal(sets_[k], fingers_[k], n.string, n.fret, finger);
     }
     if (!fingering || fingering->events.empty()) return;

@@ -76,7 +76,13 @@ public:
     if (!(std::isfinite(n.onset) && std::isfinite(n.duration)) || n.duration <= 0) return false;
     if (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings) return true; // no goal
     if (notes_.size() >= opt_.note_capacity) return false;
-    ScheduledNote s{n.onset, n.onset + n.duration, n.string, n.fret, finger, position};
+    ScheduledNote s{n.onset,
+                    first_frame_at(n.onset, opt_.fps),
+                    end_frame_at(n.onset + n.duration, opt_.fps),
+                    n.string,
+                    n.fret,
+                    finger,
+                    position};
     // Kept sorted by onset; live notes arrive in order, so this is an append.
     auto at = std::upper_bound(
         notes_.begin(), notes_.end(), s,
@@ -166,8 +172,10 @@ public:
   }
 
 private:
+  // A note's frames [first, end) (goals.hpp), computed once when it is scheduled.
   struct ScheduledNote {
-    double onset, end;
+    double onset;
+    std::size_t first, end;
     int string, fret, finger, position;
   };
 
@@ -186,14 +194,12 @@ private:
   void drop_finished() {
     // Notes are sorted by onset; the hand position is that of the latest one begun (goals.hpp).
     for (const ScheduledNote& n : notes_) {
-      if (first_frame_at(n.onset, opt_.fps) > frame_) break;
+      if (n.first > frame_) break;
       if (n.position > 0) position_ = n.position;
     }
     // Drop the leading run that is over (bounded by the buffer).
     std::size_t n = 0;
-    while (n < notes_.size() && first_frame_at(notes_[n].onset, opt_.fps) <= frame_ &&
-           !frame_before(frame_, opt_.fps, notes_[n].end))
-      ++n;
+    while (n < notes_.size() && notes_[n].first <= frame_ && notes_[n].end <= frame_) ++n;
     if (n) notes_.erase(notes_.begin(), notes_.begin() + static_cast<std::ptrdiff_t>(n));
   }
 
@@ -209,11 +215,10 @@ private:
       lookahead_fingers_[k].position = upcoming;
     }
     for (const ScheduledNote& n : notes_) {
-      const std::size_t first = first_frame_at(n.onset, opt_.fps);
-      if (first >= frame_ + frames) break;
-      for (std::size_t k = first > frame_ ? first - frame_ : 0; k < frames; ++k) {
+      if (n.first >= frame_ + frames) break;
+      for (std::size_t k = n.first > frame_ ? n.first - frame_ : 0; k < frames; ++k) {
         if (n.position > 0) lookahead_fingers_[k].position = n.position;
-        if (frame_before(frame_ + k, opt_.fps, n.end))
+        if (frame_ + k < n.end)
           add_fingered_goal(lookahead_[k], lookahead_fingers_[k], n.string, n.fret, n.finger);
       }
     }

@@ -55,7 +55,8 @@ endif()
 if(TARGET frethand_io)
   # Reader tests see src/io's private headers (zip.hpp, formats.hpp).
   frethand_add_test(io io_zip_test.cpp io_ascii_tab_test.cpp io_jams_test.cpp
-    io_musicxml_alphatex_test.cpp played_order_test.cpp CORPUS LIBS frethand::io)
+    io_musicxml_alphatex_test.cpp io_notes_json_test.cpp played_order_test.cpp CORPUS
+    LIBS frethand::io)
   target_include_directories(frethand_test_io PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
   frethand_add_test(io_guitarpro io_guitarpro_test.cpp CORPUS LIBS frethand::io)
   target_include_directories(frethand_test_io_guitarpro PRIVATE ${PROJECT_SOURCE_DIR}/src/io)

@@ -25,6 +25,8 @@ Score read_musicxml(const std::string& path, const Bytes& bytes, const ReadOptio
 Score read_mxl(const std::string& path, const Bytes& bytes, const ReadOptions& options);
 Score read_jams(const std::string& path, const Bytes& bytes, const ReadOptions& options);
 Score read_alphatex(const std::string& path, const Bytes& bytes, const ReadOptions& options);
+// The JSON of `frethand notes --json` (notes_json.hpp), read in notes_json.cpp.
+Score read_notes_json(const std::string& path, const Bytes& bytes, const ReadOptions& options);
 
 Score read_gp3(const std::string& path, const Bytes& bytes, const ReadOptions& options);
 Score read_gp4(const std::string& path, const Bytes& bytes, const ReadOptions& options);

@@ -1,5 +1,16 @@
+// The notes JSON (notes_json.hpp): the writer, and its reader for read_score_from_bytes
+// (formats.hpp), which takes back exactly what the writer writes.
+#include "errors.hpp"
+#include "formats.hpp"
+#include "json.hpp"
+#include "text.hpp"
+#include "timing.hpp"
+
 #include <frethand/io/notes_json.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 namespace frethand::io {
@@ -63,6 +74,135 @@ std::string notes_json(const Score& score) {
   }
   out += "]}\n";
   return out;
+}
+
+namespace {
+
+// Limits on what a file may claim, so that hostile numbers cannot reach an int cast or make
+// times unbounded: the widest any of our readers accepts (GPIF: 32 strings; MusicXML and
+// alphaTex: fret 99), MIDI pitches, and the JAMS reader's time bound.
+constexpr double kMaxStrings = 32;
+constexpr double kMaxFret = 99;
+constexpr double kMaxMidi = 127;
+constexpr double kMaxSeconds = 1e6;
+constexpr double kMaxIndex = 1e7; // tracks and bars
+
+using Kind = JsonValue::Kind;
+
+class NotesJson {
+public:
+  NotesJson(const std::string& path, std::string_view text) : path_(path), text_(text) {}
+
+  [[noreturn]] void fail(const JsonValue& where, const std::string& msg) const {
+    const LineCol at = line_col(text_, where.offset);
+    fail_at_line(path_, at.line, at.column, msg);
+  }
+  const JsonValue& member(const JsonValue& obj, const char* key, Kind kind,
+                          const char* what) const {
+    const JsonValue* v = obj.find(key);
+    if (!v) fail(obj, std::string("missing \"") + key + "\"");
+    if (v->kind != kind) fail(*v, std::string("\"") + key + "\" must be " + what);
+    return *v;
+  }
+  // A whole number in [lo, hi], checked before the cast so that no value is out of int range.
+  int integer(const JsonValue& v, double lo, double hi, const std::string& what) const {
+    if (v.kind != Kind::number || v.number != std::floor(v.number) || v.number < lo ||
+        v.number > hi)
+      fail(v, what + " must be a whole number " + range(lo, hi));
+    return static_cast<int>(v.number);
+  }
+  double number(const JsonValue& v, double lo, double hi, const std::string& what) const {
+    // The parser refuses numbers that overflow to infinity; the range check still guards NaN.
+    if (v.kind != Kind::number || !(v.number >= lo && v.number <= hi))
+      fail(v, what + " must be a number " + range(lo, hi));
+    return v.number;
+  }
+  std::vector<int> tuning(const JsonValue& v, const std::string& what, bool may_be_empty) const {
+    if (v.kind != Kind::array) fail(v, what + " must be an array of MIDI pitches");
+    if ((v.items.empty() && !may_be_empty) || v.items.size() > kMaxStrings)
+      fail(v, what + " must have " + (may_be_empty ? "0" : "1") + " .. " +
+                  std::to_string(static_cast<int>(kMaxStrings)) + " strings");
+    std::vector<int> out;
+    for (const JsonValue& p : v.items) out.push_back(integer(p, 0, kMaxMidi, "a MIDI pitch"));
+    return out;
+  }
+  Technique technique(const JsonValue& v) const {
+    if (v.kind != Kind::string) fail(v, "a technique must be a name in quotes");
+    for (std::uint32_t bit = 1; bit <= static_cast<std::uint32_t>(Technique::tie_origin); bit <<= 1)
+      if (v.string == technique_name(static_cast<Technique>(bit)))
+        return static_cast<Technique>(bit);
+    fail(v, "unknown technique \"" + v.string + "\"");
+  }
+
+private:
+  static std::string range(double lo, double hi) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "(%g .. %g)", lo, hi);
+    return buf;
+  }
+
+  const std::string& path_;
+  std::string_view text_;
+};
+
+} // namespace
+
+Score read_notes_json(const std::string& path, const Bytes& bytes, const ReadOptions&) {
+  std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  if (text.size() >= 3 && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  const NotesJson doc(path, text);
+  const JsonValue root = parse_json(path, text);
+  if (root.kind != Kind::object) doc.fail(root, "a notes JSON file is a JSON object");
+
+  Score score;
+  score.tuning =
+      doc.tuning(doc.member(root, "tuning", Kind::array, "an array"), "\"tuning\"", false);
+  for (const JsonValue& t :
+       doc.member(root, "track_tunings", Kind::array, "an array of tunings").items)
+    score.track_tunings.push_back(doc.tuning(t, "a track's tuning", true)); // empty: no strings
+  // Track names are not in the JSON; --track counts tracks by their names (reader.cpp).
+  score.track_names.assign(std::max<std::size_t>(score.track_tunings.size(), 1), "");
+  const JsonValue& bpm = doc.member(root, "tempo_bpm", Kind::number, "a number");
+  score.tempo_map = {TempoChange{0, 0, doc.number(bpm, kMinBpm, kMaxBpm, "\"tempo_bpm\"")}};
+  // The JSON keeps which bars were played, not when: the notes carry their own times.
+  for (const JsonValue& b :
+       doc.member(root, "played_bars", Kind::array, "an array of bar indices").items)
+    score.played_bars.push_back({doc.integer(b, 0, kMaxIndex, "a played bar"), 0, 0});
+
+  for (const JsonValue& o : doc.member(root, "notes", Kind::array, "an array").items) {
+    if (o.kind != Kind::object) doc.fail(o, "a note must be an object");
+    Note n;
+    n.track =
+        doc.integer(doc.member(o, "track", Kind::number, "a number"), 0, kMaxIndex, "\"track\"");
+    if (!score.track_tunings.empty() &&
+        static_cast<std::size_t>(n.track) >= score.track_tunings.size())
+      doc.fail(o, "track " + std::to_string(n.track) + " is not in \"track_tunings\" (" +
+                      std::to_string(score.track_tunings.size()) + " tracks)");
+    if (score.track_tunings.empty() && n.track != 0)
+      doc.fail(o, "track " + std::to_string(n.track) + " without \"track_tunings\"");
+    // A note's string counts on its own track's tuning, which may differ from "tuning".
+    const std::vector<int>& strings =
+        score.track_tunings.empty() ? score.tuning : score.track_tunings[n.track];
+    const JsonValue& string = doc.member(o, "string", Kind::number, "a number");
+    n.string = doc.integer(string, 1, kMaxStrings, "\"string\"");
+    if (static_cast<std::size_t>(n.string) > strings.size())
+      doc.fail(string, "string " + std::to_string(n.string) + " is out of range for the " +
+                           std::to_string(strings.size()) + "-string tuning of track " +
+                           std::to_string(n.track));
+    n.fret = doc.integer(doc.member(o, "fret", Kind::number, "a number"), 0, kMaxFret, "\"fret\"");
+    n.onset = doc.number(doc.member(o, "onset", Kind::number, "a number"), 0, kMaxSeconds,
+                         "\"onset\" (seconds)");
+    n.duration = doc.number(doc.member(o, "duration", Kind::number, "a number"), 0, kMaxSeconds,
+                            "\"duration\" (seconds)");
+    const JsonValue* finger = o.find("finger");
+    if (!finger) doc.fail(o, "missing \"finger\"");
+    if (finger->kind != Kind::null) n.finger = doc.integer(*finger, 0, 4, "\"finger\" (or null)");
+    n.bar = doc.integer(doc.member(o, "bar", Kind::number, "a number"), -1, kMaxIndex, "\"bar\"");
+    for (const JsonValue& t : doc.member(o, "techniques", Kind::array, "an array").items)
+      n.techniques |= doc.technique(t);
+    score.notes.push_back(n);
+  }
+  return score;
 }
 
 } // namespace frethand::io

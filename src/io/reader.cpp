@@ -2,6 +2,7 @@
 // --track filter, and the one-line error formats of reader.hpp.
 #include "errors.hpp"
 #include "formats.hpp"
+#include "json.hpp"
 #include "zip.hpp"
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <string_view>
 #include <tuple>
 
 namespace frethand::io {
@@ -25,6 +27,7 @@ const char* format_name(Format f) {
   case Format::gp7: return "gp7";
   case Format::jams: return "jams";
   case Format::alphatex: return "alphatex";
+  case Format::notes_json: return "notes_json";
   default: return "unknown";
   }
 }
@@ -86,6 +89,33 @@ bool looks_like_ascii_tab(const Bytes& b) {
   return head.find("|--") != std::string::npos || head.find("|-") != std::string::npos;
 }
 
+// The docs save what `frethand notes --json` writes as *.notes.json, a name that decides the
+// format whatever the content; the suffix is checked without case, like the extensions.
+bool named_notes_json(const std::string& path) {
+  constexpr std::string_view suffix = ".notes.json";
+  if (path.size() < suffix.size()) return false;
+  for (std::size_t i = 0; i < suffix.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(path[path.size() - suffix.size() + i])) !=
+        suffix[i])
+      return false;
+  return true;
+}
+
+// Notes JSON and JAMS are both one JSON object and neither has a fixed first member, so the
+// members decide: notes JSON has "tuning" and "notes", JAMS always has "annotations". That costs
+// one more parse, linear in the size of the file. Text that does not parse goes to the JAMS
+// reader, whose first step reports the same JSON error.
+bool has_notes_json_members(const std::string& path, const Bytes& b) {
+  std::string_view text(reinterpret_cast<const char*>(b.data()), b.size());
+  if (starts_with(b, 0, "\xEF\xBB\xBF")) text.remove_prefix(3);
+  try {
+    const JsonValue root = parse_json(path, text);
+    return root.find("tuning") && root.find("notes") && !root.find("annotations");
+  } catch (const ParseError&) {
+    return false;
+  }
+}
+
 // The same fret on the same string at the same time written twice (twice in a chord, or in two
 // voices) is one fretting: keep one note with the longer duration and the union of the marks.
 void merge_duplicates(Score& score) {
@@ -124,11 +154,13 @@ Format detect_format(const std::string& path, const Bytes& bytes) {
   }
   if (looks_like_musicxml(bytes)) return Format::musicxml;
   const std::string head = text_head(bytes, 64);
+  if (named_notes_json(path)) return Format::notes_json;
   if (!head.empty() && head[0] == '{' && (ext == "jams" || ext == "json" || ext.empty()))
-    return Format::jams;
+    return ext != "jams" && has_notes_json_members(path, bytes) ? Format::notes_json : Format::jams;
   // Extension hints for text formats whose content has no magic.
   if (ext == "atex" || ext == "alphatex") return Format::alphatex;
   if (ext == "jams") return Format::jams;
+  if (ext == "json") return Format::notes_json; // JSON that is no object: our own format says so
   if (ext == "xml" || ext == "musicxml") return Format::musicxml;
   if (ext == "tab" || ext == "txt") return Format::ascii_tab;
   if (ext == "gp3") return Format::gp3;
@@ -144,7 +176,8 @@ Format detect_format(const std::string& path, const Bytes& bytes) {
 Score read_score_from_bytes(const std::string& path, const Bytes& bytes,
                             const ReadOptions& options) {
   Score score;
-  switch (detect_format(path, bytes)) {
+  const Format format = detect_format(path, bytes);
+  switch (format) {
   case Format::ascii_tab: score = read_ascii_tab(path, bytes, options); break;
   case Format::musicxml: score = read_musicxml(path, bytes, options); break;
   case Format::mxl: score = read_mxl(path, bytes, options); break;
@@ -155,10 +188,11 @@ Score read_score_from_bytes(const std::string& path, const Bytes& bytes,
   case Format::gp7: score = read_gp7(path, bytes, options); break;
   case Format::jams: score = read_jams(path, bytes, options); break;
   case Format::alphatex: score = read_alphatex(path, bytes, options); break;
+  case Format::notes_json: score = read_notes_json(path, bytes, options); break;
   default:
     fail_at_offset(path, 0,
                    "unknown tab format (expected ASCII tab, MusicXML, .mxl, GP3-5, "
-                   "GPX, GP7/8, GuitarSet JAMS or alphaTex)");
+                   "GPX, GP7/8, GuitarSet JAMS, alphaTex or frethand notes JSON)");
   }
   if (options.track >= 0) {
     const int count = static_cast<int>(score.track_names.size());
@@ -173,7 +207,9 @@ Score read_score_from_bytes(const std::string& path, const Bytes& bytes,
         !score.track_tunings[options.track].empty())
       score.tuning = score.track_tunings[options.track];
   }
-  merge_duplicates(score);
+  // Notes JSON holds a reader's Score, merged already. Merging sorts by fret, which would reorder
+  // notes that share an onset and a string; the stable sort_notes() keeps them as written.
+  if (format != Format::notes_json) merge_duplicates(score);
   score.sort_notes();
   return score;
 }

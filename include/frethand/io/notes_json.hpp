@@ -5,6 +5,15 @@
 // played_bars: the written bars in the order they are played (empty: written order, one each).
 // string 1 = highest; times in seconds; technique names from technique_name() (score.hpp); B the
 // written bar (Note::bar: 0-based, -1 for formats without bars).
+//
+// The readers (reader.hpp) take this JSON back as a tab format (Format::notes_json), every member
+// required and unknown members ignored: a file named *.notes.json, or any JSON object with
+// "tuning" and "notes" and no JAMS "annotations". Times are read as written, not quantised; a
+// note's string must exist in its track's tuning (track_tunings[track], or "tuning" when
+// track_tunings is empty and the track is 0). What the JSON does not hold stays at Score's
+// defaults: track names (empty, one per track), bend curves, voices, the written bars (so
+// played_order() leaves the notes as they are) and the times of played_bars. Writing a read file
+// again gives the same JSON.
 #pragma once
 
 #include <frethand/plan/score.hpp>

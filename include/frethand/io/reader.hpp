@@ -19,7 +19,20 @@ public:
   using std::runtime_error::runtime_error;
 };
 
-enum class Format { unknown, ascii_tab, musicxml, mxl, gp3, gp4, gp5, gpx, gp7, jams, alphatex };
+enum class Format {
+  unknown,
+  ascii_tab,
+  musicxml,
+  mxl,
+  gp3,
+  gp4,
+  gp5,
+  gpx,
+  gp7,
+  jams,
+  alphatex,
+  notes_json, // what `frethand notes --json` writes (notes_json.hpp)
+};
 
 const char* format_name(Format f);
 
@@ -29,6 +42,8 @@ struct ReadOptions {
 };
 
 // Picks the format from the content (magic bytes, root element) with the extension as a hint.
+// JSON: a file named *.notes.json is notes JSON; otherwise a top-level object with "tuning" and
+// "notes" and no "annotations" (JAMS' one required member) is notes JSON, any other object JAMS.
 Format detect_format(const std::string& path, const std::vector<std::uint8_t>& bytes);
 
 // Reads a file (throws ParseError, also for unreadable files) / a buffer named `path` in errors.

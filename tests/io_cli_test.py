@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The `frethand notes` contract on good and bad input.
 
-Good files: exit 0 and one JSON document of the documented shape. Bad files (every corpus and
+Good files: exit 0 and one JSON document of the documented shape, which read back (as
+FILE.notes.json, and as FILE.json for the detection by content) prints the same JSON again. Bad files (every corpus and
 fixture file cut at 16 points, with bytes flipped, plus hand-made garbage): exit 0 or 2, never
 anything else (a crash, a sanitizer abort, a hang); on 2, stdout is empty and stderr is exactly
 one line "FILE:LINE:COL: message" (text formats) or "FILE: offset N: message" (binary ones).
@@ -18,7 +19,7 @@ import subprocess
 import sys
 import tempfile
 
-TEXT = {".xml", ".musicxml", ".atex", ".jams", ".tab", ".txt"}
+TEXT = {".xml", ".musicxml", ".atex", ".jams", ".json", ".tab", ".txt"}
 BINARY = {".gp3", ".gp4", ".gp5", ".gpx", ".gp", ".mxl", ".zip"}
 KEYS = {"string", "fret", "onset", "duration", "finger", "track", "bar", "techniques"}
 
@@ -28,11 +29,24 @@ def run(frethand, path, *extra):
                           text=True, errors="replace", timeout=60)
 
 
-def check_good(frethand, path, failures):
+def check_round_trip(frethand, path, json_text, tmp, failures):
+    for name in (f"{path.name}.notes.json", f"{path.name}.json"):
+        copy = pathlib.Path(tmp) / name
+        copy.write_text(json_text)
+        for extra in ((), ("--as-written",)):
+            r = run(frethand, copy, *extra)
+            if r.returncode != 0 or r.stdout != json_text:
+                failures.append(f"{path}: read back as {name} {' '.join(extra)}: exit "
+                                f"{r.returncode}, {'same' if r.stdout == json_text else 'other'} "
+                                f"JSON: {r.stderr.strip()}")
+
+
+def check_good(frethand, path, tmp, failures):
     r = run(frethand, path)
     if r.returncode != 0:
         failures.append(f"{path}: exit {r.returncode}: {r.stderr.strip()}")
         return
+    check_round_trip(frethand, path, r.stdout, tmp, failures)
     doc = json.loads(r.stdout)
     if set(doc) != {"tuning", "track_tunings", "tempo_bpm", "played_bars", "notes"} or any(set(n) != KEYS for n in doc["notes"]):
         failures.append(f"{path}: JSON keys differ from the documented shape")
@@ -76,7 +90,7 @@ def main():
     checked = 0
     with tempfile.TemporaryDirectory() as tmp:
         for f in files:
-            check_good(args.frethand, f, failures)
+            check_good(args.frethand, f, tmp, failures)
             data = f.read_bytes()
             suffix = f.suffix.lower()
             variants = [data[: len(data) * k // 16] for k in range(16)]

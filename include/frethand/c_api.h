@@ -164,10 +164,10 @@ FRETHAND_C_EXPORT frethand_status frethand_synth_schedule_note(frethand_synth* s
                                                                double onset, double duration);
 
 /* Reads a tab file in any format `frethand notes` reads (ASCII tab, MusicXML/.mxl, GP3-5, GPX,
- * GP7/8, JAMS, alphaTex) and replaces the synthesizer's notes and tuning with it, as the CLI
- * does: as played, through repeats, alternate endings and D.C./D.S./Coda/Fine jumps (a jump
- * whose target is missing is not taken). tempo_bpm > 0 sets the tempo of tempo-less formats (0:
- * the file's or 120); track -1 is every stringed track, else a 0-based track index. end_time
+ * GP7/8, JAMS, alphaTex, notes JSON) and replaces the synthesizer's notes and tuning with it, as
+ * the CLI does: as played, through repeats, alternate endings and D.C./D.S./Coda/Fine jumps (a
+ * jump whose target is missing is not taken). tempo_bpm > 0 sets the tempo of tempo-less formats
+ * (0: the file's or 120); track -1 is every stringed track, else a 0-based track index. end_time
  * (may be NULL) receives the end of the last note in seconds. The synthesizer must be started
  * afterwards. Same as frethand_synth_load_tab_with(..., 0, end_time). */
 FRETHAND_C_EXPORT frethand_status frethand_synth_load_tab(frethand_synth* synth, const char* path,

@@ -16,7 +16,8 @@ namespace {
 constexpr const char* kUsage =
     "usage: frethand notes FILE [--track N] [--tempo BPM] [--as-written] [--json]\n"
     "  FILE         ASCII tab, MusicXML (.xml/.musicxml/.mxl), Guitar Pro 3-5/6/7-8, GuitarSet\n"
-    "               JAMS or alphaTex; the format is detected from the content\n"
+    "               JAMS, alphaTex or this command's --json output (name it *.notes.json or\n"
+    "               *.json); the format is detected from the content\n"
     "  --track N    only track N (0-based, as in the file); default: all stringed tracks\n"
     "  --tempo BPM  tempo for files that carry none (ASCII tab: one dash column = a 16th)\n"
     "  --as-written each bar once, in written order (default: as played, through repeats,\n"

@@ -52,8 +52,81 @@ TEST_CASE("repertoire: deterministic, every kind, tempos 60-200 BPM") {
     }
   }
   CHECK(names.size() == a.size());
-  CHECK(kinds == std::set<std::string>{"arpeggio", "chords", "finger_pairs", "random", "scale",
-                                       "spider", "two_note"});
+  CHECK(kinds == std::set<std::string>{"arpeggio", "chords", "finger_pairs", "legato", "melody",
+                                       "random", "scale", "spider", "strummed", "two_note"});
+}
+
+TEST_CASE("repertoire: the song kinds in every split, strummed, rested, legato, reproducible") {
+  const auto takes = build_repertoire({1.0, 11});
+  const std::set<std::string> song = {"strummed", "melody", "legato", "chords_moving",
+                                      "arpeggio_picked"};
+  const auto family = [](const TakeSpec& t) { return t.name.substr(0, t.name.rfind("_v")); };
+  std::map<std::string, std::set<Split>> splits;
+  int strums = 0, legato_hopo = 0, legato_slides = 0;
+  for (const TakeSpec& t : takes) {
+    if (!song.count(family(t))) continue;
+    splits[family(t)].insert(t.split);
+    CHECK(t.bpm >= 60);
+    CHECK(t.bpm <= 180);
+    const auto& notes = t.score.notes;
+    int lo = kMaxFret, hi = 0;
+    for (const Note& n : notes) {
+      CHECK(n.fret >= 0);
+      CHECK(n.fret <= kMaxFret);
+      CHECK(n.duration > 0);
+      lo = std::min(lo, n.fret), hi = std::max(hi, n.fret);
+    }
+    if (t.kind == "strummed") {
+      // One strum's strings sound 5-25 ms apart; strums are an eighth (>= 166 ms) apart.
+      for (std::size_t i = 1; i < notes.size(); ++i) {
+        const double d = notes[i].onset - notes[i - 1].onset;
+        if (d < 0.05) {
+          CHECK(d >= 0.005 - 1e-9);
+          CHECK(d <= 0.025 + 1e-9);
+          ++strums;
+        }
+      }
+    }
+    if (t.kind == "melody") {
+      int rests = 0;
+      for (std::size_t i = 1; i < notes.size(); ++i)
+        rests += notes[i].onset > notes[i - 1].onset + notes[i - 1].duration + 1e-6;
+      CHECK(rests >= 3);
+      CHECK(hi - lo >= 8); // positions over the neck
+    }
+    if (t.kind == "legato") {
+      for (const Note& n : notes) {
+        legato_hopo += has(n.techniques, Technique::hammer_on | Technique::pull_off);
+        legato_slides += has(n.techniques, Technique::slide_legato | Technique::slide_shift);
+      }
+    }
+    if (t.kind != "legato")
+      for (const Note& n : notes) CHECK(n.techniques == Technique::none);
+  }
+  CHECK(strums > 100);
+  CHECK(legato_hopo > 20);
+  CHECK(legato_slides > 5);
+  const std::set<Split> all = {Split::train, Split::validation, Split::test};
+  for (const std::string& f : song) CHECK_MESSAGE(splits[f] == all, f);
+
+  // One seed, one repertoire; another seed: new random content, the exercises keep their split.
+  const auto again = build_repertoire({1.0, 11});
+  const auto other = build_repertoire({1.0, 12});
+  REQUIRE(again.size() == takes.size());
+  REQUIRE(other.size() == takes.size());
+  std::map<std::string, Split> deterministic;
+  for (const TakeSpec& t : takes)
+    if (t.kind == "scale" || t.kind == "spider" || t.kind == "finger_pairs")
+      deterministic[t.content] = t.split;
+  int renewed = 0;
+  for (std::size_t i = 0; i < takes.size(); ++i) {
+    CHECK(cells(again[i].score) == cells(takes[i].score));
+    CHECK(again[i].bpm == takes[i].bpm);
+    const auto it = deterministic.find(other[i].content);
+    if (it != deterministic.end()) CHECK(it->second == other[i].split);
+    if (song.count(family(takes[i]))) renewed += cells(other[i].score) != cells(takes[i].score);
+  }
+  CHECK(renewed == 5 * 7);
 }
 
 TEST_CASE("repertoire: splits without leakage, Table 4 keys never in training") {
@@ -491,9 +564,31 @@ TEST_CASE("noisy performer takes: Algorithm 1 recovers the true contacts, cleane
   for (const auto& [kind, s] : by_kind)
     MESSAGE(kind << ": contacts P " << s.precision() << " R " << s.recall() << " ("
                  << s.true_contacts << " true)");
-  CHECK(by_kind.size() == 7);
+  CHECK(by_kind.size() == 10);
   CHECK(total.precision() >= 0.95);
   CHECK(total.recall() >= 0.95);
   CHECK(total.frame_precision() >= 0.9);
   CHECK(total.frame_recall() >= 0.9);
+}
+
+TEST_CASE("the procedural teacher plays the song kinds (note F1 >= 0.9 on one take at least)") {
+  // Strums and picked chords are one-note events to the fingering planner, which the performer
+  // keyframes one by one, so not every take of those kinds reaches 0.9; the best one must. The
+  // moving chords (chords_moving) stay below 0.9 with today's performer and are not checked.
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  std::map<std::string, double> best;
+  for (const TakeSpec& spec : build_repertoire({1.0, 3})) {
+    const std::string family = spec.name.substr(0, spec.name.rfind("_v"));
+    if (family != "strummed" && family != "melody" && family != "legato" &&
+        family != "arpeggio_picked")
+      continue;
+    if (best[family] >= 0.9) continue;
+    const Performance perf = perform_procedural(spec.score, board, hand);
+    const double f1 = evaluate_poses(perf.poses, perf.fps, spec.score, board, hand, table2_limits())
+                          .accuracy.f1();
+    best[family] = std::max(best[family], f1);
+  }
+  REQUIRE(best.size() == 4);
+  for (const auto& [family, f1] : best) CHECK_MESSAGE(f1 >= 0.9, family << ": best F1 " << f1);
 }

@@ -12,6 +12,7 @@
 
 #include <frethand/core/frames.hpp>
 #include <frethand/core/hand.hpp>
+#include <frethand/plan/fingering.hpp>
 #include <frethand/plan/score.hpp>
 
 #include <algorithm>
@@ -21,6 +22,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace frethand {
@@ -78,6 +80,7 @@ struct Placed {
   int string = 1;
   int fret = 0;
   int finger = -1; // -1: let the fingering planner choose
+  Technique technique = Technique::none;
 };
 
 // Notes struck together (one note, or a chord) and how long they last, in beats (quarter notes).
@@ -90,12 +93,18 @@ struct Event {
 
 // Events one after another at a constant tempo (one quarter = 60/bpm s), the first at `lead_in`
 // seconds: a capture take starts with the hand at rest, not already pressing.
-inline Score make_score(const std::vector<Event>& events, double bpm, double lead_in = 1.0) {
+inline Score empty_score(double bpm) {
   Score score;
   score.tuning.assign(std::begin(kStandardTuning), std::end(kStandardTuning));
   score.tempo_map = {TempoChange{0.0, 0.0, bpm}};
   score.track_names = {"guitar"};
   score.track_tunings = {score.tuning};
+  return score;
+}
+
+// An event without notes is a rest.
+inline Score make_score(const std::vector<Event>& events, double bpm, double lead_in = 1.0) {
+  Score score = empty_score(bpm);
   const double beat = 60.0 / bpm;
   double t = lead_in;
   for (const Event& e : events) {
@@ -106,6 +115,7 @@ inline Score make_score(const std::vector<Event>& events, double bpm, double lea
       n.onset = t;
       n.duration = beat * std::max(e.beats, e.hold);
       if (p.finger >= 0) n.finger = p.finger;
+      n.techniques = p.technique;
       score.notes.push_back(n);
     }
     t += beat * e.beats;
@@ -302,6 +312,321 @@ inline std::vector<Event> arpeggios(Rng& rng, int count) {
   return events;
 }
 
+// ---- Kinds beyond the paper's exercises: what a guitarist plays in songs ----
+
+// The fingers the planner gives a chord struck at once, written onto its notes. A strum or a
+// picked pattern sounds the chord's notes a few ms or an eighth apart, which the planner sees as
+// one-note events and would finger one by one (reusing a finger that still holds a note), while
+// a guitarist forms the whole shape before the right hand reaches the strings.
+inline std::vector<Placed> fingered_chord(std::vector<Placed> notes) {
+  const Score chord = make_score({Event{notes, 1.0, 0}}, 60.0, 0.0);
+  const Fingering fingering = plan_fingering(chord);
+  for (Placed& p : notes)
+    for (std::size_t i = 0; i < chord.notes.size(); ++i)
+      if (p.fret > 0 && chord.notes[i].string == p.string) p.finger = fingering.finger_of_note[i];
+  return notes;
+}
+
+// Shapes without open strings, frets of strings 1..6 relative to a base fret (-1 = not played),
+// that a guitarist moves along the neck: power chords (root on string 6 or 5, fifth, with or
+// without the octave), major and minor triads in their three inversions on the string sets 3-2-1
+// and 4-3-2, and the barre shapes of chord_shapes(). Entries stay within 2 frets of the base.
+inline const std::vector<std::array<int, 6>>& movable_shapes() {
+  static const std::vector<std::array<int, 6>> shapes = [] {
+    std::vector<std::array<int, 6>> s = {
+        {-1, -1, -1, 2, 2, 0},  {-1, -1, 2, 2, 0, -1}, {-1, -1, -1, -1, 2, 0},
+        {-1, -1, -1, 2, 0, -1}, {0, 2, 2, -1, -1, -1}, {0, 0, 1, -1, -1, -1},
+        {0, 1, 0, -1, -1, -1},  {0, 1, 2, -1, -1, -1}, {0, 0, 0, -1, -1, -1},
+        {0, 2, 1, -1, -1, -1},  {-1, 0, 1, 2, -1, -1}, {-1, 1, 0, 2, -1, -1},
+        {-1, 0, 0, 0, -1, -1},  {-1, 0, 0, 2, -1, -1}, {-1, 1, 0, 1, -1, -1},
+        {-1, 0, 1, 1, -1, -1}};
+    for (const ChordShape& c : chord_shapes())
+      if (c.barre) s.push_back(c.frets);
+    return s;
+  }();
+  return shapes;
+}
+
+inline std::vector<Placed> shape_notes(const std::array<int, 6>& frets, int base) {
+  std::vector<Placed> notes;
+  for (int s = 6; s >= 1; --s)
+    if (frets[static_cast<std::size_t>(s - 1)] >= 0)
+      notes.push_back(Placed{s, frets[static_cast<std::size_t>(s - 1)] + base, -1});
+  return notes;
+}
+
+// A movable shape walking along the neck: mostly the same shape moved 1-5 frets (turning back at
+// either end of frets 1..kMaxFret), now and then a new shape anywhere, as riffs and rhythm parts
+// move one grip.
+struct ShapeWalk {
+  int shape = -1; // index into movable_shapes(); -1 before the first chord
+  int base = 1;
+  std::vector<Placed> next(Rng& rng) {
+    const int top = kMaxFret - 2; // the shapes reach 2 frets above their base
+    if (shape < 0 || rng.uniform() < 0.3) {
+      shape = rng.range(0, static_cast<int>(movable_shapes().size()) - 1);
+      base = rng.range(1, top);
+    } else {
+      const int shift = rng.range(1, 5) * (rng.uniform() < 0.5 ? -1 : 1);
+      base = base + shift >= 1 && base + shift <= top ? base + shift : base - shift;
+      base = std::clamp(base, 1, top);
+    }
+    return shape_notes(movable_shapes()[static_cast<std::size_t>(shape)], base);
+  }
+};
+
+// Chords moving over the whole neck, struck together: the "chords" kind's open and barre
+// progressions stay low (barre frets 1..10); here shapes move up to fret kMaxFret.
+inline std::vector<Event> moving_chords(Rng& rng, int count) {
+  std::vector<Event> events;
+  const std::vector<double> lengths = {1.0, 2.0, 2.0, 4.0};
+  ShapeWalk walk;
+  for (int i = 0; i < count; ++i) events.push_back(Event{walk.next(rng), rng.pick(lengths), 0});
+  return events;
+}
+
+// Strum patterns of one 4/4 bar in eighths: D a down strum, U an up strum, - the strum before
+// rings on, . a rest (the strumming hand damps the strings). Quarters, eighths, down-up and
+// syncopated pop patterns, with and without rests.
+inline const std::vector<std::string>& strum_patterns() {
+  static const std::vector<std::string> patterns = {"D-D-D-D-", "DUDUDUDU", "D-DU-UDU", "D-D.D-DU",
+                                                    "D---D-DU", "D.D.DUDU", "D-.UD-.U", "D---D---",
+                                                    "D--UD-DU", "D.DU.UDU"};
+  return patterns;
+}
+
+// Strummed chord progressions (rhythm guitar): a chord every 1-2 bars (open chords, or a
+// ShapeWalk of power chords, triads and barre chords), one strum pattern per bar. A down strum
+// sounds the chord from the lowest string up, an up strum its 3-4 highest strings from the top
+// down; the strings sound 5-25 ms apart (at most 40 % of an eighth over the strum), as a pick
+// crossing the strings does. A string rings until it is struck again, a rest damps it or the
+// chord changes. The first strum is at 1 s, as make_score's.
+inline Score strummed_progression(Rng& rng, int bars, double bpm) {
+  Score score = empty_score(bpm);
+  const double eighth = 30.0 / bpm;
+  double t = 1.0;
+  ShapeWalk walk;
+  std::vector<Placed> chord;
+  int bars_left = 0;
+  std::array<int, 7> ringing; // per string 1..6: index of its ringing note in score.notes, or -1
+  ringing.fill(-1);
+  const auto damp = [&](double at) {
+    for (int& i : ringing) {
+      if (i < 0) continue;
+      Note& n = score.notes[static_cast<std::size_t>(i)];
+      n.duration = at - n.onset;
+      i = -1;
+    }
+  };
+  for (int bar = 0; bar < bars; ++bar) {
+    if (bars_left == 0) {
+      damp(t);
+      chord = fingered_chord(
+          rng.uniform() < 0.3
+              ? chord_notes(chord_shapes()[static_cast<std::size_t>(rng.range(0, 7))], 0)
+              : walk.next(rng));
+      bars_left = rng.range(1, 2);
+    }
+    --bars_left;
+    for (char c : rng.pick(strum_patterns())) {
+      if (c == '.') damp(t);
+      if (c == 'D' || c == 'U') {
+        std::vector<Placed> hit = chord; // lowest string first
+        if (c == 'U') {
+          const int keep = std::min(static_cast<int>(hit.size()), rng.range(3, 4));
+          hit.erase(hit.begin(), hit.end() - keep);
+          std::reverse(hit.begin(), hit.end());
+        }
+        const double most = std::min(
+            0.025, 0.4 * eighth / std::max<double>(1.0, static_cast<double>(hit.size() - 1)));
+        const double step = 0.005 + std::max(0.0, most - 0.005) * rng.uniform();
+        for (std::size_t k = 0; k < hit.size(); ++k) {
+          const double onset = t + step * static_cast<double>(k);
+          int& ring = ringing[static_cast<std::size_t>(hit[k].string)];
+          if (ring >= 0) {
+            Note& before = score.notes[static_cast<std::size_t>(ring)];
+            before.duration = onset - before.onset;
+          }
+          Note n;
+          n.string = hit[k].string;
+          n.fret = hit[k].fret;
+          n.onset = onset;
+          if (hit[k].finger >= 0) n.finger = hit[k].finger;
+          ring = static_cast<int>(score.notes.size());
+          score.notes.push_back(n);
+        }
+      }
+      t += eighth;
+    }
+  }
+  damp(t);
+  score.sort_notes();
+  return score;
+}
+
+// Melodic phrases (the single-note lines of songs and solos): notes of a major or natural minor
+// key with rhythm (sixteenths, at 140 BPM or slower, to half notes, dotted values) and rests.
+// Each phrase of 2-4 bars stays in one hand position (index at fret p, frets p-1..p+3, open
+// strings in the lowest positions), steps through the key with leaps now and then, and ends in a
+// rest most of the time; the next phrase is 2-7 frets away, the positions touring the neck up and
+// down (frets 0..kMaxFret), so the takes hold shifts of every size, played and rested.
+inline std::vector<Event> melody_phrases(Rng& rng, int phrases, double bpm) {
+  constexpr int kMajor[7] = {0, 2, 4, 5, 7, 9, 11}, kMinor[7] = {0, 2, 3, 5, 7, 8, 10};
+  const int key = rng.range(0, 11);
+  const int* steps = rng.uniform() < 0.5 ? kMajor : kMinor;
+  const auto in_key = [&](int pitch) {
+    return std::find(steps, steps + 7, (pitch - key + 120) % 12) != steps + 7;
+  };
+  std::vector<double> lengths = {0.5, 0.5, 0.5, 0.75, 1.0, 1.0, 1.5, 2.0};
+  if (bpm <= 140) lengths.insert(lengths.end(), {0.25, 0.25});
+  const std::vector<double> rests = {0.25, 0.5, 0.5, 1.0}, breaths = {0.5, 1.0, 2.0};
+  std::vector<Event> events;
+  int position = rng.range(1, 4), direction = 1, last_pitch = -1;
+  for (int phrase = 0; phrase < phrases; ++phrase) {
+    // One cell per pitch of the key in the box, on the lowest-pitched string that reaches it.
+    std::vector<Placed> cells;
+    for (int s = 6; s >= 1; --s)
+      for (int f = 0; f <= position + 3; ++f) {
+        if (f > 0 ? f < position - 1 : position > 2) continue;
+        const int pitch = pitch_of(s, f);
+        if (!in_key(pitch)) continue;
+        if (std::none_of(cells.begin(), cells.end(),
+                         [&](const Placed& c) { return pitch_of(c.string, c.fret) == pitch; }))
+          cells.push_back(Placed{s, f, -1});
+      }
+    std::sort(cells.begin(), cells.end(), [](const Placed& a, const Placed& b) {
+      return pitch_of(a.string, a.fret) < pitch_of(b.string, b.fret);
+    });
+    const int n = static_cast<int>(cells.size());
+    // Start next to where the last phrase ended.
+    int i = rng.range(0, n - 1);
+    for (int c = 0; c < n && last_pitch >= 0; ++c)
+      if (std::abs(pitch_of(cells[c].string, cells[c].fret) - last_pitch) <
+          std::abs(pitch_of(cells[i].string, cells[i].fret) - last_pitch))
+        i = c;
+    const double length = 4.0 * rng.range(2, 4);
+    for (double b = 0; b < length;) {
+      const double d = std::min(rng.pick(lengths), length - b);
+      events.push_back(Event{{cells[static_cast<std::size_t>(i)]}, d, 0});
+      last_pitch = pitch_of(cells[i].string, cells[i].fret);
+      b += d;
+      if (b < length && rng.uniform() < 0.2) {
+        const double r = std::min(rng.pick(rests), length - b);
+        events.push_back(Event{{}, r, 0});
+        b += r;
+      }
+      const int step = rng.uniform() < 0.75 ? rng.range(1, 2) : rng.range(3, 5);
+      i += rng.uniform() < 0.5 ? step : -step;
+      if (i < 0) i = -i;
+      if (i >= n) i = 2 * (n - 1) - i;
+      i = std::clamp(i, 0, n - 1);
+    }
+    if (rng.uniform() < 0.7) events.push_back(Event{{}, rng.pick(breaths), 0});
+    int shift = rng.range(2, 7) * direction;
+    if (position + shift < 1 || position + shift > kMaxFret - 3)
+      direction = -direction, shift = -shift;
+    position = std::clamp(position + shift, 1, kMaxFret - 3);
+  }
+  return events;
+}
+
+// Legato phrases (lead playing): hammer-ons, pull-offs, hammer-pull turns, trills and slides,
+// between a few picked notes, in a hand position that moves with the slides and now and then on
+// its own. The technique bits are those the tab readers set, on the note the legato starts from
+// (ASCII tab "5h7", "7p5", "5/7"; Guitar Pro's slide flags): the fingering planner keeps one
+// finger through a slide (both notes also name it) and the procedural performer keeps that
+// finger pressed, sliding it to the target; the notes before a hammer-on or pull-off last until
+// the next one sounds.
+inline std::vector<Event> legato_phrases(Rng& rng, int figures) {
+  std::vector<Event> events;
+  int position = rng.range(2, kMaxFret - 3);
+  const std::vector<double> fast = {0.25, 0.5}, picked = {0.5, 0.5, 1.0};
+  for (int k = 0; k < figures; ++k) {
+    const int s = rng.range(1, 6);
+    const double d = rng.pick(fast);
+    const auto play = [&](int fret, Technique t, double beats, int finger = -1) {
+      events.push_back(Event{{Placed{s, fret, finger, t}}, beats, 0});
+    };
+    const int a = position + rng.range(0, 1), b = position + rng.range(2, 3);
+    switch (rng.range(0, 4)) {
+    case 0: // hammer-on
+      play(a, Technique::hammer_on, d);
+      play(b, Technique::none, 2 * d);
+      break;
+    case 1: // pull-off
+      play(b, Technique::pull_off, d);
+      play(a, Technique::none, 2 * d);
+      break;
+    case 2: // hammer-on and pull-off back
+      play(a, Technique::hammer_on, d);
+      play(b, Technique::pull_off, d);
+      play(a, Technique::none, 2 * d);
+      break;
+    case 3: // trill
+      for (int r = 0; r < 4; ++r)
+        play(r % 2 ? b : a, r % 2 ? Technique::pull_off : Technique::hammer_on, 0.25);
+      play(a, Technique::none, 2 * d);
+      break;
+    default: { // slide with the index or the ring finger, the hand moving with it
+      const int finger = rng.uniform() < 0.5 ? 1 : 3;
+      int to = position + rng.range(2, 5) * (rng.uniform() < 0.5 ? -1 : 1);
+      if (to < 1 || to > kMaxFret - 3) to = 2 * position - to;
+      to = std::clamp(to, 1, kMaxFret - 3);
+      const Technique slide =
+          rng.uniform() < 0.5 ? Technique::slide_legato : Technique::slide_shift;
+      play(position + finger - 1, slide, 2 * d, finger);
+      play(to + finger - 1, Technique::none, 2 * d, finger);
+      position = to;
+      break;
+    }
+    }
+    // A few picked notes on this or a neighbouring string, sometimes a rest.
+    for (int n = rng.range(1, 3); n > 0; --n)
+      events.push_back(
+          Event{{Placed{std::clamp(s + rng.range(-1, 1), 1, 6), position + rng.range(0, 3), -1}},
+                rng.pick(picked),
+                0});
+    if (rng.uniform() < 0.25) events.push_back(Event{{}, rng.pick(picked), 0});
+    if (rng.uniform() < 0.2)
+      position =
+          std::clamp(position + rng.range(1, 4) * (rng.uniform() < 0.5 ? -1 : 1), 1, kMaxFret - 3);
+  }
+  return events;
+}
+
+// Fingerpicking over a held chord: per bar a pattern of eighths, p the thumb on the chord's
+// lowest string (q its second-lowest, for an alternating bass), i, m, a on its three highest;
+// open and barre chords, the barre anywhere up the neck, 1-2 bars each. Every note rings until
+// the chord changes, so the hand holds the shape (the "arpeggio" kind's other takes go up and
+// down one chord).
+inline std::vector<Event> picked_arpeggios(Rng& rng, int chords) {
+  static const std::vector<std::string> patterns = {"pimapima", "pimamimi", "pamipami",
+                                                    "pmqipmqi", "piqmpiqa", "pimaqima"};
+  const auto& shapes = chord_shapes();
+  std::vector<Event> events;
+  for (int c = 0; c < chords; ++c) {
+    const ChordShape& shape = shapes[static_cast<std::size_t>(rng.range(0, 11))];
+    const std::vector<Placed> notes =
+        fingered_chord(chord_notes(shape, shape.barre ? rng.range(1, kMaxFret - 2) : 0));
+    const std::size_t n = notes.size(); // lowest string first, at least 4 notes
+    const int bars = rng.range(1, 2);
+    for (int bar = 0; bar < bars; ++bar) {
+      const std::string& pattern = rng.pick(patterns);
+      for (std::size_t k = 0; k < pattern.size(); ++k) {
+        const char p = pattern[k];
+        const std::size_t at = p == 'p'   ? 0
+                               : p == 'q' ? 1
+                               : p == 'i' ? n - 3
+                               : p == 'm' ? n - 2
+                                          : n - 1;
+        const double left = 0.5 * static_cast<double>((bars - bar) * 8 - static_cast<int>(k));
+        events.push_back(Event{{notes[at]}, 0.5, left});
+      }
+    }
+  }
+  return events;
+}
+
 enum class Split { train, validation, test };
 inline const char* split_name(Split s) {
   switch (s) {
@@ -313,7 +638,8 @@ inline const char* split_name(Split s) {
 
 struct TakeSpec {
   std::string name;    // unique in the repertoire; also the take's directory name
-  std::string kind;    // scale, spider, random, two_note, finger_pairs, chords, arpeggio
+  std::string kind;    // scale, spider, random, two_note, finger_pairs, chords, arpeggio,
+                       // strummed, melody, legato
   std::string content; // the unit of the split: kind + every parameter except tempo and seed
   Split split = Split::train;
   int key = -1; // scales: pitch class of the key (C = 0)
@@ -345,8 +671,9 @@ inline Split variant_split(int v) {
 }
 
 // The whole repertoire. At scale 1: 24 scale takes (12 keys x 2 position sets), 7 takes of each
-// other kind; tempos 60-200 BPM. Every take, with its tempo variants and augmentations, lives in
-// exactly one split.
+// other kind (chords and arpeggio: 7 more, the moving and the picked ones); tempos 60-200 BPM,
+// the song kinds (strummed, melody, legato and those 14) 60-180. Every take, with its tempo
+// variants and augmentations, lives in exactly one split.
 inline std::vector<TakeSpec> build_repertoire(const RepertoireOptions& opt = {}) {
   if (!(opt.scale > 0 && opt.scale <= 100))
     throw std::invalid_argument("repertoire scale must be in (0, 100]");
@@ -356,9 +683,13 @@ inline std::vector<TakeSpec> build_repertoire(const RepertoireOptions& opt = {})
   const auto count = [&](int base) {
     return std::max(1, static_cast<int>(std::lround(base * opt.scale)));
   };
-  const auto add = [&](TakeSpec t, const std::vector<Event>& events) {
+  // `content`: the take's events, or its Score where the generator needs more than events.
+  const auto add = [&](TakeSpec t, const auto& content) {
     t.seed = derive_seed(opt.seed, takes.size());
-    t.score = make_score(events, t.bpm);
+    if constexpr (std::is_same_v<std::decay_t<decltype(content)>, Score>)
+      t.score = content;
+    else
+      t.score = make_score(content, t.bpm);
     t.name += "_" + std::to_string(static_cast<int>(t.bpm)) + "bpm";
     for (const TakeSpec& o : takes)
       if (o.name == t.name) throw std::logic_error("repertoire: duplicate take " + t.name);
@@ -401,6 +732,19 @@ inline std::vector<TakeSpec> build_repertoire(const RepertoireOptions& opt = {})
                                                                 {1, 0, 3, 2},
                                                                 {0, 3, 2, 1}}};
   const int variants = std::max(3, count(7));
+  // Random kinds: the content is variant v's own random stream (`stream` of its content seed),
+  // so another seed gives new content and one seed's variants never share it.
+  const auto random_take = [&](int v, const char* kind, const std::string& name,
+                               std::uint64_t stream, int max_bpm, auto generate) {
+    TakeSpec t;
+    t.kind = kind;
+    t.split = variant_split(v);
+    t.bpm = tempo(60, max_bpm);
+    t.name = name + "_v" + std::to_string(v);
+    t.content = t.name;
+    Rng rng(derive_seed(derive_seed(opt.seed ^ 0xC0FFEEull, static_cast<unsigned>(v)), stream));
+    add(t, generate(rng, t.bpm));
+  };
   for (int v = 0; v < variants; ++v) {
     const int vi = v % 7;
     const std::string tag = "v" + std::to_string(v);
@@ -434,23 +778,28 @@ inline std::vector<TakeSpec> build_repertoire(const RepertoireOptions& opt = {})
       }
       add(t, events);
     }
-    // Random kinds: the content is the variant's own random stream.
-    const std::uint64_t content_seed =
-        derive_seed(opt.seed ^ 0xC0FFEEull, static_cast<unsigned>(v));
-    const auto random_take = [&](const char* kind, std::uint64_t stream, auto generate) {
-      TakeSpec t;
-      t.kind = kind;
-      t.split = variant_split(v);
-      t.bpm = tempo(60, 200);
-      t.name = std::string(kind) + "_" + tag;
-      t.content = t.name;
-      Rng rng(derive_seed(content_seed, stream));
-      add(t, generate(rng));
-    };
-    random_take("random", 0, [&](Rng& r) { return random_notes(r, count(160)); });
-    random_take("two_note", 1, [&](Rng& r) { return two_note_chords(r, count(60)); });
-    random_take("chords", 2, [&](Rng& r) { return chord_progression(r, count(30), v % 2 == 1); });
-    random_take("arpeggio", 3, [&](Rng& r) { return arpeggios(r, count(12)); });
+    random_take(v, "random", "random", 0, 200,
+                [&](Rng& r, double) { return random_notes(r, count(160)); });
+    random_take(v, "two_note", "two_note", 1, 200,
+                [&](Rng& r, double) { return two_note_chords(r, count(60)); });
+    random_take(v, "chords", "chords", 2, 200,
+                [&](Rng& r, double) { return chord_progression(r, count(30), v % 2 == 1); });
+    random_take(v, "arpeggio", "arpeggio", 3, 200,
+                [&](Rng& r, double) { return arpeggios(r, count(12)); });
+  }
+  // The kinds of songs, after the exercises above so that those keep their master draws, seeds
+  // and content for a seed; tempos 60-180 BPM.
+  for (int v = 0; v < variants; ++v) {
+    random_take(v, "strummed", "strummed", 4, 180,
+                [&](Rng& r, double bpm) { return strummed_progression(r, count(16), bpm); });
+    random_take(v, "melody", "melody", 5, 180,
+                [&](Rng& r, double bpm) { return melody_phrases(r, count(8), bpm); });
+    random_take(v, "legato", "legato", 6, 180,
+                [&](Rng& r, double) { return legato_phrases(r, count(32)); });
+    random_take(v, "chords", "chords_moving", 7, 180,
+                [&](Rng& r, double) { return moving_chords(r, count(30)); });
+    random_take(v, "arpeggio", "arpeggio_picked", 8, 180,
+                [&](Rng& r, double) { return picked_arpeggios(r, count(8)); });
   }
   return takes;
 }

@@ -7,6 +7,8 @@
 //   -> clean-up: Algorithms 1 and 2, Savitzky-Golay, IK (cleanup.hpp) -> 60 fps
 //   -> augmentation (repertoire.hpp): original, speed, reverse, speed+reverse
 //   -> per frame: FK fingertips, goal features (goals.hpp), labels (cleanup::label_frame).
+// Without capture (PipelineOptions::capture false) the performer plays at 60 fps and its motion
+// is both the poses and the truth: no noise and no clean-up, the cheap way to draw much data.
 // write_take() writes one variant. Offline code: it allocates.
 #pragma once
 
@@ -17,6 +19,7 @@
 #include <frethand/perform/procedural.hpp>
 #include <frethand/plan/goals.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -101,12 +104,13 @@ struct TakeRecord {
   Score score;
   std::vector<Pose> poses;       // cleaned poses (the training data)
   std::vector<Pose> truth_poses; // the noise-free performance, same augmentation
-  // The clean-up's input and decisions at the capture rate (original variant only; empty
-  // otherwise): captured and true fingertips, the adjusted targets, contact windows.
-  double capture_fps = 120;
+  // The clean-up's input and decisions at the capture rate (original variant of a captured take
+  // only; empty otherwise): captured and true fingertips, the adjusted targets, contact windows.
+  double capture_fps = 0; // 0: no capture arrays
   std::vector<Fingertips> capture_fingertips, capture_truth_fingertips, capture_targets;
   std::vector<std::int32_t> capture_contacts; // (finger 1..4, begin, end) triples
-  // Clean-up quality of the source take (120 fps, before augmentation).
+  // Clean-up quality of the source take (120 fps, before augmentation); none without capture.
+  bool captured = true;
   cleanup::ContactScore contact_score;
   double max_ik_error = 0;
   Vec3 board_offset{0.0}, board_tilt{0.0};
@@ -117,21 +121,30 @@ struct PipelineOptions {
   double training_fps = 60; // downsampled for training (§5.1)
   CaptureNoise noise;
   cleanup::CleanupParams cleanup;
-  bool augment = true; // also speed, reverse, speed+reverse (§5.1)
+  // Which variants to write, of original, speed, reverse, speed+reverse (§5.1).
+  std::vector<std::string> variants = {"original", "speed", "reverse", "speed+reverse"};
+  // false: no capture noise and no clean-up; the performer plays at training_fps.
+  bool capture = true;
 };
 
-// The source take's variants, in the order original, speed, reverse, speed+reverse.
+inline bool is_variant_name(const std::string& v) {
+  return v == "original" || v == "speed" || v == "reverse" || v == "speed+reverse";
+}
+
+// The source take's variants named in opt.variants, in the order original, speed, reverse,
+// speed+reverse.
 inline std::vector<TakeRecord> make_take_variants(const repertoire::TakeSpec& spec,
                                                   const Fretboard& board, const HandSkeleton& hand,
                                                   const PipelineOptions& opt = {}) {
+  for (const std::string& v : opt.variants)
+    if (!is_variant_name(v)) throw std::invalid_argument("unknown take variant '" + v + "'");
+  const auto wanted = [&](const char* v) {
+    return std::find(opt.variants.begin(), opt.variants.end(), v) != opt.variants.end();
+  };
   ProceduralOptions perform;
-  perform.fps = opt.capture_fps;
+  perform.fps = opt.capture ? opt.capture_fps : opt.training_fps;
   const Performance perf = perform_procedural(spec.score, board, hand, perform);
   if (perf.poses.size() < 8) throw std::runtime_error(spec.name + ": performance too short");
-  const CaptureTake cap =
-      simulate_capture(perf.poses, opt.capture_fps, hand, opt.noise, derive_seed(spec.seed, 1));
-  const cleanup::CleanupResult clean =
-      cleanup::clean_take(cap.poses, cap.fingertips, board, hand, opt.cleanup);
 
   TakeRecord base;
   base.source = spec.name;
@@ -142,19 +155,25 @@ inline std::vector<TakeRecord> make_take_variants(const repertoire::TakeSpec& sp
   base.key = spec.key;
   base.fps = opt.training_fps;
   base.score = spec.score;
-  for (int f = 1; f <= kFingerCount; ++f)
-    base.contact_score +=
-        cleanup::score_contacts(cleanup::true_contact_windows(cap.truth_fingertips, f, board, hand),
-                                clean.contacts[static_cast<std::size_t>(f - 1)].windows);
-  base.max_ik_error = clean.max_ik_error;
-  base.board_offset = cap.board_offset;
-  base.board_tilt = cap.board_tilt;
+  base.captured = opt.capture;
 
   using repertoire::MotionTake;
-  MotionTake cleaned{spec.score, opt.training_fps,
-                     repertoire::resample_motion(clean.poses, opt.capture_fps, opt.training_fps)};
-  MotionTake truth{spec.score, opt.training_fps,
-                   repertoire::resample_motion(cap.truth_poses, opt.capture_fps, opt.training_fps)};
+  MotionTake cleaned{spec.score, opt.training_fps, perf.poses}, truth = cleaned;
+  CaptureTake cap;
+  cleanup::CleanupResult clean;
+  if (opt.capture) {
+    cap = simulate_capture(perf.poses, opt.capture_fps, hand, opt.noise, derive_seed(spec.seed, 1));
+    clean = cleanup::clean_take(cap.poses, cap.fingertips, board, hand, opt.cleanup);
+    for (int f = 1; f <= kFingerCount; ++f)
+      base.contact_score += cleanup::score_contacts(
+          cleanup::true_contact_windows(cap.truth_fingertips, f, board, hand),
+          clean.contacts[static_cast<std::size_t>(f - 1)].windows);
+    base.max_ik_error = clean.max_ik_error;
+    base.board_offset = cap.board_offset;
+    base.board_tilt = cap.board_tilt;
+    cleaned.poses = repertoire::resample_motion(clean.poses, opt.capture_fps, opt.training_fps);
+    truth.poses = repertoire::resample_motion(cap.truth_poses, opt.capture_fps, opt.training_fps);
+  }
   const auto variant = [&](const char* aug, const MotionTake& c, const MotionTake& t) {
     TakeRecord r = base;
     r.augmentation = aug;
@@ -167,25 +186,32 @@ inline std::vector<TakeRecord> make_take_variants(const repertoire::TakeSpec& sp
     return r;
   };
   std::vector<TakeRecord> out;
-  out.push_back(variant("original", cleaned, truth));
-  TakeRecord& original = out.back();
-  original.capture_fps = opt.capture_fps;
-  original.capture_fingertips = cap.fingertips;
-  original.capture_truth_fingertips = cap.truth_fingertips;
-  original.capture_targets = clean.targets;
-  for (int f = 1; f <= kFingerCount; ++f)
-    for (const cleanup::ContactWindow& w : clean.contacts[static_cast<std::size_t>(f - 1)].windows)
-      for (std::size_t v : {static_cast<std::size_t>(f), w.begin, w.end})
-        original.capture_contacts.push_back(static_cast<std::int32_t>(v));
-  if (opt.augment) {
-    // One warp seed for the cleaned and the true motion, so both get the same warp.
-    const std::uint64_t warp = derive_seed(spec.seed, 2), warp_rev = derive_seed(spec.seed, 3);
+  if (wanted("original")) {
+    out.push_back(variant("original", cleaned, truth));
+    TakeRecord& original = out.back();
+    if (opt.capture) {
+      original.capture_fps = opt.capture_fps;
+      original.capture_fingertips = cap.fingertips;
+      original.capture_truth_fingertips = cap.truth_fingertips;
+      original.capture_targets = clean.targets;
+      for (int f = 1; f <= kFingerCount; ++f)
+        for (const cleanup::ContactWindow& w :
+             clean.contacts[static_cast<std::size_t>(f - 1)].windows)
+          for (std::size_t v : {static_cast<std::size_t>(f), w.begin, w.end})
+            original.capture_contacts.push_back(static_cast<std::int32_t>(v));
+    }
+  }
+  // One warp seed for the cleaned and the true motion, so both get the same warp.
+  const std::uint64_t warp = derive_seed(spec.seed, 2), warp_rev = derive_seed(spec.seed, 3);
+  if (wanted("speed"))
     out.push_back(variant("speed", repertoire::speed_scale_take(cleaned, warp),
                           repertoire::speed_scale_take(truth, warp)));
+  if (wanted("reverse") || wanted("speed+reverse")) {
     const MotionTake rc = repertoire::reverse_take(cleaned), rt = repertoire::reverse_take(truth);
-    out.push_back(variant("reverse", rc, rt));
-    out.push_back(variant("speed+reverse", repertoire::speed_scale_take(rc, warp_rev),
-                          repertoire::speed_scale_take(rt, warp_rev)));
+    if (wanted("reverse")) out.push_back(variant("reverse", rc, rt));
+    if (wanted("speed+reverse"))
+      out.push_back(variant("speed+reverse", repertoire::speed_scale_take(rc, warp_rev),
+                            repertoire::speed_scale_take(rt, warp_rev)));
   }
   return out;
 }
@@ -308,14 +334,17 @@ inline TakeArrays write_take(const std::filesystem::path& dir, const TakeRecord&
     << ", \"nut_string_spread\": " << json_number(board.nut_string_spread)
     << ", \"bridge_string_spread\": " << json_number(board.bridge_string_spread)
     << ", \"goal_fraction_behind_fret\": " << json_number(board.goal_fraction_behind_fret) << "},\n"
-    << "  \"capture\": {\"board_offset\": " << vec(r.board_offset)
-    << ", \"board_tilt\": " << vec(r.board_tilt) << "},\n"
-    << "  \"cleanup\": {\"contact_precision\": " << json_number(r.contact_score.precision())
-    << ", \"contact_recall\": " << json_number(r.contact_score.recall())
-    << ", \"contact_frame_precision\": " << json_number(r.contact_score.frame_precision())
-    << ", \"contact_frame_recall\": " << json_number(r.contact_score.frame_recall())
-    << ", \"max_ik_error\": " << json_number(r.max_ik_error) << "},\n"
-    << "  \"labels_vs_goals\": {\"precision\": " << json_number(a.label_accuracy.precision())
+    << "  \"capture\": ";
+  if (r.captured)
+    j << "{\"board_offset\": " << vec(r.board_offset) << ", \"board_tilt\": " << vec(r.board_tilt)
+      << "},\n  \"cleanup\": {\"contact_precision\": " << json_number(r.contact_score.precision())
+      << ", \"contact_recall\": " << json_number(r.contact_score.recall())
+      << ", \"contact_frame_precision\": " << json_number(r.contact_score.frame_precision())
+      << ", \"contact_frame_recall\": " << json_number(r.contact_score.frame_recall())
+      << ", \"max_ik_error\": " << json_number(r.max_ik_error) << "},\n";
+  else
+    j << "null,\n  \"cleanup\": null,\n";
+  j << "  \"labels_vs_goals\": {\"precision\": " << json_number(a.label_accuracy.precision())
     << ", \"recall\": " << json_number(a.label_accuracy.recall())
     << ", \"f1\": " << json_number(a.label_accuracy.f1()) << "},\n"
     << "  \"arrays\": {\"poses\": [" << n << ", " << kPoseSize << "], \"truth_poses\": [" << n

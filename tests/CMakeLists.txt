@@ -88,6 +88,13 @@ if(TARGET frethand_cli)
       --out ${PROJECT_BINARY_DIR}/weights_tool_smoke_takes
       --data ${PROJECT_BINARY_DIR}/weights_tool_smoke_takes/data --cli $<TARGET_FILE:frethand_cli>)
   set_tests_properties(weights_tool_smoke_takes PROPERTIES TIMEOUT 180)
+  # Two data-parallel processes (torchrun) train as one process on the same global batch, and
+  # only rank 0 writes.
+  frethand_python_test(weights_tool_ddp MODULES torch numpy matplotlib
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/weights_tool/ddp_test.py --cli $<TARGET_FILE:frethand_cli>
+      --work ${PROJECT_BINARY_DIR}/weights_tool_ddp)
+  set_tests_properties(weights_tool_ddp PROPERTIES TIMEOUT 180)
 endif()
 if(TARGET frethand_cli)
   # weights_tool's copy of the C++ constants is what `frethand constants --json` prints now; a
@@ -98,6 +105,10 @@ if(TARGET frethand_cli)
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract_test.py ${check}
         --frethand $<TARGET_FILE:frethand_cli> --root ${PROJECT_SOURCE_DIR})
   endforeach()
+  # `frethand takes --split / --variants / --no-capture` write what they say (index.json, files).
+  frethand_python_test(cli_takes_options MODULES numpy
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract_test.py takes_options
+      --frethand $<TARGET_FILE:frethand_cli> --root ${PROJECT_SOURCE_DIR})
 endif()
 if(TARGET frethand_c_example AND TARGET frethand_io)
   # C ABI: the C example (static) against the C++ API, the shared library by dlopen.

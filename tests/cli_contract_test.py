@@ -11,7 +11,11 @@ network_failure  a model whose output is not finite (every weight finite, so the
 played_length    a song with repeated sections (tests/fixtures/io/played/repeats.atex: 9 bars
                  written, 23 played) is performed and evaluated by `frethand play` and
                  `frethand eval` for its whole played length, and for the written one with
-                 --as-written; `frethand notes` lists the bars played.
+                 --as-written; `frethand notes` lists the bars played;
+takes_options    `frethand takes --split S --variants LIST` writes only that split's takes and
+                 only those augmentations (index.json and the folders agree), and --no-capture
+                 writes no capture_* arrays (header: capture_fps 0, capture and cleanup null),
+                 poses equal to truth_poses.
 
 usage: cli_contract_test.py CHECK --frethand BIN --root SOURCE_DIR
 """
@@ -109,8 +113,46 @@ def check_played_length(frethand, root, failures):
             failures.append(f"frethand notes {extra}: bars {played}, want {bars} bars")
 
 
+def check_takes_options(frethand, root, failures):
+    import numpy as np
+    with tempfile.TemporaryDirectory() as tmp:
+        for split, extra in (("validation", ["--no-capture"]), ("test", [])):
+            out = pathlib.Path(tmp) / split
+            r = subprocess.run([frethand, "takes", "--out", str(out), "--scale", "0.05",
+                                "--kind", "melody", "--split", split,
+                                "--variants", "original,reverse", *extra],
+                               capture_output=True, text=True, timeout=300)
+            if r.returncode != 0:
+                failures.append(f"frethand takes {extra}: exit {r.returncode}: {r.stderr[-300:]}")
+                continue
+            takes = json.loads((out / "index.json").read_text())["takes"]
+            if not takes or {t["split"] for t in takes} != {split}:
+                failures.append(f"--split {split}: index.json splits {[t['split'] for t in takes]}")
+            if sorted({t["augmentation"] for t in takes}) != ["original", "reverse"]:
+                failures.append(f"--variants: augmentations {[t['augmentation'] for t in takes]}")
+            if sorted(p.name for p in out.iterdir()) != ["index.json", split]:
+                failures.append(f"--split {split}: {sorted(p.name for p in out.iterdir())}")
+            captures = sorted(p.name for p in out.glob("*/*/capture_*.npy"))
+            for t in takes:
+                h = json.loads((out / t["path"] / "header.json").read_text())
+                captured = h["capture_fps"] > 0
+                if extra and (captured or h["capture"] is not None or h["cleanup"] is not None):
+                    failures.append(f"--no-capture: {t['name']} header has capture fields")
+                if extra and not np.array_equal(np.load(out / t["path"] / "poses.npy"),
+                                                np.load(out / t["path"] / "truth_poses.npy")):
+                    failures.append(f"--no-capture: {t['name']} poses differ from truth_poses")
+                if not extra and captured != (t["augmentation"] == "original"):
+                    failures.append(f"capture: {t['name']} capture_fps {h['capture_fps']}")
+            if bool(extra) == bool(captures):
+                failures.append(f"{extra}: capture arrays {captures[:4]}")
+    r = subprocess.run([frethand, "takes", "--out", "unused", "--variants", "original,twice"],
+                       capture_output=True, text=True)
+    if r.returncode != 1 or "bad argument" not in r.stderr:
+        failures.append(f"--variants with an unknown name: exit {r.returncode}")
+
+
 CHECKS = {"constants": check_constants, "network_failure": check_network_failure,
-          "played_length": check_played_length}
+          "played_length": check_played_length, "takes_options": check_takes_options}
 
 
 def main():

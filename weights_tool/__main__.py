@@ -1,5 +1,6 @@
 """python3 -m weights_tool {train CONFIG | export CHECKPOINT -o MODEL | fixtures | inspect MODEL}
-(run from the repository root with Debian's /usr/bin/python3)."""
+(run from the repository root with Debian's /usr/bin/python3; `torchrun --standalone
+--nproc_per_node=N -m weights_tool train CONFIG` trains with N data-parallel processes)."""
 
 import argparse
 import os
@@ -16,7 +17,9 @@ def main(argv=None):
     p.add_argument("config")
     p.add_argument("--out", help="output folder (default: the config's)")
     p.add_argument("--data", help="take folder (default: the config's; generated if missing)")
-    p.add_argument("--cli", help="the frethand CLI that performs the tabs")
+    p.add_argument("--cli", help="the frethand CLI that writes the takes")
+    p.add_argument("--device", default="cpu",
+                   help="torch device: cpu (default) or cuda (one GPU per process under torchrun)")
     p = sub.add_parser("export", help="checkpoint or plain state_dict -> model file")
     p.add_argument("checkpoint")
     p.add_argument("-o", "--output", required=True)
@@ -36,7 +39,7 @@ def main(argv=None):
 
     if args.command == "train":
         from . import train
-        train.train(args.config, args.out, args.data, args.cli)
+        train.train(args.config, args.out, args.data, args.cli, args.device)
     elif args.command == "export":
         from . import model_file, train
         act = {"relu": 0, "elu": 1, "tanh": 2, "sigmoid": 3}.get(args.activation)

@@ -32,7 +32,15 @@ def write(run_dir, model_path, name, config_path, out_path, notes="", first_stag
     r = s["before_ik"]
     fmt = lambda m: (f"F1 **{m['f1']:.3f}** (P {m['precision']:.3f}, R {m['recall']:.3f}, "
                      f"micro F1 {m['micro_f1']:.3f})")
-    counts = cfg["data"]["generate"]["counts"]
+    takes, fresh = cfg["data"]["takes"], cfg["data"].get("fresh")
+    source = ("performed by the procedural teacher, no capture noise or clean-up"
+              if not takes.get("capture", True) else
+              "performed by the procedural teacher, through capture noise and the clean-up of §4.2")
+    fresh_text = (f" Fresh training rounds: the training split at seeds {fresh['seed']} + r, each "
+                  f"round used for {fresh['reuse']} passes and then replaced; "
+                  f"{s['rounds_used']} rounds, {s['unique_train_frames']} distinct training "
+                  f"frames, so no frame was seen more than {fresh['reuse']} times."
+                  if fresh else "")
     lines = [
         f"# Model card: {name}",
         "",
@@ -52,7 +60,7 @@ def write(run_dir, model_path, name, config_path, out_path, notes="", first_stag
         f"{cfg.get('val_max_takes') or 'all'} evenly spaced validation takes, first "
         f"{cfg.get('val_max_frames') or 'all'} frames each; the numbers above score every "
         f"validation and test take, first {cfg.get('eval_max_frames') or 'all'} frames each "
-        "(20 s at 60 fps; the takes run 9-83 s, 156 of 240 are longer than 20 s).",
+        f"({(cfg.get('eval_max_frames') or 0) / 60:.0f} s at 60 fps).",
         "",
         "## Network",
         "",
@@ -62,12 +70,11 @@ def write(run_dir, model_path, name, config_path, out_path, notes="", first_stag
         "",
         "## Data",
         "",
-        "Synthetic takes: ASCII tabs from `weights_tool/tabgen.py` (seed "
-        f"{cfg['data']['generate']['seed']}, counts {json.dumps(counts)}; every take also "
-        "reversed), performed by the procedural teacher (`frethand play`, 60 fps). Splits by "
-        "content: scales A (validation), Db (test), C D F Ab (train); other kinds variant v -> "
-        "validation if v % 7 == 1, test if 2. Frames: "
-        f"train {s['train_frames']}, validation {s['validation_frames']}, test {s['test_frames']}.",
+        f"Synthetic takes of `frethand takes` (include/frethand/data/repertoire.hpp, "
+        f"docs/take_format.md): `{json.dumps(takes)}`, {source}. Splits by content (scale keys; "
+        "variant v of every other kind -> validation if v % 7 == 1, test if 2). Fixed set: "
+        f"train {s['train_frames']}, validation {s['validation_frames']}, test "
+        f"{s['test_frames']} frames at 60 fps.{fresh_text}",
         "",
         "## Training",
         "",

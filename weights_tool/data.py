@@ -1,27 +1,26 @@
 """Synthetic takes for training (paper §5.1 with our procedural teacher in place of capture).
 
-Two sources, both loaded by `load` into the same Take objects:
-  * `generate` writes the repertoire of tabgen.py as ASCII tabs, performs each with
-    `frethand play TAB -o TAKE.csv` (the procedural performer: fingering planner + IK, 60 fps) and
-    keeps per take: poses [T, 31], fingertips [T, 4, 3] (C++ FK), goal fret per string [T, 6] and
-    the teacher's contacts [T, 6] (noise-free motion);
-  * `generate_takes` runs `frethand takes --out DIR` (docs/take_format.md): the C++ repertoire
-    with its splits and augmentation, performed, put through capture noise and the paper's
-    clean-up (§4.2), with labels. Poses are the cleaned ones, contacts the clean-up's labels.
-Goal features [T, 12] are computed from the goal frets with the twin of fretboard.hpp / goals.hpp
-(kinematics.py); for `frethand takes` data they are checked against the C++ ones on load.
+All takes come from `frethand takes` (docs/take_format.md): the C++ repertoire
+(include/frethand/data/repertoire.hpp) with its content-based splits, performed by the procedural
+teacher and, unless `"capture": false`, put through capture noise and the paper's clean-up
+(§4.2). `load` turns a take folder into Take objects.
+
+The fixed data set (config `data.takes`, one seed) gives the validation and test takes, the
+normalisation statistics and the first training round. Fresh training rounds (`data.fresh`) are
+the repertoire's training split at other seeds: random kinds get new content, every kind new
+tempos (FreshRounds). Rounds are cached on disk, so two trainings started together, or a rerun,
+generate each round once.
 """
 
+import fcntl
 import json
 import os
 import shutil
 import subprocess
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from . import kinematics, tabgen
-from .constants import N_FINGERS, N_STRINGS, POSE_SIZE, TIP_COORDS
+from . import kinematics
 
 DEFAULT_CLI = os.path.join("build", "bin", "frethand")
 
@@ -32,72 +31,67 @@ def _require_cli(cli):
                                 "(cmake --build build --target frethand_cli)")
 
 
-def _play(cli, tab_path, csv_path, tempo):
-    subprocess.run([cli, "play", tab_path, "--performer", "procedural", "--tempo", str(tempo), "-o", csv_path], check=True,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+def takes_command(cli, out_dir, options, seed=None, split=None):
+    """The `frethand takes` command line of a config's takes options {scale, seed, kind?,
+    max_takes?, capture? (default true), variants? (default all four)}."""
+    cmd = [cli, "takes", "--out", out_dir, "--scale", str(options["scale"]),
+           "--seed", str(options["seed"] if seed is None else seed)]
+    if options.get("kind"):
+        cmd += ["--kind", options["kind"]]
+    if options.get("max_takes"):
+        cmd += ["--max-takes", str(options["max_takes"])]
+    if not options.get("capture", True):
+        cmd.append("--no-capture")
+    if options.get("variants"):
+        cmd += ["--variants", options["variants"]]
+    if split:
+        cmd += ["--split", split]
+    return cmd
 
 
-def read_play_csv(path):
-    """`frethand play` CSV -> dict of arrays (columns: time, 31 pose, 4x3 tips, 6 goal frets,
-    6 contact frets, 6 goal fingers, hand position; src/io/export.hpp)."""
-    a = np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.float64, ndmin=2)
-    widths = {"time": 1, "poses": POSE_SIZE, "tips": TIP_COORDS, "goal_frets": N_STRINGS,
-              "contacts": N_STRINGS, "goal_fingers": N_STRINGS, "hand_position": 1}
-    if a.shape[1] != sum(widths.values()):
-        raise ValueError(f"{path}: expected {sum(widths.values())} columns, got {a.shape[1]}")
-    out, at = {}, 0
-    for name, width in widths.items():
-        out[name] = a[:, at] if width == 1 else a[:, at:at + width]
-        at += width
-    out["tips"] = out["tips"].reshape(-1, N_FINGERS, 3)
-    for name in ("goal_frets", "contacts", "goal_fingers", "hand_position"):
-        out[name] = out[name].astype(np.int64)
-    del out["time"]
-    return out
-
-
-def generate(out_dir, seed, counts, cli=DEFAULT_CLI, workers=2):
-    """Writes out_dir/tabs/*.txt, out_dir/takes/*.npz and out_dir/index.json. Built in a
-    private folder renamed into place at the end, so two trainings started together on the
-    same out_dir never read a half-written set."""
+def ensure_takes(out_dir, options, cli=DEFAULT_CLI, seed=None, split=None, progress=True):
+    """`frethand takes` into out_dir unless it holds a finished set. A lock file serialises
+    concurrent callers (two trainings, or the ranks of one), so one generates and the others
+    wait and load; the set is written to a private folder renamed into place at the end, so
+    nobody ever loads a half-written set. progress: `frethand takes` prints a line per take on
+    stderr (else its messages are kept for the error of a failed run)."""
+    if os.path.exists(os.path.join(out_dir, "index.json")):
+        return out_dir
     _require_cli(cli)
-    takes = tabgen.repertoire(seed, counts)
-    final, out_dir = out_dir, f"{out_dir}.partial-{os.getpid()}"
-    os.makedirs(os.path.join(out_dir, "tabs"), exist_ok=True)
-    os.makedirs(os.path.join(out_dir, "takes"), exist_ok=True)
-
-    def one(take):
-        name, split, text, tempo = take
-        tab = os.path.join(out_dir, "tabs", name + ".txt")
-        csv = os.path.join(out_dir, "takes", name + ".csv")
-        with open(tab, "w") as f:
-            f.write(text)
-        _play(cli, tab, csv, tempo)
-        arrays = read_play_csv(csv)
-        os.remove(csv)
-        np.savez(os.path.join(out_dir, "takes", name + ".npz"), **arrays)
-        return {"name": name, "split": split, "tempo": tempo, "frames": len(arrays["poses"])}
-
-    with ThreadPoolExecutor(workers) as pool:
-        index = list(pool.map(one, takes))
-    with open(os.path.join(out_dir, "index.json"), "w") as f:
-        json.dump({"seed": seed, "counts": counts, "takes": index}, f, indent=1)
-    if os.path.exists(os.path.join(final, "index.json")):
-        shutil.rmtree(out_dir)  # the other training finished first: same seed, same takes
-    else:
-        os.replace(out_dir, final)
-    return index
+    os.makedirs(os.path.dirname(os.path.abspath(out_dir)), exist_ok=True)
+    with open(out_dir + ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not os.path.exists(os.path.join(out_dir, "index.json")):
+            partial = f"{out_dir}.partial-{os.getpid()}"
+            shutil.rmtree(partial, ignore_errors=True)
+            cmd = takes_command(cli, partial, options, seed, split)
+            run = subprocess.run(cmd, stdout=subprocess.DEVNULL,
+                                 stderr=None if progress else subprocess.PIPE, text=True)
+            if run.returncode != 0:
+                raise RuntimeError(f"{' '.join(cmd)} failed ({run.returncode}): "
+                                   f"{(run.stderr or '').strip()[-2000:]}")
+            shutil.rmtree(out_dir, ignore_errors=True)
+            os.replace(partial, out_dir)
+    return out_dir
 
 
-def generate_takes(out_dir, scale, seed, cli=DEFAULT_CLI, kind=None, max_takes=None):
-    """`frethand takes` into out_dir (progress on stderr)."""
-    _require_cli(cli)
-    cmd = [cli, "takes", "--out", out_dir, "--scale", str(scale), "--seed", str(seed)]
-    if kind:
-        cmd += ["--kind", kind]
-    if max_takes:
-        cmd += ["--max-takes", str(max_takes)]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+class FreshRounds:
+    """Training rounds r = 1, 2, ...: the training split of `frethand takes` at seed
+    fresh.seed + r with the fixed set's take options (scale: fresh.scale if given), cached under
+    cache_dir/round_<r> (ensure_takes: generated once, whoever asks first)."""
+
+    def __init__(self, cache_dir, takes_options, fresh, cli):
+        self.cache_dir, self.cli = cache_dir, cli
+        self.options = dict(takes_options, scale=fresh.get("scale", takes_options["scale"]))
+        self.seed = fresh["seed"]
+
+    def path(self, r):
+        return os.path.join(self.cache_dir, f"round_{r:04d}")
+
+    def load(self, r):
+        path = ensure_takes(self.path(r), self.options, self.cli, self.seed + r, "train",
+                            progress=False)
+        return load(path, ("train",))["train"]
 
 
 class Take:
@@ -142,22 +136,21 @@ def _load_take_dir(path):
 
 
 def load(data_dir, splits=("train", "validation", "test")):
-    """{split: [Take]} in index order, from `generate` or `generate_takes` output."""
+    """{split: [Take]} in index order from a `frethand takes` folder; the goal features the C++
+    wrote are checked against kinematics.py's."""
     with open(os.path.join(data_dir, "index.json")) as f:
         index = json.load(f)
+    if index.get("format") != "frethand-takes":
+        raise ValueError(f"{data_dir}/index.json: not written by `frethand takes` (delete the "
+                         "folder to regenerate it)")
     out = {s: [] for s in splits}
-    from_takes = index.get("format") == "frethand-takes"
     for t in index["takes"]:
         if t["split"] not in out:
             continue
-        if from_takes:
-            arrays, cpp_goals = _load_take_dir(os.path.join(data_dir, t["path"]))
-            take = Take(t["name"], t["split"], arrays)
-            worst = float(np.max(np.abs(take.goals - cpp_goals), initial=0.0))
-            if worst > 1e-6:  # float32 storage; the twins agree far closer
-                raise ValueError(f"{t['path']}: goal features differ from kinematics.py by {worst}")
-        else:
-            with np.load(os.path.join(data_dir, "takes", t["name"] + ".npz")) as z:
-                take = Take(t["name"], t["split"], dict(z))
+        arrays, cpp_goals = _load_take_dir(os.path.join(data_dir, t["path"]))
+        take = Take(t["name"], t["split"], arrays)
+        worst = float(np.max(np.abs(take.goals - cpp_goals), initial=0.0))
+        if worst > 1e-6:  # float32 storage; the twins agree far closer
+            raise ValueError(f"{t['path']}: goal features differ from kinematics.py by {worst}")
         out[t["split"]].append(take)
     return out

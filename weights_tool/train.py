@@ -1,26 +1,34 @@
 """Training of the fretting-hand network (paper §5.3-5.4) on synthetic takes.
 
-    /usr/bin/python3 -m weights_tool train CONFIG.json
+    /usr/bin/python3 -m weights_tool train CONFIG.json [--device cuda]
+    torchrun --standalone --nproc_per_node=N -m weights_tool train CONFIG.json   (distributed.py)
 
-Config keys (see weights_tool/configs/*.json): arch (network.Arch fields), data {dir, generate
-{seed, counts}, cli}, out, epochs, batch, lr, weight_decay, grad_clip, dropout_encoder,
-dropout_rnn, eps_start, eps_decay (per epoch), eps_floor, loss_weights (L1..L5, optionally L6,
-the contact loss below), contact_margin (m, default 0.001), ema (decay of an exponential moving
-average of the weights that validation, the checkpoints and the export use; default none), max_steps
-(optional cap, smoke runs), max_train_seconds (stop after the epoch that passes it),
-val_max_frames / eval_max_frames (first frames of each take scored per epoch / at the end),
-val_max_takes (validation takes scored per epoch), takes_per_epoch, lanes, init_from (a
-checkpoint whose weights start this run),
-seed.
+Config keys (see weights_tool/configs/*.json): arch (network.Arch fields), data {dir, cli, takes
+{scale, seed, kind?, max_takes?, capture?, variants?} (the fixed set: validation, test, the
+normalisation and the first training round), fresh? {seed, scale?, reuse} (fresh training
+rounds, data.FreshRounds)}, out, epochs, batch, lr, weight_decay, grad_clip, dropout_encoder,
+dropout_rnn, eps_start, eps_decay (per epoch), eps_floor, loss_weights (L1..L5, optionally L6
+and L7, the contact and jerk losses below), contact_margin (m, default 0.001), ema (decay of an
+exponential moving average of the weights that validation, the checkpoints and the export use;
+default none), max_steps (optional cap, smoke runs), max_train_seconds (stop after the epoch
+that passes it), val_max_frames / eval_max_frames (first frames of each take scored per epoch /
+at the end), val_max_takes (validation takes scored per epoch), takes_per_epoch, lanes,
+init_from (a checkpoint whose weights start this run), seed.
+
+Fresh data: with `fresh`, every training take is used for `reuse` shuffled passes, then the next
+round of new takes replaces the whole round (prepared in the background while the current one
+trains), so no frame is seen more than `reuse` times; without it the fixed set's training takes
+cycle for the whole run.
 
 Scheduled sampling (§5.4): batches are consecutive frames of takes in order (`lanes` takes side
-by side, see lane_batches), the takes' order shuffled per epoch. For each batch, with probability eps the history (wrist, fingers, fingertips of the previous
-frames) is the ground truth, else the model's own previous outputs. The previous outputs come
-from a per-take buffer holding the latest clamped prediction of every frame (this epoch's for
-frames of earlier batches, the previous epoch's inside the current batch, ground truth before
-any prediction), so a batch of 512 frames is one parallel forward pass instead of 512 sequential
-ones. Validation is fully autoregressive: frame by frame, every take from its first pose,
-history = previous clamped outputs, F1 of metrics.hpp via kinematics.py.
+by side, see lane_batches), the takes' order shuffled per pass. For each batch, with probability
+eps the history (wrist, fingers, fingertips of the previous frames) is the ground truth, else the
+model's own previous outputs. The previous outputs come from a per-take buffer holding the latest
+clamped prediction of every frame (this pass's for frames of earlier batches, the previous
+pass's inside the current batch, ground truth before any prediction), so a batch of 512 frames
+is one parallel forward pass instead of 512 sequential ones. Validation is fully
+autoregressive: frame by frame, every take from its first pose, history = previous clamped
+outputs, F1 of metrics.hpp via kinematics.py.
 """
 
 import copy
@@ -30,12 +38,14 @@ import math
 import os
 import random
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict
 
 import numpy as np
 import torch
 
 from . import data as datamod
+from . import distributed
 from . import kinematics as kin
 from . import network as netmod
 from .constants import CPP, N_FINGERS, N_STRINGS, POSE_SIZE, TIP_COORDS, WRIST_DOFS
@@ -109,9 +119,10 @@ PRESSED_TIP_HEIGHT = (kin.Fretboard.fret_height + kin.Fretboard.string_diameter 
                       kin.Skeleton().pad_radius)
 
 
-def goal_loss(tips, goal_xz, goal_on):
+def goal_sums(tips, goal_xz, goal_on):
     """L5 (§5.3): absolute differences between each fingertip and each valid goal, the nearest
-    fingertip's summed over x, y, z, averaged over the valid goals of the batch. A goal is the
+    fingertip's summed over x, y, z, averaged over the valid goals of the batch (returned as the
+    sum and the number of valid goals). A goal is the
     point of the board to press (goals.hpp, x and z) raised to PRESSED_TIP_HEIGHT, so the loss
     also asks the nearest finger to come down onto the string."""
     goal = torch.stack([goal_xz[..., 0], torch.full_like(goal_xz[..., 0], PRESSED_TIP_HEIGHT),
@@ -119,7 +130,7 @@ def goal_loss(tips, goal_xz, goal_on):
     d = (tips[:, None, :, :] - goal[:, :, None, :]).abs().sum(-1)  # [B, 6 goals, 4 fingers]
     nearest = d.min(-1).values
     on = goal_on.float()
-    return (nearest * on).sum() / on.sum().clamp(min=1.0)
+    return (nearest * on).sum(), on.sum()
 
 
 # Height of the metric's contact threshold for the pad bottom (metrics.hpp): the unpressed
@@ -127,13 +138,13 @@ def goal_loss(tips, goal_xz, goal_on):
 CONTACT_PAD_BOTTOM = kin.Fretboard.string_height + CPP["contact"]["contact_threshold"]
 
 
-def contact_loss(tips, truth_tips, margin):
+def contact_sums(tips, truth_tips, margin):
     """L6 (ours, not the paper's): the note metric only asks on which side of the contact
     threshold each fingertip's pad is. Where the teacher's pad is at least `margin` below it
     (pressing) or above it (free), the prediction pays, linearly, for every metre it lies on the
     wrong side of that margin; fingers crossing the threshold in the teacher pay nothing. The
     MSE losses alone leave the fingertips a few mm off, which is enough to hover over a string
-    (weights_tool/README.md)."""
+    (weights_tool/README.md). Summed over rows and fingers."""
     r = kin.Skeleton().pad_radius
     pred = tips[..., 1] - r
     truth = truth_tips.reshape(-1, N_FINGERS, 3)[..., 1] - r
@@ -141,20 +152,60 @@ def contact_loss(tips, truth_tips, margin):
     free = (truth >= CONTACT_PAD_BOTTOM + margin).float()
     relu = torch.nn.functional.relu
     return (pressing * relu(pred - (CONTACT_PAD_BOTTOM - margin)) +
-            free * relu((CONTACT_PAD_BOTTOM + margin) - pred)).mean()
+            free * relu((CONTACT_PAD_BOTTOM + margin) - pred)).sum()
 
 
-def losses(pred, truth, truth_tips, goal_xz, goal_on, margin=0.001):
+# Frame rate of every take (docs/take_format.md): finite differences become time derivatives.
+FPS = 60.0
+# The moving points whose jerk L7 charges: wrist position and the four fingertips.
+JERK_POINTS = 1 + N_FINGERS
+N_TERMS = 7
+
+
+def jerk_sums(points, truth_points, lane):
+    """L7 (ours; the paper's conclusion names an energy term as the fix for its jitter): third
+    differences of the predicted wrist and fingertip positions in m/s³, minus the teacher's, squared
+    and summed over the rows that are four consecutive frames of one lane. Charging the
+    difference, not the jerk itself, leaves the teacher's own shifts alone and removes only the
+    frame-to-frame jitter the network adds. Returns (sum, count)."""
+    d3 = lambda x: (x[3:] - 3 * x[2:-1] + 3 * x[1:-2] - x[:-3]) * FPS ** 3
+    same = (lane[3:] == lane[:-3]).to(points.dtype)[:, None, None]
+    err = (d3(points) - d3(truth_points)) * same
+    return (err ** 2).sum(), same.sum() * points.shape[1] * points.shape[2]
+
+
+def loss_terms(pred, truth, truth_tips, goal_xz, goal_on, lane, margin=0.001):
+    """Sums and counts [N_TERMS] of L1..L7 over the rows of a batch; term = sum / count. Kept
+    apart so that data-parallel ranks can add both before dividing (distributed.py)."""
     tips = kin.fingertips(pred)
-    mse = torch.nn.functional.mse_loss
-    return torch.stack([
-        mse(pred[:, FINGERS], truth[:, FINGERS]),      # L1 finger rotations
-        mse(pred[:, ROTATION], truth[:, ROTATION]),    # L2 wrist rotation
-        mse(pred[:, POSITION], truth[:, POSITION]),    # L3 wrist position
-        mse(tips.reshape(-1, TIP_COORDS), truth_tips),  # L4 IK loss
-        goal_loss(tips, goal_xz, goal_on),             # L5 goal loss
-        contact_loss(tips, truth_tips, margin),        # L6 contact side (ours)
+    rows = pred.shape[0]
+    sq = lambda a, b: ((a - b) ** 2).sum()
+    goal, goal_count = goal_sums(tips, goal_xz, goal_on)
+    truth_tips = truth_tips.reshape(rows, N_FINGERS, 3)
+    points = torch.cat([pred[:, None, POSITION], tips], 1)
+    truth_points = torch.cat([truth[:, None, POSITION], truth_tips], 1)
+    jerk, jerk_count = jerk_sums(points, truth_points, lane)
+    sums = torch.stack([
+        sq(pred[:, FINGERS], truth[:, FINGERS]),    # L1 finger rotations
+        sq(pred[:, ROTATION], truth[:, ROTATION]),  # L2 wrist rotation
+        sq(pred[:, POSITION], truth[:, POSITION]),  # L3 wrist position
+        sq(tips, truth_tips),                       # L4 IK loss
+        goal,                                       # L5 goal loss
+        contact_sums(tips, truth_tips, margin),     # L6 contact side (ours)
+        jerk,                                       # L7 jerk (ours)
     ])
+    counts = torch.tensor([rows * (POSE_SIZE - WRIST_DOFS), rows * 3, rows * 3, rows * TIP_COORDS,
+                           0.0, rows * N_FINGERS, 0.0], dtype=pred.dtype, device=pred.device)
+    counts[4], counts[6] = goal_count, jerk_count
+    return sums, counts
+
+
+def losses(pred, truth, truth_tips, goal_xz, goal_on, margin=0.001, lane=None):
+    """L1..L7 of one batch (lane: which consecutive run each row belongs to; default one)."""
+    if lane is None:
+        lane = torch.zeros(pred.shape[0], dtype=torch.long, device=pred.device)
+    sums, counts = loss_terms(pred, truth, truth_tips, goal_xz, goal_on, lane, margin)
+    return sums / counts.clamp(min=1.0)
 
 
 def clamp(net, pose):
@@ -167,15 +218,15 @@ def autoregressive(net, takes, max_frames=None):
     all takes side by side. Returns (NoteAccuracy, [poses per take])."""
     net.eval()
     a = net.arch
+    device = net.limits.lower.device
     lengths = [min(t.n, max_frames or t.n) for t in takes]
     steps = max(lengths)
-    hist = torch.stack([t.gt_hist[:t.n_motion]
-                        for t in takes]).clone()
-    out = torch.zeros(len(takes), steps, POSE_SIZE)
+    hist = torch.stack([t.gt_hist[:t.n_motion] for t in takes]).to(device)
+    out = torch.zeros(len(takes), steps, POSE_SIZE, device=device)
     for k in range(steps):
         # A take that has ended repeats its last frame; those outputs are dropped below.
         goals = torch.stack([t.goals[min(k, t.n - 1):min(k, t.n - 1) + a.n_goal_frames]
-                             for t in takes])
+                             for t in takes]).to(device)
         if a.variant == netmod.BASELINE:
             y = net(goals, hist[:, -1, TIPS], hist[:, :, WRIST], hist[:, :, FINGERS])
         else:
@@ -188,37 +239,72 @@ def autoregressive(net, takes, max_frames=None):
     acc = kin.NoteAccuracy()
     poses = []
     for i, t in enumerate(takes):
-        p = out[i, :lengths[i]].double()
+        p = out[i, :lengths[i]].double().cpu()
         acc.add(t.goal_frets[:lengths[i]], kin.detect_contacts(kin.fingertips(p).numpy()))
         poses.append(p.numpy())
     net.train()
     return acc, poses
 
 
-def lane_batches(takes, order, batch, lanes):
+def lane_batches(order, batch, lanes):
     """Batches of `batch` frames from `lanes` takes side by side: each lane walks its take in
-    frame order, batch // lanes frames per batch, then takes the next take of `order`. Every
-    batch thus holds consecutive frames of several takes (no discontinuity inside a lane, §5.4)
-    instead of 512 frames of one hand position, which makes each step's gradient far less
-    one-sided. Yields [(take index, frame indices)]."""
+    frame order, batch // lanes frames per batch, then takes the next take of `order` (a list of
+    TakeTensors). Every batch thus holds consecutive frames of several takes (no discontinuity
+    inside a lane, §5.4) instead of 512 frames of one hand position, which makes each step's
+    gradient far less one-sided. Yields [(take, frame indices)]."""
     chunk = max(1, batch // lanes)
     queue, active = list(order), [None] * lanes
     while True:
         parts = []
         for lane in range(lanes):
-            while active[lane] is None or active[lane][1] >= takes[active[lane][0]].n:
+            while active[lane] is None or active[lane][1] >= active[lane][0].n:
                 active[lane] = [queue.pop(0), 0] if queue else None
                 if active[lane] is None:
                     break
             if active[lane] is None:
                 continue
-            ti, start = active[lane]
-            end = min(start + chunk, takes[ti].n)
-            parts.append((ti, torch.arange(start, end)))
+            take, start = active[lane]
+            end = min(start + chunk, take.n)
+            parts.append((take, torch.arange(start, end)))
             active[lane][1] = end
         if not parts:
             return
         yield parts
+
+
+class TrainingStream:
+    """The training takes in the order the epochs use them: shuffled passes over the current
+    round; with `reuse`, after that many passes the next round of fresh takes (`next_round`,
+    called in a background thread as soon as a round starts) replaces it."""
+
+    def __init__(self, first_round, rng, reuse=None, next_round=None):
+        self.takes, self.rng, self.reuse, self.next_round = first_round, rng, reuse, next_round
+        self.round, self.passes, self.pending = 0, 0, []
+        self.unique_frames = sum(t.n for t in first_round)
+        self.wait_seconds = 0.0
+        self._pool = ThreadPoolExecutor(1) if next_round else None
+        self._next = self._pool.submit(next_round, 1) if next_round else None
+
+    def _refill(self):
+        if self.reuse and self.passes == self.reuse:
+            t0 = time.time()
+            self.takes = self._next.result()
+            self.wait_seconds += time.time() - t0
+            self.round += 1
+            self.passes = 0
+            self.unique_frames += sum(t.n for t in self.takes)
+            self._next = self._pool.submit(self.next_round, self.round + 1)
+        self.pending = list(self.takes)
+        self.rng.shuffle(self.pending)
+        self.passes += 1
+
+    def take_order(self, count):
+        order = []
+        while len(order) < count:
+            if not self.pending:
+                self._refill()
+            order.append(self.pending.pop())
+        return order
 
 
 def plot(rows, path):
@@ -227,7 +313,7 @@ def plot(rows, path):
     import matplotlib.pyplot as plt
     ep = [r["epoch"] for r in rows]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for key in ("loss", "L1", "L2", "L3", "L4", "L5", "L6"):
+    for key in ["loss"] + [f"L{i + 1}" for i in range(N_TERMS)]:
         ax1.semilogy(ep, [max(r[key], 1e-12) for r in rows], label=key)
     ax1.set_xlabel("epoch")
     ax1.set_title("training loss (weighted terms, epoch mean)")
@@ -254,25 +340,47 @@ def load_config(path, out=None, data_dir=None, cli=None):
     return cfg
 
 
-def train(config_path, out=None, data_dir=None, cli=None):
+def _batch(parts, gt, n_goal, device):
+    """Network inputs and targets of a batch's lanes, on the training device; `lane` numbers
+    the runs of consecutive frames (the jerk loss works inside each)."""
+    cols = [[] for _ in range(9)]
+    for j, (t, idx) in enumerate(parts):
+        hist = t.gt_hist if gt else t.pred_hist
+        for c, v in zip(cols, t.inputs(idx, hist, n_goal) +
+                        (t.poses[idx], t.tips[idx], t.goal_xz[idx], t.goal_on[idx],
+                         torch.full((len(idx),), j))):
+            c.append(v)
+    return [torch.cat(c).to(device) for c in cols]
+
+
+def _store_predictions(ranks, net, pred, parts, n_motion):
+    """Clamp (only after the loss, §5.4) and write every rank's predictions of this batch into
+    the takes' scheduled-sampling buffers, the history of later batches."""
+    with torch.no_grad():
+        y = clamp(net, pred.detach())
+        hist = torch.cat([y, kin.fingertips(y).reshape(-1, TIP_COORDS)], 1)
+        per_rank = [sum(len(idx) for _, idx in parts[q::ranks.world]) for q in range(ranks.world)]
+        for q, block in enumerate(ranks.gather_rows(hist, per_rank)):
+            block, at = block.cpu(), 0
+            for t, idx in parts[q::ranks.world]:
+                t.pred_hist[idx + n_motion] = block[at:at + len(idx)]
+                at += len(idx)
+
+
+def train(config_path, out=None, data_dir=None, cli=None, device="cpu"):
     cfg = load_config(config_path, out, data_dir, cli)
     torch.set_num_threads(1)
+    ranks = distributed.Ranks(device)
     torch.manual_seed(cfg.get("seed", 0))
     rng = random.Random(cfg.get("seed", 0))
     out = cfg["out"]
-    os.makedirs(out, exist_ok=True)
+    if ranks.main:
+        os.makedirs(out, exist_ok=True)
     t_start = time.time()
 
     d = cfg["data"]
-    if not os.path.exists(os.path.join(d["dir"], "index.json")):
-        cli = d.get("cli", datamod.DEFAULT_CLI)
-        if "takes" in d:  # `frethand takes`: capture noise + clean-up (docs/take_format.md)
-            g = d["takes"]
-            datamod.generate_takes(d["dir"], g["scale"], g["seed"], cli, g.get("kind"),
-                                   g.get("max_takes"))
-        else:  # tabgen.py tabs through `frethand play` (noise-free teacher motion)
-            g = d["generate"]
-            datamod.generate(d["dir"], g["seed"], g["counts"], cli=cli)
+    cli = d.get("cli", datamod.DEFAULT_CLI)
+    datamod.ensure_takes(d["dir"], d["takes"], cli)
     takes = datamod.load(d["dir"])
     t_data = time.time() - t_start
 
@@ -283,13 +391,24 @@ def train(config_path, out=None, data_dir=None, cli=None):
     if cfg.get("init_from"):
         # Continue an earlier run (its weights; fresh optimiser moments, this config's eps).
         net.load_state_dict(torch.load(os.path.abspath(cfg["init_from"]))["state_dict"])
+    net.to(ranks.device)
+    model = ranks.wrap(net)
     n_motion = max(a.n_motion_frames, 1)
-    tt = {s: [TakeTensors(t, a.n_goal_frames, n_motion, a.goal_encoding) for t in v]
-          for s, v in takes.items()}
+    tensors = lambda ts: [TakeTensors(t, a.n_goal_frames, n_motion, a.goal_encoding) for t in ts]
+    tt = {s: tensors(v) for s, v in takes.items()}
+    fresh = d.get("fresh")
+    if fresh:
+        rounds = datamod.FreshRounds(os.path.join(d["dir"], f"fresh_seed{fresh['seed']}"),
+                                     d["takes"], fresh, cli)
+        stream = TrainingStream(tt["train"], rng, fresh["reuse"],
+                                lambda r: tensors(rounds.load(r)))
+    else:
+        stream = TrainingStream(tt["train"], rng)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.get("lr", 1e-4),
                             weight_decay=cfg.get("weight_decay", 1e-3))
     weights = list(cfg.get("loss_weights", [1, 1, 1, 1, 1]))
-    weights = torch.tensor(weights + [0.0] * (6 - len(weights)), dtype=torch.float32)
+    weights = torch.tensor(weights + [0.0] * (N_TERMS - len(weights)), dtype=torch.float32,
+                           device=ranks.device)
     margin = cfg.get("contact_margin", 0.001)
     # Validation, checkpoints and export use the moving average of the weights when `ema` is
     # set: single-step weights swing the fingertips across the contact threshold from one
@@ -299,46 +418,39 @@ def train(config_path, out=None, data_dir=None, cli=None):
     best_f1, rows, step = -1.0, [], 0
     max_steps = cfg.get("max_steps")
     val_frames = cfg.get("val_max_frames")
-    train_takes = tt["train"]
-    per_epoch = min(cfg.get("takes_per_epoch") or len(train_takes), len(train_takes))
-    pending = []
+    per_epoch = cfg.get("takes_per_epoch") or len(tt["train"])
     # Per-epoch validation on every k-th validation take (val_max_takes of them, default all).
     k = max(1, -(-len(tt["validation"]) // (cfg.get("val_max_takes") or len(tt["validation"]))))
     val_takes = tt["validation"][::k]
-    summary = {"config": cfg, "train_frames": sum(t.n for t in train_takes),
+    summary = {"config": cfg, "train_frames": sum(t.n for t in tt["train"]),
                "validation_frames": sum(t.n for t in tt["validation"]),
                "test_frames": sum(t.n for t in tt["test"]),
                "parameters": sum(p.numel() for p in net.parameters()),
-               "multiply_adds_per_frame": netmod.multiply_adds(a), "data_seconds": t_data}
-    print(json.dumps({k: v for k, v in summary.items() if k != "config"}), flush=True)
+               "multiply_adds_per_frame": netmod.multiply_adds(a), "data_seconds": t_data,
+               "processes": ranks.world, "device": str(ranks.device)}
+    if ranks.main:
+        print(json.dumps({k: v for k, v in summary.items() if k != "config"}), flush=True)
 
     for epoch in range(cfg["epochs"]):
         t0 = time.time()
         eps = max(cfg.get("eps_floor", 0.05), cfg.get("eps_start", 1.0) - epoch * cfg["eps_decay"])
-        # Takes in a new shuffled order per pass over the training set, frames always in take
-        # order; an epoch is `takes_per_epoch` of them (default: all), so that on a slow machine
-        # eps can decay and validation can run over more, shorter epochs.
-        order = []
-        while len(order) < per_epoch:
-            if not pending:
-                pending = list(range(len(train_takes)))
-                rng.shuffle(pending)
-            order.append(pending.pop())
-        sums, n_batches = torch.zeros(6), 0
-        for parts in lane_batches(train_takes, order, cfg.get("batch", 512), cfg.get("lanes", 8)):
+        # An epoch is `takes_per_epoch` takes of the stream (default: one pass), so that on a
+        # slow machine eps can decay and validation can run over more, shorter epochs.
+        order = stream.take_order(per_epoch)
+        sums, n_batches = torch.zeros(N_TERMS), 0
+        for parts in lane_batches(order, cfg.get("batch", 512), cfg.get("lanes", 8)):
+            if len(parts) < ranks.world:
+                continue  # an epoch's last lanes: every rank needs rows for the gradient
             gt = not baseline or rng.random() < eps  # one draw per batch (§5.4)
-            cols = [[] for _ in range(8)]
-            for ti, idx in parts:
-                t = train_takes[ti]
-                for c, v in zip(cols, t.inputs(idx, t.gt_hist if gt else t.pred_hist,
-                                               a.n_goal_frames) +
-                                (t.poses[idx], t.tips[idx], t.goal_xz[idx], t.goal_on[idx])):
-                    c.append(v)
-            g, tips, wrist, fingers, poses, true_tips, goal_xz, goal_on = (torch.cat(c)
-                                                                          for c in cols)
-            pred = net(g, tips, wrist, fingers) if baseline else net(g)
-            terms = losses(pred, poses, true_tips, goal_xz, goal_on, margin)
-            loss = (weights * terms).sum()
+            mine = ranks.share(parts)
+            g, tips, wrist, fingers, poses, true_tips, goal_xz, goal_on, lane = _batch(
+                mine, gt, a.n_goal_frames, ranks.device)
+            pred = model(g, tips, wrist, fingers) if baseline else model(g)
+            term_sums, counts = loss_terms(pred, poses, true_tips, goal_xz, goal_on, lane, margin)
+            total = ranks.sum(torch.cat([term_sums.detach(), counts]))
+            # DDP averages the ranks' gradients, hence the factor: N ranks' steps equal one
+            # process's step on the whole batch.
+            loss = (weights * term_sums / total[N_TERMS:].clamp(min=1.0)).sum() * ranks.world
             opt.zero_grad(set_to_none=True)
             loss.backward()
             torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.get("grad_clip", 10.0))
@@ -348,48 +460,49 @@ def train(config_path, out=None, data_dir=None, cli=None):
                     for pe, p in zip(ema.parameters(), net.parameters()):
                         pe.mul_(cfg["ema"]).add_(p, alpha=1.0 - cfg["ema"])
             if baseline:
-                # Clamp only after the loss (§5.4); the clamped outputs feed later history.
-                with torch.no_grad():
-                    y = clamp(net, pred.detach())
-                    hist = torch.cat([y, kin.fingertips(y).reshape(-1, TIP_COORDS)], 1)
-                    at = 0
-                    for ti, idx in parts:
-                        train_takes[ti].pred_hist[idx + n_motion] = hist[at:at + len(idx)]
-                        at += len(idx)
-            sums += (weights * terms).detach()
+                _store_predictions(ranks, net, pred, parts, n_motion)
+            sums += (weights * total[:N_TERMS] / total[N_TERMS:].clamp(min=1.0)).cpu()
             n_batches += 1
             step += 1
             if max_steps and step >= max_steps:
                 break
         t_train = time.time() - t0
-        acc, _ = autoregressive(ema, val_takes, val_frames)
-        mean = (sums / max(n_batches, 1)).tolist()
-        row = {"epoch": epoch, "eps": eps, "loss": sum(mean), "steps": step,
-               **{f"L{i + 1}": v for i, v in enumerate(mean)},
-               "val_f1": acc.f1(), "val_precision": acc.precision(), "val_recall": acc.recall(),
-               "val_micro_f1": acc.micro_f1(), "train_s": t_train,
-               "val_s": time.time() - t0 - t_train, "elapsed_s": time.time() - t_start}
-        rows.append(row)
-        if acc.f1() > best_f1:
-            best_f1 = acc.f1()
-            torch.save({"arch": asdict(a), "state_dict": ema.state_dict(), "epoch": epoch,
-                        "val_f1": best_f1}, os.path.join(out, "best.pt"))
-        torch.save({"arch": asdict(a), "state_dict": ema.state_dict(), "epoch": epoch},
-                   os.path.join(out, "last.pt"))
-        with open(os.path.join(out, "curves.csv"), "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
-        plot(rows, os.path.join(out, "curves.png"))
-        print(json.dumps({k: (round(v, 6) if isinstance(v, float) else v)
-                          for k, v in row.items()}), flush=True)
+        if ranks.main:
+            acc, _ = autoregressive(ema, val_takes, val_frames)
+            mean = (sums / max(n_batches, 1)).tolist()
+            row = {"epoch": epoch, "eps": eps, "loss": sum(mean), "steps": step,
+                   **{f"L{i + 1}": v for i, v in enumerate(mean)},
+                   "val_f1": acc.f1(), "val_precision": acc.precision(),
+                   "val_recall": acc.recall(), "val_micro_f1": acc.micro_f1(),
+                   "round": stream.round, "unique_train_frames": stream.unique_frames,
+                   "data_wait_s": stream.wait_seconds, "train_s": t_train,
+                   "val_s": time.time() - t0 - t_train, "elapsed_s": time.time() - t_start}
+            rows.append(row)
+            if acc.f1() > best_f1:
+                best_f1 = acc.f1()
+                torch.save({"arch": asdict(a), "state_dict": ema.state_dict(), "epoch": epoch,
+                            "val_f1": best_f1}, os.path.join(out, "best.pt"))
+            torch.save({"arch": asdict(a), "state_dict": ema.state_dict(), "epoch": epoch},
+                       os.path.join(out, "last.pt"))
+            with open(os.path.join(out, "curves.csv"), "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=list(rows[0]))
+                w.writeheader()
+                w.writerows(rows)
+            plot(rows, os.path.join(out, "curves.png"))
+            print(json.dumps({k: (round(v, 6) if isinstance(v, float) else v)
+                              for k, v in row.items()}), flush=True)
         if max_steps and step >= max_steps:
             break
-        if time.time() - t_start > cfg.get("max_train_seconds", math.inf):
-            print(f"stopping after epoch {epoch}: max_train_seconds reached", flush=True)
+        if ranks.agree(time.time() - t_start > cfg.get("max_train_seconds", math.inf)):
+            if ranks.main:
+                print(f"stopping after epoch {epoch}: max_train_seconds reached", flush=True)
             break
 
-    best = torch.load(os.path.join(out, "best.pt"))
+    if not ranks.main:
+        ranks.barrier()  # rank 0 evaluates and writes the summary
+        ranks.close()
+        return None
+    best = torch.load(os.path.join(out, "best.pt"), map_location=ranks.device)
     net.load_state_dict(best["state_dict"])
     result = {}
     for split in ("validation", "test"):
@@ -397,11 +510,16 @@ def train(config_path, out=None, data_dir=None, cli=None):
         result[split] = {"f1": acc.f1(), "precision": acc.precision(), "recall": acc.recall(),
                          "micro_f1": acc.micro_f1()}
     summary.update(best_epoch=best["epoch"], epochs_run=len(rows), steps=step,
-                   wall_seconds=time.time() - t_start, before_ik=result)
+                   wall_seconds=time.time() - t_start, before_ik=result,
+                   rounds_used=stream.round + 1, unique_train_frames=stream.unique_frames,
+                   data_wait_seconds=stream.wait_seconds,
+                   max_passes_per_take=stream.reuse or "unbounded (no fresh rounds)")
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     print(json.dumps({"best_epoch": best["epoch"], "before_ik": result,
                       "wall_seconds": summary["wall_seconds"]}), flush=True)
+    ranks.barrier()
+    ranks.close()
     return summary
 
 

@@ -10,6 +10,7 @@
 """
 
 import os
+import shutil
 
 import numpy as np
 import torch
@@ -19,7 +20,6 @@ from . import inspect_model
 from . import kinematics as kin
 from . import model_file as mf
 from . import network as netmod
-from . import tabgen
 from . import train as trainmod
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -28,24 +28,19 @@ OUT = os.path.join(ROOT, "tests", "fixtures", "weights_tool")
 
 
 def twin_poses(rng, cli):
-    """Teacher poses from one performed tab (many contacts), the same with joint noise (contacts
+    """Teacher poses from one performed take (many contacts), the same with joint noise (contacts
     made and missed), and random poses anywhere inside the clamp limits."""
-    take = tabgen.repertoire(99, {"random": 1})[0]
-    tmp = os.path.join(OUT, "tmp_take")
-    os.makedirs(tmp, exist_ok=True)
-    tab, csv = os.path.join(tmp, "take.txt"), os.path.join(tmp, "take.csv")
-    with open(tab, "w") as f:
-        f.write(take[2])
-    datamod._play(cli, tab, csv, take[3])
-    arrays = datamod.read_play_csv(csv)
-    os.remove(tab)
-    os.remove(csv)
-    os.rmdir(tmp)
-    teacher = arrays["poses"][::6]
-    goals = arrays["goal_frets"][::6]
-    fingers = np.concatenate([arrays["goal_fingers"][::6]] * 2 +
-                             [rng.integers(0, 5, (200, 6))])
-    position = np.concatenate([arrays["hand_position"][::6]] * 2 + [rng.integers(0, 20, 200)])
+    tmp = os.path.join(OUT, "tmp_takes")
+    shutil.rmtree(tmp, ignore_errors=True)
+    datamod.ensure_takes(tmp, {"scale": 0.3, "seed": 99, "kind": "random", "capture": False,
+                               "variants": "original"}, cli, progress=False)
+    take = datamod.load(tmp, ("train",))["train"][0]
+    shutil.rmtree(tmp)
+    os.remove(tmp + ".lock")
+    teacher = take.poses[::6]
+    goals = take.goal_frets[::6]
+    fingers = np.concatenate([take.goal_fingers[::6]] * 2 + [rng.integers(0, 5, (200, 6))])
+    position = np.concatenate([take.hand_position[::6]] * 2 + [rng.integers(0, 20, 200)])
     noisy = teacher + rng.normal(0.0, 0.03, teacher.shape)
     lower, upper = (x.numpy() for x in kin.cpp_table2_limits())
     random = rng.uniform(lower, upper, (200, 31))

@@ -7,6 +7,7 @@
 #include "command.hpp"
 
 #include <frethand/data/take_file.hpp>
+#include <frethand/io/notes_json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -136,6 +137,13 @@ int run_takes(const frethand::cli::Args& args) {
       double label_f1 = 0;
       for (const takes::TakeRecord& r : records) {
         const takes::TakeArrays a = takes::write_take(dir, r, board, hand, pipe.cleanup);
+        // The score as every tab-reading command reads it (exact times, fingers, techniques), so
+        // a take can be performed and evaluated like any song: `frethand eval
+        // .../score.notes.json`.
+        std::ofstream score_file(dir / r.name / "score.notes.json");
+        score_file << io::notes_json(r.score) << '\n';
+        if (!score_file)
+          throw std::runtime_error("cannot write " + (dir / r.name).string() + "/score.notes.json");
         take_frames += a.frames;
         frames[static_cast<int>(spec.split)] += a.frames;
         if (&r == &records.front()) label_f1 = a.label_accuracy.f1();

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Writes docs/evaluation.md: frethand against the paper's Tables 3 and 4 (§6.2 metric).
 
-Table 3 protocol: the held-out test takes of the training data (weights_tool data index, split
-"test"), each performed by Baseline and Notes Only, before and after IK, and by the procedural
-teacher. Table 4 protocol: major scales in E G B Eb Gb Bb (never trained on), eighth notes, at
+Table 3 protocol: the held-out test takes of the training data (`frethand takes` folder of the
+model cards, split "test": every kind of the repertoire, chords and arpeggios included), each
+performed from its score.notes.json by Baseline and Notes Only, before and after IK, and by the
+procedural teacher; pooled and per kind. Table 4 protocol: major scales in E G B Eb Gb Bb (never trained on), eighth notes, at
 80, 100 and 120 BPM, from examples/tabs/scales/*.musicxml.
 
 Realism tables for both protocols (include/frethand/eval/realism.hpp: hover, position shifts,
@@ -107,15 +108,20 @@ def main():
     jobs = []
     for name, args in configs():
         for t in takes:
-            jobs.append(("t3", name, None, os.path.join(a.data, "tabs", t["name"] + ".txt"), t["tempo"], args))
+            jobs.append(("t3", name, t["kind"], os.path.join(a.data, t["path"], "score.notes.json"), None, args))
         for key in KEYS:
             for tempo in TEMPOS:
                 jobs.append(("t4", name, tempo, os.path.join(a.scales, f"{key}_major.musicxml"), tempo, args))
     with ThreadPoolExecutor(a.workers) as pool:
         results = list(pool.map(lambda j: evaluate(a.cli, j[3], j[4], j[5]), jobs))
-    table3, table4 = {}, {}
-    for (kind, name, tempo, *_), r in zip(jobs, results):
-        (table3.setdefault(name, []) if kind == "t3" else table4.setdefault((name, tempo), [])).append(r)
+    table3, table4, by_kind = {}, {}, {}
+    for (protocol, name, tag, *_), r in zip(jobs, results):
+        if protocol == "t3":
+            table3.setdefault(name, []).append(r)
+            by_kind.setdefault((name, tag), []).append(r)
+        else:
+            table4.setdefault((name, tag), []).append(r)
+    kinds = sorted({t["kind"] for t in takes})
 
     lines = ["# Evaluation against the paper (Tables 3 and 4)", "",
              f"Written by `scripts/evaluate.py` on {datetime.date.today()} ({platform.processor() or platform.machine()}),",
@@ -131,6 +137,10 @@ def main():
         lines.append(f"| {name} | {p['f1']:.3f} | {p['precision']:.3f} | {p['recall']:.3f} | {p['frames']} | "
                      f"{p['violations']} | {p['penetration']:.2f} | {p['jerk']:.1f} | "
                      f"{paper if paper is not None else '—'} |")
+    lines += ["", "F1 per kind of test take (frame-weighted over the kind's takes):", "",
+              "| performer | " + " | ".join(kinds) + " |", "| --- |" + " --- |" * len(kinds)]
+    for name, _ in configs():
+        lines.append(f"| {name} | " + " | ".join(f"{pooled(by_kind[(name, k)])['f1']:.3f}" for k in kinds) + " |")
     lines += ["", "## Table 4 protocol: major scales E G B Eb Gb Bb, eighth notes", "",
               "| performer | BPM | F1 | P | R | limit violations | max penetration (mm) | paper F1 (+IK) |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
@@ -179,16 +189,16 @@ def main():
     lines.append(realism_rows("real guitarist (Xu & Wang 2024, one 19 s take) | —", REAL_GUITARIST))
     rel = lambda path: os.path.relpath(path, ROOT)
     lines += ["", "Commands: every synthetic number above is pooled from `frethand eval FILE --json` runs,",
-              "FILE a test take's tab (`DATA/tabs/NAME.txt`, `--tempo` its tempo) or a scale",
+              "FILE a test take's score (`DATA/test/TAKE/score.notes.json`) or a scale",
               "(`examples/tabs/scales/KEY_major.musicxml --tempo BPM`), with the row's performer options:", ""]
     lines += [f"- {name}: `{' '.join(rel(x) if os.path.isabs(x) else x for x in args)}`" for name, args in configs()]
     unfiltered = sum(pooled_realism(rs)["unfiltered"] for rs in list(table3.values()) + list(table4.values()))
     if unfiltered:
         lines += ["", f"{unfiltered} takes were too short to filter (filtered jerk 0 for them)."]
-    lines += ["", "Reproduce: `scripts/build.sh`, then the training data of the model cards (written by",
+    lines += ["", "Reproduce: `scripts/build.sh`, then the model cards' fixed take set (written by",
               "`/usr/bin/python3 -m weights_tool train weights_tool/configs/baseline.json` into its `data.dir`,",
-              "or without training by `weights_tool.data.generate(DIR, seed, counts, cli)` with that config's",
-              "`data.generate` seed and counts),",
+              "or without training by `build/bin/frethand takes --out DIR` with that config's `data.takes`",
+              "options: `--scale 1 --seed 2026 --no-capture --variants original,reverse`),",
               f"then `/usr/bin/python3 scripts/evaluate.py --data DIR`. This file: `--data {os.path.relpath(a.data, ROOT)}`,",
               f"`--cli {os.path.relpath(a.cli, ROOT)}`.", ""]
     with open(a.out, "w") as f:

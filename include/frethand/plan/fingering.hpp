@@ -241,16 +241,76 @@ inline double viterbi(const std::vector<FingeredEvent>& events,
   return total;
 }
 
+// A note that still sounds keeps its finger. The DP scores events pairwise, so it cannot see a
+// chord held under an arpeggio or a strum (one-note events over several onsets): a later note it
+// gives a finger that is still holding another goal moves to a free finger within reach (two
+// frets of its natural fret, in order along the neck with the held notes), the cheapest by the
+// unary costs; with none free, the held note is lifted as before. Only past events are read, so
+// the streaming planner gets the same repair.
+struct HeldNote {
+  double end;
+  int finger, string, fret;
+};
+
+inline void keep_held_fingers(const Score& score, FingeredEvent& e, std::vector<HeldNote>& held,
+                              const FingeringCosts& c) {
+  held.erase(std::remove_if(held.begin(), held.end(),
+                            [&](const HeldNote& h) { return h.end <= e.onset + 1e-3; }),
+             held.end());
+  const int k = static_cast<int>(e.notes.size());
+  for (int i = 0; i < k; ++i) {
+    const EventNote& n = e.notes[i];
+    const auto holds = [&](int f) {
+      for (const HeldNote& h : held)
+        if (h.finger == f && h.string != n.string) return true; // its own string it gives up
+      return false;
+    };
+    if (n.annotated >= 0 || e.finger[i] <= 0 || !holds(e.finger[i])) continue;
+    int best = -1;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (int f = 1; f <= 4; ++f) {
+      const int dev = std::abs(n.fret - (e.position + f - 1));
+      bool ok = dev <= 2 && !holds(f);
+      for (int j = 0; j < k && ok; ++j)
+        if (j != i && e.finger[j] == f) ok = false;
+      for (const HeldNote& h : held)
+        if (h.string != n.string && h.fret != n.fret && (h.fret < n.fret) != (h.finger < f))
+          ok = false;
+      if (!ok) continue;
+      const double cost = c.stretch_per_fret * dev * fret_width(n.fret) / fret_width(1) +
+                          (f == 3 ? c.ring : (f == 4 ? c.little : 0.0));
+      if (cost < best_cost) best_cost = cost, best = f;
+    }
+    if (best > 0) e.finger[i] = best;
+  }
+  // The notes this event plays replace what their fingers held.
+  for (int i = 0; i < k; ++i) {
+    const int f = e.finger[i];
+    held.erase(std::remove_if(held.begin(), held.end(),
+                              [&](const HeldNote& h) {
+                                return h.finger == f || h.string == e.notes[i].string;
+                              }),
+               held.end());
+  }
+  for (int i = 0; i < k; ++i) {
+    const Note& n = score.notes[e.notes[i].note];
+    if (e.finger[i] > 0)
+      held.push_back(HeldNote{n.onset + n.duration, e.finger[i], e.notes[i].string, n.fret});
+  }
+}
+
 inline Fingering assemble(const Score& score, std::vector<FingeredEvent> events,
                           const std::vector<std::vector<FingeringCandidate>>& cands,
-                          const std::vector<int>& choice) {
+                          const std::vector<int>& choice, const FingeringCosts& c) {
   Fingering out;
   out.finger_of_note.assign(score.notes.size(), -1);
   out.position_of_note.assign(score.notes.size(), 0);
+  std::vector<HeldNote> held;
   for (std::size_t e = 0; e < events.size(); ++e) {
     const FingeringCandidate& cand = cands[e][choice[e]];
     events[e].position = cand.position;
     events[e].finger.assign(cand.finger.begin(), cand.finger.begin() + events[e].notes.size());
+    keep_held_fingers(score, events[e], held, c);
     for (std::size_t i = 0; i < events[e].notes.size(); ++i) {
       out.finger_of_note[events[e].notes[i].note] = events[e].finger[i];
       out.position_of_note[events[e].notes[i].note] = cand.position;
@@ -298,7 +358,7 @@ inline Fingering plan_fingering(const Score& score, const FingeringCosts& costs 
   const auto cands = detail::all_candidates(events, costs);
   std::vector<int> choice;
   const double total = detail::viterbi(events, cands, 0, events.size(), nullptr, choice, costs);
-  Fingering f = detail::assemble(score, std::move(events), cands, choice);
+  Fingering f = detail::assemble(score, std::move(events), cands, choice, costs);
   f.total_cost = total;
   return f;
 }
@@ -321,7 +381,7 @@ inline Fingering plan_fingering_streaming(const Score& score, std::size_t window
                                                cands[e][committed[e]], costs)
                      : 0.0);
   }
-  Fingering f = detail::assemble(score, std::move(events), cands, committed);
+  Fingering f = detail::assemble(score, std::move(events), cands, committed, costs);
   f.total_cost = total;
   return f;
 }

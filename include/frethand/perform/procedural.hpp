@@ -72,7 +72,17 @@ struct ProceduralOptions {
   // less than `drag_tolerance` (the finger stretches), then lifts.
   double max_shift_share = 0.9;
   double drag_tolerance = 0.022;
-  double shift_lookback = 0.6;            // s before the landing event a shift may begin
+  double shift_lookback = 0.6; // s before the landing event a shift may begin
+  // A long jump does not take longer than this: guitarists hold the note and then jump fast
+  // (peak hand speeds of about 1 m/s over 15-20 cm, in 0.3-0.45 s), while short shifts keep
+  // their slower, distance-graded time (`shift_time`). The peak-speed bound above is what a
+  // median shift respects, not every long jump.
+  double max_shift_time = 0.42;
+  // A shift lifts the previous notes no earlier than this share of the time from their onset to
+  // the landing where the move can be shortened for it, down to `shift_time` (a jump is never
+  // quicker than a short shift, which keeps the median shift human): a guitarist holds the notes
+  // and leaves late rather than cutting them short for a slow move.
+  double shift_hold_share = 0.8;
   double hover_clearance_margin = 0.0008; // a lifted pad stays this far above the contact band
   // A free finger follows this share of its neighbours' lift or press (the fingers share
   // tendons and muscle bellies), never into the contact band.
@@ -326,6 +336,21 @@ struct PressInterval {
   bool slides_out;
 };
 
+// Per finger, the event note its fingertip presses (-1: none). A finger holding several notes
+// (a barre, a mini-barre) lays its flat across them with the tip on the lowest-pitched string,
+// as a guitarist's barre does; one target per finger keeps the tip from being pulled between
+// strings, where it presses none.
+inline std::array<int, kFingerCount + 1> fingertip_notes(const FingeredEvent& e) {
+  std::array<int, kFingerCount + 1> tip;
+  tip.fill(-1);
+  for (std::size_t i = 0; i < e.notes.size(); ++i) {
+    const int f = std::max(1, e.finger[i]); // an annotated thumb note is played by the index
+    if (tip[f] < 0 || e.notes[i].string > e.notes[static_cast<std::size_t>(tip[f])].string)
+      tip[f] = static_cast<int>(i);
+  }
+  return tip;
+}
+
 } // namespace detail
 
 inline Performance perform_procedural(const Score& score, const Fretboard& board,
@@ -349,19 +374,58 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
     return hover_point(board, hand, o, finger, string, e.position + finger - 1);
   };
 
-  // 1. Wrist keyframes, one per event.
+  // 1. Wrist keyframes, one per event. Notes of earlier events that still sound (a chord's tones
+  //    under an arpeggio or a strum, a held bass) stay pressing targets while their finger plays
+  //    nothing new and their fret is within the event's reach (two frets of the finger's natural
+  //    fret, as in the planner): the wrist then stays where they can be held, instead of
+  //    following each one-note event and dragging the chord off its strings.
+  struct Sounding {
+    double end;
+    int finger, string, fret;
+  };
+  std::vector<Sounding> sounding;
+  // Per event and finger: the finger's note joins the barre it already holds at that fret (a
+  // strummed or arpeggiated barre chord); its tip stays where it is and keeps pressing.
+  std::vector<std::array<bool, kFingerCount + 1>> barre_held(events.size());
   std::vector<WristPose> wrist(events.size());
   for (std::size_t e = 0; e < events.size(); ++e) {
     EventTargets targets;
     for (int f = 1; f <= kFingerCount; ++f) targets.target[f] = home(events[e], f);
-    for (std::size_t i = 0; i < events[e].notes.size(); ++i) {
-      const int f =
-          std::max(1, events[e].finger[i]); // an annotated thumb note is played by the index
-      targets.target[f] =
-          pad_contact_point(board, hand, events[e].notes[i].string, events[e].notes[i].fret);
-      targets.approach[f] =
-          hover_point(board, hand, o, f, events[e].notes[i].string, events[e].notes[i].fret);
+    const double onset = events[e].onset;
+    const auto tip = fingertip_notes(events[e]);
+    std::array<bool, kFingerCount + 1> playing{};
+    for (int f = 1; f <= kFingerCount; ++f) {
+      if (tip[f] < 0) continue;
+      const EventNote& en = events[e].notes[static_cast<std::size_t>(tip[f])];
+      const Note& n = score.notes[en.note];
+      for (Sounding& s : sounding)
+        if (s.finger == f && s.fret == en.fret && s.string != en.string &&
+            s.end > onset + o.press_time) {
+          barre_held[e][f] = true;
+          s.end = std::max(s.end, n.onset + n.duration);
+        }
+      playing[f] = !barre_held[e][f];
+    }
+    sounding.erase(std::remove_if(sounding.begin(), sounding.end(),
+                                  [&](const Sounding& s) {
+                                    return s.end <= onset + o.press_time || playing[s.finger] ||
+                                           std::abs(s.fret - (events[e].position + s.finger - 1)) >
+                                               2;
+                                  }),
+                   sounding.end());
+    for (const Sounding& s : sounding) {
+      targets.target[s.finger] = pad_contact_point(board, hand, s.string, s.fret);
+      targets.approach[s.finger] = hover_point(board, hand, o, s.finger, s.string, s.fret);
+      targets.pressing[s.finger] = true;
+    }
+    for (int f = 1; f <= kFingerCount; ++f) {
+      if (!playing[f]) continue;
+      const EventNote& en = events[e].notes[static_cast<std::size_t>(tip[f])];
+      targets.target[f] = pad_contact_point(board, hand, en.string, en.fret);
+      targets.approach[f] = hover_point(board, hand, o, f, en.string, en.fret);
       targets.pressing[f] = true;
+      const Note& n = score.notes[en.note];
+      sounding.push_back(Sounding{n.onset + n.duration, f, n.string, n.fret});
     }
     wrist[e] =
         keyframe_wrist(hand, board, limits, base, events[e], targets, e ? &wrist[e - 1] : nullptr);
@@ -372,7 +436,9 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
   //    quarter second for a shift of 2 cm or more (Flash & Hogan 1985). It starts that long before
   //    it lands, but not before the previous event has sounded for its share of the time between
   //    the two; the fingers still pressing hold their notes until the wrist has moved
-  //    `drag_tolerance` away, then lift (`release`).
+  //    `drag_tolerance` away, then lift (`release`). A long jump is capped at `max_shift_time`
+  //    and shortened further so that the release comes after `shift_hold_share` of the previous
+  //    notes' time.
   struct WristMove {
     double start = 0, land = 0, release = 0;
   };
@@ -398,11 +464,18 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
                                     std::min(o.min_shift_time, m.land - previous));
     const double variation =
         1.0 + o.shift_time_variation * (2.0 * seeded_uniform(o.seed ^ 0x5348494654ull, e) - 1.0);
-    const double duration = std::min(wanted * variation, allowed);
+    // Where along the move the pressing fingers give up their notes (1: they never do).
+    const double release_at =
+        dist > o.drag_tolerance ? minimum_jerk_inverse(o.drag_tolerance / dist) : 1.0;
+    const double sounding = m.land - events[e - 1].onset;
+    const double hold =
+        release_at < 1.0
+            ? std::max(o.shift_time, (1.0 - o.shift_hold_share) * sounding / (1.0 - release_at))
+            : wanted;
+    const double duration =
+        std::min({std::min(wanted, o.max_shift_time) * variation, hold, allowed});
     m.start = m.land - duration;
-    m.release = dist > o.drag_tolerance
-                    ? m.start + duration * minimum_jerk_inverse(o.drag_tolerance / dist)
-                    : m.release;
+    m.release = release_at < 1.0 ? m.start + duration * release_at : m.release;
   }
   // The first move after time t that starts before `end`: a note sounding then lifts at its
   // release.
@@ -425,13 +498,20 @@ inline Performance perform_procedural(const Score& score, const Fretboard& board
   //    threshold (metrics.hpp) `contact_lead` before the onset and before the (possibly released)
   //    end.
   std::array<std::vector<PressInterval>, kFingerCount + 1> presses;
-  for (const FingeredEvent& e : events) {
-    for (std::size_t i = 0; i < e.notes.size(); ++i) {
-      const Note& n = score.notes[e.notes[i].note];
-      const int finger = std::max(1, e.finger[i]);
+  for (std::size_t k = 0; k < events.size(); ++k) {
+    const FingeredEvent& e = events[k];
+    const auto tip = fingertip_notes(e);
+    for (int finger = 1; finger <= kFingerCount; ++finger) {
+      if (tip[finger] < 0) continue;
+      const EventNote& en = e.notes[static_cast<std::size_t>(tip[finger])];
+      const Note& n = score.notes[en.note];
       const double end = released_by(n.onset, n.onset + n.duration);
+      if (barre_held[k][finger]) {
+        presses[finger].back().end = std::max(presses[finger].back().end, end - o.contact_lead);
+        continue;
+      }
       presses[finger].push_back(PressInterval{n.onset - o.contact_lead, end - o.contact_lead,
-                                              n.string, n.fret, e.notes[i].slides_out});
+                                              n.string, n.fret, en.slides_out});
     }
   }
 

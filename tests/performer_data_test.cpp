@@ -572,9 +572,9 @@ TEST_CASE("noisy performer takes: Algorithm 1 recovers the true contacts, cleane
 }
 
 TEST_CASE("the procedural teacher plays the song kinds (note F1 >= 0.9 on one take at least)") {
-  // Strums and picked chords are one-note events to the fingering planner, which the performer
-  // keyframes one by one, so not every take of those kinds reaches 0.9; the best one must. The
-  // moving chords (chords_moving) stay below 0.9 with today's performer and are not checked.
+  // A barre presses more strings than its one fingertip contact counts, so not every take of the
+  // strummed and picked kinds reaches 0.9; the best one must. The moving chords (chords_moving),
+  // mostly barres, stay below 0.9 and are not checked.
   const Fretboard board;
   const HandSkeleton hand = HandSkeleton::from_hand_length();
   std::map<std::string, double> best;

@@ -37,6 +37,27 @@ Score table4_scale(int key, double bpm, int octaves) {
   return repertoire::make_score(events, bpm);
 }
 
+// Per note of s, the share of its frames (onset <= t < onset + duration) in which the procedural
+// performer's fingertips press its (string, fret).
+std::vector<double> pressed_share(const Score& s) {
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  const Performance perf = perform_procedural(s, board, hand);
+  std::vector<double> share;
+  for (const Note& n : s.notes) {
+    int frames = 0, pressed = 0;
+    for (std::size_t k = 0; k < perf.poses.size(); ++k) {
+      const double t = static_cast<double>(k) / perf.fps;
+      if (t < n.onset || t >= n.onset + n.duration) continue;
+      ++frames;
+      pressed += detect_contacts(forward_kinematics(hand, perf.poses[k]), board, hand)
+                     .fret[n.string - 1] == n.fret;
+    }
+    share.push_back(frames ? static_cast<double>(pressed) / frames : 0.0);
+  }
+  return share;
+}
+
 } // namespace
 
 TEST_CASE("frame scores: TP/FP/FN, frame-averaged and micro P/R/F1") {
@@ -216,13 +237,9 @@ TEST_CASE("the procedural teacher moves like a guitarist: hover, shifts, smoothn
   double penetration = 0;
   for (const repertoire::TakeSpec& spec : repertoire::build_repertoire({0.3, 3})) {
     if (spec.split != repertoire::Split::test) continue;
-    // Not the chords played a note at a time (strums, picked patterns) or moved as shapes: the
-    // planner sees their notes as one-note events the performer keyframes one by one, and a
-    // barre presses more strings than its one fingertip contact counts (performer_data_test
-    // checks their best takes).
-    if (spec.kind == "strummed" || spec.name.rfind("chords_moving", 0) == 0 ||
-        spec.name.rfind("arpeggio_picked", 0) == 0)
-      continue;
+    // Not the chords moved as shapes: most are barres, which press more strings than their one
+    // fingertip contact counts (performer_data_test checks their best takes).
+    if (spec.name.rfind("chords_moving", 0) == 0) continue;
     const Performance perf = perform_procedural(spec.score, board, hand);
     const EvaluationResult e =
         evaluate_poses(perf.poses, perf.fps, spec.score, board, hand, table2_limits());
@@ -256,6 +273,42 @@ TEST_CASE("the procedural teacher moves like a guitarist: hover, shifts, smoothn
   CHECK(jerk / frames <= 35.0);
   CHECK(violations == 0);
   CHECK(penetration <= 0.001);
+}
+
+TEST_CASE("the procedural teacher holds a two-note shape before a long jump") {
+  // Half notes at 60 BPM (2 s): a two-note shape at fret 3, then the same shape 10 frets up. The
+  // hand jumps fast at the end of the held notes instead of leaving them early for a slow shift.
+  Score s;
+  for (int k = 0; k < 4; ++k) {
+    const int fret = k % 2 ? 13 : 3;
+    s.notes.push_back(note(5, fret + 2, 2.0 * k, 2.0));
+    s.notes.push_back(note(6, fret, 2.0 * k, 2.0));
+  }
+  s.sort_notes();
+  const std::vector<double> share = pressed_share(s);
+  for (std::size_t i = 0; i < share.size(); ++i)
+    CHECK_MESSAGE(share[i] >= 0.8, "note " << i << " pressed for " << share[i]);
+}
+
+TEST_CASE("the procedural teacher keeps a chord's tones pressed under an arpeggio") {
+  // An open C major shape picked one string at a time, each note ringing to the end of the bar,
+  // and an A major shape (three notes at fret 2) the same way: every fretted tone stays pressed
+  // while the later ones are picked.
+  Score s;
+  const std::vector<std::pair<int, int>> c_major{{5, 3}, {4, 2}, {2, 1}};
+  const std::vector<std::pair<int, int>> a_major{{4, 2}, {3, 2}, {2, 2}};
+  for (int bar = 0; bar < 4; ++bar) {
+    const auto& shape = bar % 2 ? a_major : c_major;
+    for (std::size_t i = 0; i < shape.size(); ++i) {
+      const double onset = 2.0 * bar + 0.5 * static_cast<double>(i);
+      s.notes.push_back(note(shape[i].first, shape[i].second, onset, 2.0 * (bar + 1) - onset));
+    }
+  }
+  s.sort_notes();
+  const std::vector<double> share = pressed_share(s);
+  for (std::size_t i = 0; i < share.size(); ++i)
+    CHECK_MESSAGE(share[i] >= 0.8, "note " << i << " (string " << s.notes[i].string << ", fret "
+                                           << s.notes[i].fret << ") pressed for " << share[i]);
 }
 
 TEST_CASE("the procedural teacher: one seed, one take; another seed, another take") {

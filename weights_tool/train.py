@@ -157,21 +157,21 @@ def contact_sums(tips, truth_tips, margin):
 
 # Frame rate of every take (docs/take_format.md): finite differences become time derivatives.
 FPS = 60.0
-# The moving points whose jerk L7 charges: wrist position and the four fingertips.
-JERK_POINTS = 1 + N_FINGERS
 N_TERMS = 7
 
 
-def jerk_sums(points, truth_points, lane):
+def jerk_sums(wrist, truth_wrist, lane):
     """L7 (ours; the paper's conclusion names an energy term as the fix for its jitter): third
-    differences of the predicted wrist and fingertip positions in m/s³, minus the teacher's, squared
-    and summed over the rows that are four consecutive frames of one lane. Charging the
-    difference, not the jerk itself, leaves the teacher's own shifts alone and removes only the
-    frame-to-frame jitter the network adds. Returns (sum, count)."""
+    differences of the predicted wrist position in m/s³, minus the teacher's, squared and summed
+    over the rows that are four consecutive frames of one lane. Charging the difference, not the
+    jerk itself, leaves the teacher's own shifts alone and removes only the frame-to-frame jitter
+    the network adds. The fingertips are left out: their jerk is dominated by the instant of
+    each press and lift, which the network cannot time to the frame, and charging it pulled
+    every fingertip away from its goal in a pilot. Returns (sum, count)."""
     d3 = lambda x: (x[3:] - 3 * x[2:-1] + 3 * x[1:-2] - x[:-3]) * FPS ** 3
-    same = (lane[3:] == lane[:-3]).to(points.dtype)[:, None, None]
-    err = (d3(points) - d3(truth_points)) * same
-    return (err ** 2).sum(), same.sum() * points.shape[1] * points.shape[2]
+    same = (lane[3:] == lane[:-3]).to(wrist.dtype)[:, None]
+    err = (d3(wrist) - d3(truth_wrist)) * same
+    return (err ** 2).sum(), same.sum() * wrist.shape[1]
 
 
 def loss_terms(pred, truth, truth_tips, goal_xz, goal_on, lane, margin=0.001):
@@ -182,9 +182,7 @@ def loss_terms(pred, truth, truth_tips, goal_xz, goal_on, lane, margin=0.001):
     sq = lambda a, b: ((a - b) ** 2).sum()
     goal, goal_count = goal_sums(tips, goal_xz, goal_on)
     truth_tips = truth_tips.reshape(rows, N_FINGERS, 3)
-    points = torch.cat([pred[:, None, POSITION], tips], 1)
-    truth_points = torch.cat([truth[:, None, POSITION], truth_tips], 1)
-    jerk, jerk_count = jerk_sums(points, truth_points, lane)
+    jerk, jerk_count = jerk_sums(pred[:, POSITION], truth[:, POSITION], lane)
     sums = torch.stack([
         sq(pred[:, FINGERS], truth[:, FINGERS]),    # L1 finger rotations
         sq(pred[:, ROTATION], truth[:, ROTATION]),  # L2 wrist rotation

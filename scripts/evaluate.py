@@ -11,7 +11,7 @@ Realism tables for both protocols (include/frethand/eval/realism.hpp: hover, pos
 filtered wrist jerk) beside a real guitarist's numbers, measured with the same definitions.
 
 Every number comes from `frethand eval FILE ... --json` (include/frethand/eval/metrics.hpp,
-realism.hpp). Usage: /usr/bin/python3 scripts/evaluate.py [--cli build/bin/frethand] [--data DIR] [--out FILE]
+realism.hpp). Usage: /usr/bin/python3 scripts/evaluate.py [--cli build/bin/frethand] [--data DIR] [--models DIR] [--out FILE]
 """
 
 import argparse
@@ -39,9 +39,9 @@ TEMPOS = (80, 100, 120)
 FPS = 60.0  # `frethand eval`'s default frame rate, which every run here uses
 
 
-def configs():
-    base = os.path.join(MODELS, "baseline.fhm")
-    notes = os.path.join(MODELS, "notes_only.fhm")
+def configs(models=MODELS):
+    base = os.path.join(models, "baseline.fhm")
+    notes = os.path.join(models, "notes_only.fhm")
     return [
         ("Baseline", ["--performer", "neural", "--model", base, "--no-ik"]),
         ("Baseline+IK", ["--performer", "neural", "--model", base]),
@@ -101,12 +101,13 @@ def main():
     ap.add_argument("--scales", default=os.path.join(ROOT, "examples", "tabs", "scales"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "evaluation.md"))
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--models", default=MODELS, help="folder holding baseline.fhm and notes_only.fhm")
     a = ap.parse_args()
 
     with open(os.path.join(a.data, "index.json")) as f:
         takes = [t for t in json.load(f)["takes"] if t["split"] == "test"]
     jobs = []
-    for name, args in configs():
+    for name, args in configs(a.models):
         for t in takes:
             jobs.append(("t3", name, t["kind"], os.path.join(a.data, t["path"], "score.notes.json"), None, args))
         for key in KEYS:
@@ -131,7 +132,7 @@ def main():
              f"## Table 3 protocol: {len(takes)} held-out test takes", "",
              "| performer | F1 | P | R | frames | limit violations | max penetration (mm) | wrist jerk (m/s³) | paper F1 |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for name, _ in configs():
+    for name, _ in configs(a.models):
         p = pooled(table3[name])
         paper = PAPER_TABLE3.get(name)
         lines.append(f"| {name} | {p['f1']:.3f} | {p['precision']:.3f} | {p['recall']:.3f} | {p['frames']} | "
@@ -139,12 +140,12 @@ def main():
                      f"{paper if paper is not None else '—'} |")
     lines += ["", "F1 per kind of test take (frame-weighted over the kind's takes):", "",
               "| performer | " + " | ".join(kinds) + " |", "| --- |" + " --- |" * len(kinds)]
-    for name, _ in configs():
+    for name, _ in configs(a.models):
         lines.append(f"| {name} | " + " | ".join(f"{pooled(by_kind[(name, k)])['f1']:.3f}" for k in kinds) + " |")
     lines += ["", "## Table 4 protocol: major scales E G B Eb Gb Bb, eighth notes", "",
               "| performer | BPM | F1 | P | R | limit violations | max penetration (mm) | paper F1 (+IK) |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for name, _ in configs():
+    for name, _ in configs(a.models):
         for tempo in TEMPOS:
             p = pooled(table4[(name, tempo)])
             paper = PAPER_TABLE4.get(name, {}).get(tempo)
@@ -178,12 +179,12 @@ def main():
               "here; its shift count was not reported.",
               "",
               f"### Table 3 protocol: {len(takes)} held-out test takes", ""] + header
-    for name, _ in configs():
+    for name, _ in configs(a.models):
         lines.append(realism_rows(name, pooled_realism(table3[name])))
     lines += [real, "", "### Table 4 protocol: major scales E G B Eb Gb Bb at 80, 100, 120 BPM", ""]
     lines += [header[0].replace("| performer |", "| performer | BPM |"),
               header[1].replace("| --- |", "| --- | --- |", 1)]
-    for name, _ in configs():
+    for name, _ in configs(a.models):
         for tempo in TEMPOS:
             lines.append(realism_rows(f"{name} | {tempo}", pooled_realism(table4[(name, tempo)])))
     lines.append(realism_rows("real guitarist (Xu & Wang 2024, one 19 s take) | —", REAL_GUITARIST))
@@ -191,7 +192,7 @@ def main():
     lines += ["", "Commands: every synthetic number above is pooled from `frethand eval FILE --json` runs,",
               "FILE a test take's score (`DATA/test/TAKE/score.notes.json`) or a scale",
               "(`examples/tabs/scales/KEY_major.musicxml --tempo BPM`), with the row's performer options:", ""]
-    lines += [f"- {name}: `{' '.join(rel(x) if os.path.isabs(x) else x for x in args)}`" for name, args in configs()]
+    lines += [f"- {name}: `{' '.join(rel(x) if os.path.isabs(x) else x for x in args)}`" for name, args in configs(a.models)]
     unfiltered = sum(pooled_realism(rs)["unfiltered"] for rs in list(table3.values()) + list(table4.values()))
     if unfiltered:
         lines += ["", f"{unfiltered} takes were too short to filter (filtered jerk 0 for them)."]

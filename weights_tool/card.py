@@ -1,6 +1,7 @@
 """Model card (markdown) of a finished training run: data, config, epochs, wall time, machine,
 autoregressive F1 before IK, multiply-adds per frame, and the command that reproduces it."""
 
+import csv
 import json
 import os
 import platform
@@ -22,6 +23,18 @@ def _cpu():
 def cfg_out(config_path):
     with open(config_path) as f:
         return json.load(f)["out"]
+
+
+def curve_stability(run_dir, best_epoch):
+    """Per-epoch validation F1 of the run: the shipped (best) epoch's, and the lowest and last of
+    the last quarter of the epochs (a falling curve there means the run overfits)."""
+    with open(os.path.join(run_dir, "curves.csv")) as f:
+        f1 = [float(r["val_f1"]) for r in csv.DictReader(f)]
+    quarter = f1[len(f1) - max(1, len(f1) // 4):]
+    return (f"- per-epoch validation F1: {f1[best_epoch]:.3f} at the shipped epoch {best_epoch}; "
+            f"over the last quarter of the run (epochs {len(f1) - len(quarter)}-{len(f1) - 1}) "
+            f"between {min(quarter):.3f} and {max(quarter):.3f}, {quarter[-1]:.3f} at the end "
+            f"(the largest fall from the best there: {max(quarter) - min(quarter):.3f})")
 
 
 def write(run_dir, model_path, name, config_path, out_path, notes="", first_stages=()):
@@ -61,6 +74,7 @@ def write(run_dir, model_path, name, config_path, out_path, notes="", first_stag
         f"{cfg.get('val_max_frames') or 'all'} frames each; the numbers above score every "
         f"validation and test take, first {cfg.get('eval_max_frames') or 'all'} frames each "
         f"({(cfg.get('eval_max_frames') or 0) / 60:.0f} s at 60 fps).",
+        curve_stability(run_dir, s["best_epoch"]),
         "",
         "## Network",
         "",

@@ -32,7 +32,7 @@ def twin_poses(rng, cli):
     made and missed), and random poses anywhere inside the clamp limits."""
     tmp = os.path.join(OUT, "tmp_takes")
     shutil.rmtree(tmp, ignore_errors=True)
-    datamod.ensure_takes(tmp, {"scale": 0.3, "seed": 99, "kind": "random", "capture": False,
+    datamod.ensure_takes(tmp, {"scale": 0.6, "seed": 99, "kind": "random", "capture": False,
                                "variants": "original"}, cli, progress=False)
     take = datamod.load(tmp, ("train",))["train"][0]
     shutil.rmtree(tmp)

@@ -26,21 +26,10 @@ constexpr int kMaxFret = 30;
 constexpr double kMaxSeconds = 1e6;
 const std::vector<int> kOpenLowToHigh = {40, 45, 50, 55, 59, 64};
 
-class Jams {
+class Jams : public JsonDocument {
 public:
-  Jams(const std::string& path, std::string_view text) : path_(path), text_(text) {}
+  using JsonDocument::JsonDocument;
 
-  [[noreturn]] void fail(const JsonValue& where, const std::string& msg) const {
-    const LineCol at = line_col(text_, where.offset);
-    fail_at_line(path_, at.line, at.column, msg);
-  }
-  const JsonValue& member(const JsonValue& obj, const char* key, JsonValue::Kind kind,
-                          const char* what) const {
-    const JsonValue* v = obj.find(key);
-    if (!v) fail(obj, std::string("missing \"") + key + "\"");
-    if (v->kind != kind) fail(*v, std::string("\"") + key + "\" must be " + what);
-    return *v;
-  }
   double seconds(const JsonValue& v, const char* what) const {
     if (v.kind != JsonValue::Kind::number || v.number < 0 || v.number > kMaxSeconds)
       fail(v, std::string(what) + " must be a number of seconds (0 .. 1e6)");
@@ -70,10 +59,6 @@ public:
     }
     return out;
   }
-
-private:
-  const std::string& path_;
-  std::string_view text_;
 };
 
 } // namespace

@@ -227,4 +227,17 @@ JsonValue parse_json(const std::string& path, std::string_view text) {
   return JsonParser(path, text).document();
 }
 
+void JsonDocument::fail(const JsonValue& where, const std::string& msg) const {
+  const LineCol at = line_col(text_, where.offset);
+  fail_at_line(path_, at.line, at.column, msg);
+}
+
+const JsonValue& JsonDocument::member(const JsonValue& obj, const char* key, JsonValue::Kind kind,
+                                      const char* what) const {
+  const JsonValue* v = obj.find(key);
+  if (!v) fail(obj, std::string("missing \"") + key + "\"");
+  if (v->kind != kind) fail(*v, std::string("\"") + key + "\" must be " + what);
+  return *v;
+}
+
 } // namespace frethand::io

@@ -1,7 +1,7 @@
-// A small JSON (RFC 8259) reader for the JAMS reader: a DOM of values that remember their byte
-// offset, so that errors can name a line and column. Hostile-input rules: nesting is limited to
-// kMaxJsonDepth, numbers must be finite, strings must be valid escapes; the DOM is linear in the
-// input size.
+// A small JSON (RFC 8259) reader for the JAMS and notes JSON readers: a DOM of values that remember
+// their byte offset, so that errors can name a line and column. Hostile-input rules: nesting is
+// limited to kMaxJsonDepth, numbers must be finite, strings must be valid escapes; the DOM is
+// linear in the input size.
 #pragma once
 
 #include <cstddef>
@@ -31,5 +31,21 @@ struct JsonValue {
 // Parses `text` (the whole of it: one value, white space around). Throws ParseError
 // "PATH:LINE:COL: message".
 JsonValue parse_json(const std::string& path, std::string_view text);
+
+// What the readers of a JSON format share: errors at a value's line and column, and required
+// members of a given kind.
+class JsonDocument {
+public:
+  JsonDocument(const std::string& path, std::string_view text) : path_(path), text_(text) {}
+
+  [[noreturn]] void fail(const JsonValue& where, const std::string& msg) const;
+  // Member `key` of `obj`, which must exist and be of `kind` (`what` names it in the error).
+  const JsonValue& member(const JsonValue& obj, const char* key, JsonValue::Kind kind,
+                          const char* what) const;
+
+private:
+  const std::string& path_;
+  std::string_view text_;
+};
 
 } // namespace frethand::io

@@ -89,21 +89,10 @@ constexpr double kMaxIndex = 1e7; // tracks and bars
 
 using Kind = JsonValue::Kind;
 
-class NotesJson {
+class NotesJson : public JsonDocument {
 public:
-  NotesJson(const std::string& path, std::string_view text) : path_(path), text_(text) {}
+  using JsonDocument::JsonDocument;
 
-  [[noreturn]] void fail(const JsonValue& where, const std::string& msg) const {
-    const LineCol at = line_col(text_, where.offset);
-    fail_at_line(path_, at.line, at.column, msg);
-  }
-  const JsonValue& member(const JsonValue& obj, const char* key, Kind kind,
-                          const char* what) const {
-    const JsonValue* v = obj.find(key);
-    if (!v) fail(obj, std::string("missing \"") + key + "\"");
-    if (v->kind != kind) fail(*v, std::string("\"") + key + "\" must be " + what);
-    return *v;
-  }
   // A whole number in [lo, hi], checked before the cast so that no value is out of int range.
   int integer(const JsonValue& v, double lo, double hi, const std::string& what) const {
     if (v.kind != Kind::number || v.number != std::floor(v.number) || v.number < lo ||
@@ -140,9 +129,6 @@ private:
     std::snprintf(buf, sizeof buf, "(%g .. %g)", lo, hi);
     return buf;
   }
-
-  const std::string& path_;
-  std::string_view text_;
 };
 
 } // namespace

@@ -198,14 +198,6 @@ def loss_terms(pred, truth, truth_tips, goal_xz, goal_on, lane, margin=0.001):
     return sums, counts
 
 
-def losses(pred, truth, truth_tips, goal_xz, goal_on, margin=0.001, lane=None):
-    """L1..L7 of one batch (lane: which consecutive run each row belongs to; default one)."""
-    if lane is None:
-        lane = torch.zeros(pred.shape[0], dtype=torch.long, device=pred.device)
-    sums, counts = loss_terms(pred, truth, truth_tips, goal_xz, goal_on, lane, margin)
-    return sums / counts.clamp(min=1.0)
-
-
 def clamp(net, pose):
     return torch.maximum(torch.minimum(pose, net.limits.upper), net.limits.lower)
 

@@ -95,6 +95,12 @@ if(TARGET frethand_cli)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/weights_tool/ddp_test.py --cli $<TARGET_FILE:frethand_cli>
       --work ${PROJECT_BINARY_DIR}/weights_tool_ddp)
   set_tests_properties(weights_tool_ddp PROPERTIES TIMEOUT 180)
+  # A fresh round's scheduled-sampling buffers start as the model's own rollout.
+  frethand_python_test(weights_tool_history MODULES torch numpy
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/weights_tool/history_test.py --cli $<TARGET_FILE:frethand_cli>
+      --work ${PROJECT_BINARY_DIR}/weights_tool_history)
+  set_tests_properties(weights_tool_history PROPERTIES TIMEOUT 180)
 endif()
 if(TARGET frethand_cli)
   # weights_tool's copy of the C++ constants is what `frethand constants --json` prints now; a

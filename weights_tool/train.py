@@ -25,8 +25,9 @@ by side, see lane_batches), the takes' order shuffled per pass. For each batch, 
 eps the history (wrist, fingers, fingertips of the previous frames) is the ground truth, else the
 model's own previous outputs. The previous outputs come from a per-take buffer holding the latest
 clamped prediction of every frame (this pass's for frames of earlier batches, the previous
-pass's inside the current batch, ground truth before any prediction), so a batch of 512 frames
-is one parallel forward pass instead of 512 sequential ones. Validation is fully
+pass's inside the current batch; ground truth before any prediction in the first round, and the
+model's own autoregressive rollout when a fresh round arrives, see prime_history), so a batch of
+512 frames is one parallel forward pass instead of 512 sequential ones. Validation is fully
 autoregressive: frame by frame, every take from its first pose, history = previous clamped
 outputs, F1 of metrics.hpp via kinematics.py.
 """
@@ -203,9 +204,10 @@ def clamp(net, pose):
 
 
 @torch.no_grad()
-def autoregressive(net, takes, max_frames=None):
+def rollout(net, takes, max_frames=None):
     """Runs every take frame by frame from its first pose (history = own clamped outputs),
-    all takes side by side. Returns (NoteAccuracy, [poses per take])."""
+    all takes side by side, in eval mode. Returns (the clamped poses [takes, frames, pose],
+    the frames scored per take)."""
     net.eval()
     a = net.arch
     device = net.limits.lower.device
@@ -214,7 +216,7 @@ def autoregressive(net, takes, max_frames=None):
     hist = torch.stack([t.gt_hist[:t.n_motion] for t in takes]).to(device)
     out = torch.zeros(len(takes), steps, POSE_SIZE, device=device)
     for k in range(steps):
-        # A take that has ended repeats its last frame; those outputs are dropped below.
+        # A take that has ended repeats its last frame; those outputs are dropped by the callers.
         goals = torch.stack([t.goals[min(k, t.n - 1):min(k, t.n - 1) + a.n_goal_frames]
                              for t in takes]).to(device)
         if a.variant == netmod.BASELINE:
@@ -226,14 +228,33 @@ def autoregressive(net, takes, max_frames=None):
         if a.variant == netmod.BASELINE:
             new = torch.cat([y, kin.fingertips(y).reshape(-1, TIP_COORDS)], 1)
             hist = torch.cat([hist[:, 1:], new[:, None]], 1)
+    net.train()
+    return out, lengths
+
+
+def autoregressive(net, takes, max_frames=None):
+    """The autoregressive rollout of every take, scored. Returns (NoteAccuracy, [poses per
+    take])."""
+    out, lengths = rollout(net, takes, max_frames)
     acc = kin.NoteAccuracy()
     poses = []
     for i, t in enumerate(takes):
         p = out[i, :lengths[i]].double().cpu()
         acc.add(t.goal_frets[:lengths[i]], kin.detect_contacts(kin.fingertips(p).numpy()))
         poses.append(p.numpy())
-    net.train()
     return acc, poses
+
+
+@torch.no_grad()
+def prime_history(net, takes):
+    """Fills a new round's scheduled-sampling buffers with the model's own autoregressive
+    rollout, so that the round's first pass already sees the history the model makes. Left at
+    ground truth, the first pass is teacher forcing at eps = eps_floor, and in pilots every new
+    round undid what closed-loop training had learnt (validation F1 0.60 -> 0.42)."""
+    out, _ = rollout(net, takes)
+    for i, t in enumerate(takes):
+        y = out[i, :t.n].cpu()
+        t.pred_hist[t.n_motion:] = torch.cat([y, kin.fingertips(y).reshape(-1, TIP_COORDS)], 1)
 
 
 def lane_batches(order, batch, lanes):
@@ -265,10 +286,12 @@ def lane_batches(order, batch, lanes):
 class TrainingStream:
     """The training takes in the order the epochs use them: shuffled passes over the current
     round; with `reuse`, after that many passes the next round of fresh takes (`next_round`,
-    called in a background thread as soon as a round starts) replaces it."""
+    called in a background thread as soon as a round starts) replaces it, and `on_new_round`
+    (if given) sees it before its first pass."""
 
-    def __init__(self, first_round, rng, reuse=None, next_round=None):
+    def __init__(self, first_round, rng, reuse=None, next_round=None, on_new_round=None):
         self.takes, self.rng, self.reuse, self.next_round = first_round, rng, reuse, next_round
+        self.on_new_round = on_new_round
         self.round, self.passes, self.pending = 0, 0, []
         self.unique_frames = sum(t.n for t in first_round)
         self.wait_seconds = 0.0
@@ -284,6 +307,8 @@ class TrainingStream:
             self.passes = 0
             self.unique_frames += sum(t.n for t in self.takes)
             self._next = self._pool.submit(self.next_round, self.round + 1)
+            if self.on_new_round:
+                self.on_new_round(self.takes)
         self.pending = list(self.takes)
         self.rng.shuffle(self.pending)
         self.passes += 1
@@ -377,6 +402,7 @@ def train(config_path, out=None, data_dir=None, cli=None, device="cpu"):
     arch = netmod.Arch(**cfg["arch"])
     net = netmod.Network(arch, cfg.get("dropout_encoder", 0.0), cfg.get("dropout_rnn", 0.0))
     a = net.arch
+    baseline = a.variant == netmod.BASELINE
     set_normalisation(net, takes["train"])
     if cfg.get("init_from"):
         # Continue an earlier run (its weights; fresh optimiser moments, this config's eps).
@@ -391,7 +417,8 @@ def train(config_path, out=None, data_dir=None, cli=None, device="cpu"):
         rounds = datamod.FreshRounds(os.path.join(d["dir"], f"fresh_seed{fresh['seed']}"),
                                      d["takes"], fresh, cli)
         stream = TrainingStream(tt["train"], rng, fresh["reuse"],
-                                lambda r: tensors(rounds.load(r)))
+                                lambda r: tensors(rounds.load(r)),
+                                (lambda ts: prime_history(net, ts)) if baseline else None)
     else:
         stream = TrainingStream(tt["train"], rng)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.get("lr", 1e-4),
@@ -404,7 +431,6 @@ def train(config_path, out=None, data_dir=None, cli=None, device="cpu"):
     # set: single-step weights swing the fingertips across the contact threshold from one
     # epoch to the next (per-epoch validation F1 0.08..0.71 in a pilot).
     ema = copy.deepcopy(net) if cfg.get("ema") else net
-    baseline = a.variant == netmod.BASELINE
     best_f1, rows, step = -1.0, [], 0
     max_steps = cfg.get("max_steps")
     val_frames = cfg.get("val_max_frames")

@@ -21,7 +21,7 @@ import tempfile
 
 TEXT = {".xml", ".musicxml", ".atex", ".jams", ".json", ".tab", ".txt"}
 BINARY = {".gp3", ".gp4", ".gp5", ".gpx", ".gp", ".mxl", ".zip"}
-KEYS = {"string", "fret", "onset", "duration", "finger", "track", "bar", "techniques"}
+KEYS = {"string", "fret", "pitch", "onset", "duration", "finger", "track", "bar", "techniques"}
 
 
 def run(frethand, path, *extra):
@@ -53,8 +53,14 @@ def check_good(frethand, path, tmp, failures):
     for n in doc["notes"]:
         if n["finger"] is not None and n["finger"] not in range(5):
             failures.append(f"{path}: finger {n['finger']}")
-        if n["string"] < 1 or n["string"] > len(doc["tuning"]) or n["duration"] < 0:
+        # string 0: a pitch-only note (MIDI, MusicXML without TAB), not on a string yet.
+        pitch_only = n["string"] == 0 and n["fret"] == 0 and 0 <= n["pitch"] <= 127
+        if (not pitch_only and not 1 <= n["string"] <= len(doc["tuning"])) or n["duration"] < 0:
             failures.append(f"{path}: bad note {n}")
+        tuning = (doc["track_tunings"][n["track"]] if doc["track_tunings"]
+                  and doc["track_tunings"][n["track"]] else doc["tuning"])
+        if not pitch_only and n["pitch"] != tuning[n["string"] - 1] + n["fret"]:
+            failures.append(f"{path}: pitch {n['pitch']} is not the tuning's for {n}")
 
 
 def check_bad(frethand, path, shown, suffix, failures):

@@ -127,4 +127,35 @@ TEST_CASE("notes json: malformed files name the place and the problem") {
   bad_note("\"bar\":-1", "\"bar\":-2", "-2", "\"bar\" must be a whole number (-1 .. 1e+07)");
   bad_note("[]}", "[\"tie\",\"sweep\"]}", "\"sweep", "unknown technique \"sweep\"");
   bad_note("[]}", "[7]}", "7]", "a technique must be a name in quotes");
+  bad_note("\"fret\":0", "\"fret\":2,\"pitch\":60", "60",
+           "pitch 60 is not string 1 fret 2 (66) on track 0's tuning");
+  bad_note("\"string\":1,", "", "{\"fret", "missing \"string\" (or a \"pitch\")");
+  bad_note("\"string\":1", "\"string\":0", "0,\"fret",
+           "\"string\" must be a whole number (1 .. 32)");
+  bad_note("\"string\":1,\"fret\":0", "\"string\":0,\"fret\":3,\"pitch\":50", "3,",
+           "\"fret\" must be a whole number (0 .. 0)");
+  bad_note("\"string\":1", "\"pitch\":128", "128",
+           "\"pitch\" (MIDI, or -1: unknown) must be a whole number (-1 .. 127)");
+}
+
+TEST_CASE("notes json: the pitch of every note, and pitch-only notes without a string") {
+  const std::string tabbed = "{\"string\":2,\"fret\":1,\"onset\":0,\"duration\":1,"
+                             "\"finger\":null,\"track\":0,\"bar\":-1,\"techniques\":[]}";
+  const std::string pitch_only = "{\"pitch\":47,\"onset\":0.5,\"duration\":1,"
+                                 "\"finger\":null,\"track\":0,\"bar\":-1,\"techniques\":[]}";
+  const Score s =
+      io::read_score_from_bytes("t.notes.json", bytes_of(with_note(tabbed + "," + pitch_only)));
+  REQUIRE(s.notes.size() == 2);
+  CHECK(s.notes[0].pitch == 60); // B string (59), fret 1: from the tuning
+  CHECK(s.notes[0].has_tab());
+  CHECK(s.notes[1].pitch == 47);
+  CHECK(s.notes[1].string == 0);
+  CHECK(s.notes[1].fret == 0);
+  CHECK_FALSE(s.notes[1].has_tab());
+  CHECK_FALSE(s.notes[1].is_fretting_goal());
+  CHECK(s.notes_without_tab() == 1);
+  const std::string json = io::notes_json(s);
+  CHECK(json.find("{\"string\":0,\"fret\":0,\"pitch\":47,") != std::string::npos);
+  CHECK(json.find("{\"string\":2,\"fret\":1,\"pitch\":60,") != std::string::npos);
+  CHECK(io::notes_json(io::read_score_from_bytes("again.json", bytes_of(json))) == json);
 }

@@ -292,6 +292,9 @@ frethand_status load_tab(const char* where, frethand_synth* synth, const char* p
     Score score = io::read_score(path, read);
     // A library cannot print the unrolling's warnings; the jumps they name are not taken.
     if (!(flags & FRETHAND_LOAD_AS_WRITTEN)) score = played_order(score);
+    if (const std::size_t untabbed = score.notes_without_tab())
+      return fail(FRETHAND_ERROR_BAD_TAB, "%s: %zu notes have a pitch but no string/fret", path,
+                  untabbed);
     if (score.string_count() < 1 || score.string_count() > FRETHAND_MAX_STRINGS)
       return fail(FRETHAND_ERROR_BAD_TAB, "%s: %d strings: frethand plays 1..%d", path,
                   score.string_count(), FRETHAND_MAX_STRINGS);

@@ -158,6 +158,11 @@ int perform(const PerformOptions& opt, PerformedTake& take) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;
   }
+  if (const std::size_t untabbed = take.score.notes_without_tab()) {
+    std::fprintf(stderr, "%s: %zu notes have a pitch but no string/fret\n", opt.file.c_str(),
+                 untabbed);
+    return kExitBadInput;
+  }
   if (opt.tempo_bpm > 0) take.score.retime_to_bpm(opt.tempo_bpm);
   if (take.score.string_count() < 1 || take.score.string_count() > kMaxStrings) {
     std::fprintf(stderr, "%s: %d strings: frethand plays 1..%d\n", opt.file.c_str(),

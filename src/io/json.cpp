@@ -234,10 +234,16 @@ void JsonDocument::fail(const JsonValue& where, const std::string& msg) const {
 
 const JsonValue& JsonDocument::member(const JsonValue& obj, const char* key, JsonValue::Kind kind,
                                       const char* what) const {
-  const JsonValue* v = obj.find(key);
+  const JsonValue* v = optional_member(obj, key, kind, what);
   if (!v) fail(obj, std::string("missing \"") + key + "\"");
-  if (v->kind != kind) fail(*v, std::string("\"") + key + "\" must be " + what);
   return *v;
+}
+
+const JsonValue* JsonDocument::optional_member(const JsonValue& obj, const char* key,
+                                               JsonValue::Kind kind, const char* what) const {
+  const JsonValue* v = obj.find(key);
+  if (v && v->kind != kind) fail(*v, std::string("\"") + key + "\" must be " + what);
+  return v;
 }
 
 } // namespace frethand::io

@@ -42,6 +42,9 @@ public:
   // Member `key` of `obj`, which must exist and be of `kind` (`what` names it in the error).
   const JsonValue& member(const JsonValue& obj, const char* key, JsonValue::Kind kind,
                           const char* what) const;
+  // The same for a member that may be left out: nullptr when it is.
+  const JsonValue* optional_member(const JsonValue& obj, const char* key, JsonValue::Kind kind,
+                                   const char* what) const;
 
 private:
   const std::string& path_;

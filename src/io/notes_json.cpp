@@ -56,7 +56,7 @@ std::string notes_json(const Score& score) {
     const Note& n = score.notes[i];
     if (i) out += ',';
     out += "{\"string\":" + std::to_string(n.string) + ",\"fret\":" + std::to_string(n.fret) +
-           ",\"onset\":";
+           ",\"pitch\":" + std::to_string(n.pitch) + ",\"onset\":";
     append_number(out, n.onset);
     out += ",\"duration\":";
     append_number(out, n.duration);
@@ -169,13 +169,24 @@ Score read_notes_json(const std::string& path, const Bytes& bytes, const ReadOpt
     // A note's string counts on its own track's tuning, which may differ from "tuning".
     const std::vector<int>& strings =
         score.track_tunings.empty() ? score.tuning : score.track_tunings[n.track];
-    const JsonValue& string = doc.member(o, "string", Kind::number, "a number");
-    n.string = doc.integer(string, 1, kMaxStrings, "\"string\"");
+    // A pitch-only note has string 0 (or no string) and fret 0 (or none): no place on the neck yet.
+    const JsonValue* pitch = doc.optional_member(o, "pitch", Kind::number, "a number");
+    if (pitch) n.pitch = doc.integer(*pitch, -1, kMaxMidi, "\"pitch\" (MIDI, or -1: unknown)");
+    const JsonValue* string = doc.optional_member(o, "string", Kind::number, "a number");
+    if (!string && n.pitch < 0) doc.fail(o, "missing \"string\" (or a \"pitch\")");
+    n.string = string ? doc.integer(*string, n.pitch < 0 ? 1 : 0, kMaxStrings, "\"string\"") : 0;
     if (static_cast<std::size_t>(n.string) > strings.size())
-      doc.fail(string, "string " + std::to_string(n.string) + " is out of range for the " +
-                           std::to_string(strings.size()) + "-string tuning of track " +
-                           std::to_string(n.track));
-    n.fret = doc.integer(doc.member(o, "fret", Kind::number, "a number"), 0, kMaxFret, "\"fret\"");
+      doc.fail(*string, "string " + std::to_string(n.string) + " is out of range for the " +
+                            std::to_string(strings.size()) + "-string tuning of track " +
+                            std::to_string(n.track));
+    const JsonValue* fret = doc.optional_member(o, "fret", Kind::number, "a number");
+    if (!fret && n.has_tab()) doc.fail(o, "missing \"fret\"");
+    if (fret) n.fret = doc.integer(*fret, 0, n.has_tab() ? kMaxFret : 0, "\"fret\"");
+    if (pitch && n.pitch >= 0 && n.has_tab() && n.pitch != strings[n.string - 1] + n.fret)
+      doc.fail(*pitch, "pitch " + std::to_string(n.pitch) + " is not string " +
+                           std::to_string(n.string) + " fret " + std::to_string(n.fret) + " (" +
+                           std::to_string(strings[n.string - 1] + n.fret) + ") on track " +
+                           std::to_string(n.track) + "'s tuning");
     n.onset = doc.number(doc.member(o, "onset", Kind::number, "a number"), 0, kMaxSeconds,
                          "\"onset\" (seconds)");
     n.duration = doc.number(doc.member(o, "duration", Kind::number, "a number"), 0, kMaxSeconds,

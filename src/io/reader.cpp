@@ -118,16 +118,18 @@ bool has_notes_json_members(const std::string& path, const Bytes& b) {
 
 // The same fret on the same string at the same time written twice (twice in a chord, or in two
 // voices) is one fretting: keep one note with the longer duration and the union of the marks.
+// Pitch-only notes (string 0) are the same note when their pitch is.
 void merge_duplicates(Score& score) {
   std::stable_sort(score.notes.begin(), score.notes.end(), [](const Note& a, const Note& b) {
-    return std::tie(a.track, a.string, a.fret, a.onset) <
-           std::tie(b.track, b.string, b.fret, b.onset);
+    return std::tie(a.track, a.string, a.fret, a.pitch, a.onset) <
+           std::tie(b.track, b.string, b.fret, b.pitch, b.onset);
   });
   std::vector<Note> kept;
   for (Note& n : score.notes) {
     if (!kept.empty()) {
       Note& k = kept.back();
-      if (k.track == n.track && k.string == n.string && k.fret == n.fret && k.onset == n.onset) {
+      if (k.track == n.track && k.string == n.string && k.fret == n.fret && k.pitch == n.pitch &&
+          k.onset == n.onset) {
         k.duration = std::max(k.duration, n.duration);
         k.techniques |= n.techniques;
         if (!k.finger) k.finger = n.finger;
@@ -194,6 +196,9 @@ Score read_score_from_bytes(const std::string& path, const Bytes& bytes,
                    "unknown tab format (expected ASCII tab, MusicXML, .mxl, GP3-5, "
                    "GPX, GP7/8, GuitarSet JAMS, alphaTex or frethand notes JSON)");
   }
+  // Readers of tabbed formats leave the pitch to the tuning, before --track replaces `tuning`.
+  for (Note& n : score.notes)
+    if (n.pitch < 0) n.pitch = tab_pitch(score, n);
   if (options.track >= 0) {
     const int count = static_cast<int>(score.track_names.size());
     if (options.track >= count)

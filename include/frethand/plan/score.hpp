@@ -81,8 +81,13 @@ struct BendPoint {
 };
 
 struct Note {
-  int string = 1;   // 1 = highest-pitched string
-  int fret = 0;     // 0 = open string
+  // 1 = highest-pitched string; 0 = not assigned yet (a pitch-only note: MIDI, MusicXML without
+  // a TAB staff), whose fret is 0 too until a string assignment gives it a place on the neck.
+  int string = 1;
+  int fret = 0; // 0 = open string
+  // MIDI note number of the sounding pitch, -1 = unknown. Readers of pitch-only formats set it;
+  // for tabbed notes read_score() fills it from the track's tuning (tab_pitch()).
+  int pitch = -1;
   double onset = 0; // seconds
   double duration = 0;
   std::optional<int> finger; // left-hand finger if the file says so: 0 thumb .. 4 little
@@ -94,10 +99,12 @@ struct Note {
   // tab through repeats (ASCII tab: its staff block); -1 for formats without bars (JAMS).
   int bar = -1;
 
+  bool has_tab() const { return string > 0; }
+
   // A fretting-hand goal: a fretted, sounding note the left hand must press
-  // (docs/architecture.md §3).
+  // (docs/architecture.md §3). A note without a string has no place on the neck yet.
   bool is_fretting_goal() const {
-    return fret > 0 && !has(techniques, Technique::dead_note) &&
+    return has_tab() && fret > 0 && !has(techniques, Technique::dead_note) &&
            !has(techniques, Technique::tapped);
   }
 };
@@ -211,6 +218,11 @@ struct Score {
   std::vector<PlayedBar> played_bars;
 
   int string_count() const { return static_cast<int>(tuning.size()); }
+  // Pitch-only notes, which a string assignment must place before the score can be played.
+  std::size_t notes_without_tab() const {
+    return static_cast<std::size_t>(
+        std::count_if(notes.begin(), notes.end(), [](const Note& n) { return !n.has_tab(); }));
+  }
   double initial_bpm() const { return tempo_map.empty() ? 120.0 : tempo_map.front().bpm; }
   double end_time() const {
     double end = 0;
@@ -234,5 +246,22 @@ struct Score {
     });
   }
 };
+
+// The tuning a note's string counts on: its track's (Score::track_tunings), else Score::tuning.
+inline const std::vector<int>& tuning_of_track(const Score& score, int track) {
+  if (track >= 0 && static_cast<std::size_t>(track) < score.track_tunings.size() &&
+      !score.track_tunings[track].empty())
+    return score.track_tunings[track];
+  return score.tuning;
+}
+
+// The sounding MIDI pitch of a tabbed note (its string's open pitch + fret), -1 for a note
+// without a tab or on a string its tuning lacks.
+inline int tab_pitch(const Score& score, const Note& note) {
+  if (!note.has_tab()) return -1;
+  const std::vector<int>& tuning = tuning_of_track(score, note.track);
+  if (static_cast<std::size_t>(note.string) > tuning.size()) return -1;
+  return tuning[note.string - 1] + note.fret;
+}
 
 } // namespace frethand

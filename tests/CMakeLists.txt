@@ -65,6 +65,8 @@ endif()
 if(TARGET frethand_io)
   frethand_add_test(performer performer_test.cpp CORPUS LIBS frethand::io)
 endif()
+# Strings and frets for pitch-only notes (plan/string_assignment.hpp).
+frethand_add_test(string_assignment string_assignment_test.cpp)
 if(TARGET frethand_io)
   # Exporters: glTF read back with nlohmann-json (an independent parser), BVH checks.
   find_package(nlohmann_json 3 REQUIRED)

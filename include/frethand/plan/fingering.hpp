@@ -78,6 +78,16 @@ struct Fingering {
   double total_cost = 0;
 };
 
+// Notes whose onsets lie this close (seconds) form one event.
+inline constexpr double kSameOnset = 1e-3;
+// The most frets a finger reaches away from its natural fret (p + f - 1 at hand position p).
+inline constexpr int kFingerReach = 2;
+
+// Whether a finger of the hand at position p reaches `fret` (fret > 0).
+constexpr bool hand_reaches(int p, int fret) {
+  return fret >= p - kFingerReach && fret <= p + 3 + kFingerReach;
+}
+
 namespace detail {
 
 inline double fret_width(int fret) {
@@ -91,7 +101,7 @@ inline std::vector<FingeredEvent> group_events(const Score& score) {
   for (int i = 0; i < static_cast<int>(score.notes.size()); ++i) {
     const Note& n = score.notes[i];
     if (!n.is_fretting_goal()) continue;
-    if (events.empty() || n.onset - events.back().onset > 1e-3) {
+    if (events.empty() || n.onset - events.back().onset > kSameOnset) {
       events.push_back(FingeredEvent{});
       events.back().onset = n.onset;
     }
@@ -124,7 +134,7 @@ inline double candidate_cost(const FingeredEvent& e, const int* finger, int p,
     const EventNote& n = e.notes[i];
     if (f == 0) continue; // annotated thumb: placed by the performer, not by position
     const int dev = std::abs(n.fret - (p + f - 1));
-    if (dev > 2) return std::numeric_limits<double>::infinity();
+    if (dev > kFingerReach) return std::numeric_limits<double>::infinity();
     cost += c.stretch_per_fret * dev * fret_width(n.fret) / fret_width(1);
     cost += f == 3 ? c.ring : (f == 4 ? c.little : 0.0);
     for (int j = 0; j < i; ++j) {
@@ -174,12 +184,16 @@ inline std::vector<FingeringCandidate> candidates(const FingeredEvent& e, const 
   return out;
 }
 
-inline double transition_cost(const FingeredEvent& a, const FingeringCandidate& ca,
-                              const FingeredEvent& b, const FingeringCandidate& cb,
-                              const FingeringCosts& c) {
+inline double shift_cost(int from, int to, const FingeringCosts& c) {
+  return from == to ? 0.0 : c.shift + c.shift_per_fret * std::abs(from - to);
+}
+
+// What the fingers of consecutive events cost: the same finger on a new fret or string, a slide
+// that changes finger.
+inline double finger_change_cost(const FingeredEvent& a, const FingeringCandidate& ca,
+                                 const FingeredEvent& b, const FingeringCandidate& cb,
+                                 const FingeringCosts& c) {
   double cost = 0;
-  if (ca.position != cb.position)
-    cost += c.shift + c.shift_per_fret * std::abs(ca.position - cb.position);
   for (std::size_t i = 0; i < a.notes.size(); ++i) {
     for (std::size_t j = 0; j < b.notes.size(); ++j) {
       const EventNote& na = a.notes[i];
@@ -197,6 +211,12 @@ inline double transition_cost(const FingeredEvent& a, const FingeringCandidate& 
     }
   }
   return cost;
+}
+
+inline double transition_cost(const FingeredEvent& a, const FingeringCandidate& ca,
+                              const FingeredEvent& b, const FingeringCandidate& cb,
+                              const FingeringCosts& c) {
+  return shift_cost(ca.position, cb.position, c) + finger_change_cost(a, ca, b, cb, c);
 }
 
 // Viterbi over events [first, last) from an optional fixed predecessor; returns the chosen
@@ -255,7 +275,7 @@ struct HeldNote {
 inline void keep_held_fingers(const Score& score, FingeredEvent& e, std::vector<HeldNote>& held,
                               const FingeringCosts& c) {
   held.erase(std::remove_if(held.begin(), held.end(),
-                            [&](const HeldNote& h) { return h.end <= e.onset + 1e-3; }),
+                            [&](const HeldNote& h) { return h.end <= e.onset + kSameOnset; }),
              held.end());
   const int k = static_cast<int>(e.notes.size());
   for (int i = 0; i < k; ++i) {
@@ -270,7 +290,7 @@ inline void keep_held_fingers(const Score& score, FingeredEvent& e, std::vector<
     double best_cost = std::numeric_limits<double>::infinity();
     for (int f = 1; f <= 4; ++f) {
       const int dev = std::abs(n.fret - (e.position + f - 1));
-      bool ok = dev <= 2 && !holds(f);
+      bool ok = dev <= kFingerReach && !holds(f);
       for (int j = 0; j < k && ok; ++j)
         if (j != i && e.finger[j] == f) ok = false;
       for (const HeldNote& h : held)

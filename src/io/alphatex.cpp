@@ -14,6 +14,7 @@
 // beat), and a song that starts with grace notes shifted so that they start at 0.
 #include "errors.hpp"
 #include "formats.hpp"
+#include "simile.hpp"
 #include "text.hpp"
 #include "timing.hpp"
 
@@ -56,7 +57,7 @@ struct TexBeat {
 
 struct TexBar {
   std::vector<TexBeat> beats;
-  int simile = 0; // 0 none, 1 simple (one bar back), 2 first/second of double (two bars back)
+  Simile simile = Simile::none;
 };
 
 struct TexStaff {
@@ -430,9 +431,10 @@ private:
     } else if (name == "simile") {
       const std::vector<Value> args = tag_args(1, true);
       const std::string mark = args.empty() ? "" : ascii_lower(args[0].text);
-      bar().simile = mark == "simple"                                        ? 1
-                     : (mark == "firstofdouble" || mark == "secondofdouble") ? 2
-                                                                             : 0;
+      bar().simile = mark == "simple"           ? Simile::simple
+                     : mark == "firstofdouble"  ? Simile::first_of_double
+                     : mark == "secondofdouble" ? Simile::second_of_double
+                                                : Simile::none;
     } else {
       // Other metadata (titles, layout, key, clef, chords, sync points...) does not change
       // which notes sound when: its arguments are read and dropped.
@@ -827,11 +829,11 @@ void time_voice(std::vector<TexBar>& bars) {
 }
 
 // The simile mark of a staff's bar (set in any of its voices).
-std::size_t simile_of(const TexStaff& st, std::size_t bar) {
-  int mark = 0;
+Simile simile_of(const TexStaff& st, std::size_t bar) {
+  Simile mark = Simile::none;
   for (const auto& v : st.voices)
     if (bar < v.size()) mark = std::max(mark, v[bar].simile);
-  return static_cast<std::size_t>(mark);
+  return mark;
 }
 
 Score build_score(Parser& p, const ReadOptions& options) {
@@ -913,15 +915,15 @@ Score build_score(Parser& p, const ReadOptions& options) {
     for (std::size_t si = 0; si < t.staves.size(); ++si) {
       TexStaff& st = t.staves[si];
       if (!st.stringed || st.tuning.empty()) continue;
+      // A simile bar sounds the bar it points to (all voices of the staff).
+      const std::vector<std::size_t> sources =
+          simile_sources(p.master.size(), [&](std::size_t i) { return simile_of(st, i); });
       for (std::size_t vi = 0; vi < st.voices.size(); ++vi) {
         auto& bars = st.voices[vi];
         std::map<int, std::size_t> last_on_string; // string → index in score.notes
         std::map<int, std::size_t> hopo_from;      // string → origin of an `h`
         for (std::size_t bi = 0; bi < p.master.size(); ++bi) {
-          // A simile bar sounds the bar it points to (all voices of the staff).
-          std::size_t source = bi;
-          while (simile_of(st, source) > 0 && source >= simile_of(st, source))
-            source -= simile_of(st, source);
+          const std::size_t source = sources[bi];
           if (source >= bars.size()) continue;
           for (const TexBeat& b : bars[source].beats) {
             if (b.rest) continue;

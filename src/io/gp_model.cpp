@@ -37,10 +37,6 @@ void apply_slide_flags(GpNote& note, long flags) {
 
 namespace {
 
-// Simile bars copy notes: a hostile file of many simile bars after one huge bar could ask for
-// billions; real scores stay far below this.
-constexpr std::size_t kMaxScoreNotes = 1u << 22;
-
 // Tie, legato and slide partners are looked for at most this many bars away (alphaTab's
 // Note._maxOffsetForSameLineSearch), and (our bound, so that a hostile bar of a million beats
 // cannot make this quadratic) at most this many beats away.
@@ -291,21 +287,6 @@ private:
   std::vector<Point> points_;
 };
 
-// The bar whose notes bar `b` of a staff sounds: itself, or through its simile sign the bar one
-// or two before (which may itself be a simile bar); a sign with no bar to repeat plays its own.
-std::size_t simile_source(const GpStaff& staff, std::size_t b) {
-  while (b < staff.bars.size()) {
-    const Simile s = staff.bars[b].simile;
-    if (s == Simile::simple && b >= 1)
-      b -= 1;
-    else if ((s == Simile::first_of_double || s == Simile::second_of_double) && b >= 2)
-      b -= 2;
-    else
-      break;
-  }
-  return b;
-}
-
 } // namespace
 
 Score build_score(GpSong song) {
@@ -409,9 +390,11 @@ Score build_score(GpSong song) {
       have_tuning = true;
       const StaffTiming& tm = passes[t][s].timing();
       const int strings = static_cast<int>(staff.tuning.size());
+      // A simile bar sounds the notes of the bar it repeats, in its own time.
+      const std::vector<std::size_t> sources =
+          simile_sources(bars, [&](std::size_t i) { return staff.bars[i].simile; });
       for (std::size_t b = 0; b < bars; ++b) {
-        // A simile bar sounds the notes of the bar it repeats, in its own time.
-        const std::size_t src = simile_source(staff, b);
+        const std::size_t src = sources[b];
         const std::int64_t moved = bar_start[b] - bar_start[src];
         for (std::size_t v = 0; v < staff.bars[src].voices.size(); ++v) {
           const auto& beats = staff.bars[src].voices[v].beats;

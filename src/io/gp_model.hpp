@@ -20,6 +20,8 @@
 //    outside timing.hpp's kMinBpm..kMaxBpm ignored.
 #pragma once
 
+#include "simile.hpp"
+
 #include <frethand/plan/score.hpp>
 
 #include <cstdint>
@@ -69,13 +71,9 @@ struct GpBeat {
 struct GpVoice {
   std::vector<GpBeat> beats;
 };
-// A bar's simile sign: it plays the bar before it (simple), or the two bars before it (both bars
-// of a two-bar sign); alphaTab's SimileMark values.
-enum class Simile { none = 0, simple = 1, first_of_double = 2, second_of_double = 3 };
-
 struct GpBar {
   std::vector<GpVoice> voices;
-  Simile simile = Simile::none;
+  Simile simile = Simile::none; // simile.hpp
 };
 
 struct GpStaff {

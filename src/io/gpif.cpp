@@ -267,9 +267,9 @@ private:
   void read_bar(const pugi::xml_node& node, gp::GpStaff& staff) {
     gp::GpBar& bar = staff.bars.emplace_back();
     const std::string simile = node.child_value("SimileMark");
-    if (simile == "Simple") bar.simile = gp::Simile::simple;
-    if (simile == "FirstOfDouble") bar.simile = gp::Simile::first_of_double;
-    if (simile == "SecondOfDouble") bar.simile = gp::Simile::second_of_double;
+    if (simile == "Simple") bar.simile = Simile::simple;
+    if (simile == "FirstOfDouble") bar.simile = Simile::first_of_double;
+    if (simile == "SecondOfDouble") bar.simile = Simile::second_of_double;
     for (const std::string& vid : split(node.child_value("Voices"))) {
       // An unused voice slot ("-1") is an empty voice (build_score gives it one empty beat);
       // alphaTab keeps it, so voice indexes match the file's slots.

@@ -1,6 +1,7 @@
 // MusicXML and alphaTex behaviour that the alphaTab comparison (tests/alphatab) cannot check:
 // the thumb written T, timewise scores, --track with per-track tunings, .mxl container errors,
-// error positions. Note positions and timing of both formats are checked against alphaTab there.
+// error positions, measure repeats read by the schema. Note positions and timing of both formats
+// are checked against alphaTab there.
 #include <doctest/doctest.h>
 
 #include <frethand/io/reader.hpp>
@@ -109,6 +110,77 @@ TEST_CASE("musicxml: errors carry the line and column") {
                             "</attributes></measure></part></score-partwise>") ==
         "bad.xml:1:44: bad divisions '0'");
   CHECK(error_of("x.xml", "<opus/>") == "x.xml:1:1: not a MusicXML score (root element <opus>)");
+}
+
+// <measure-repeat type="start">N</measure-repeat> in a measure's attributes (alphaTab's reading is
+// checked by tests/fixtures/io/played/simile*.musicxml; these are the cases where we read the
+// schema instead, and the errors).
+std::string measure_repeat(const std::string& repeat) {
+  return "<attributes><measure-style>" + repeat + "</measure-style></attributes>";
+}
+std::string quarter_notes(int string, int first_fret) {
+  std::string notes;
+  for (int i = 0; i < 4; ++i) notes += tab_note(string, first_fret + i);
+  return notes;
+}
+
+TEST_CASE("musicxml: a measure-repeat bar sounds the bars it repeats, counted by its text") {
+  const std::string start_one = measure_repeat("<measure-repeat type=\"start\">1</measure-repeat>");
+  // Text 2 without slashes: two bars (alphaTab reads slashes only, default 1: one bar).
+  const std::string start_two = measure_repeat("<measure-repeat type=\"start\">2</measure-repeat>");
+  const std::string stop = measure_repeat("<measure-repeat type=\"stop\"/>");
+  const std::string start_four =
+      measure_repeat("<measure-repeat type=\"start\">4</measure-repeat>");
+  const std::vector<std::string> measures = {kTab + quarter_notes(4, 0),
+                                             start_one + quarter_notes(1, 9),
+                                             stop + quarter_notes(3, 0),
+                                             start_two + quarter_notes(1, 8),
+                                             quarter_notes(1, 7),
+                                             stop + quarter_notes(2, 0),
+                                             start_four + quarter_notes(2, 4)};
+  std::string xml = "<score-partwise><part id=\"P1\">";
+  for (const std::string& m : measures) xml += "<measure>" + m + "</measure>";
+  xml += "</part></score-partwise>";
+  const Score s = read_text("simile.musicxml", xml);
+  // What each bar sounds: (string, first fret) of its four quarters.
+  const std::vector<std::pair<int, int>> sounded = {{4, 0}, {4, 0}, {3, 0}, {4, 0},
+                                                    {3, 0}, {2, 0}, {2, 4}};
+  REQUIRE(s.notes.size() == 4 * sounded.size());
+  for (std::size_t bar = 0; bar < sounded.size(); ++bar) {
+    CAPTURE(bar);
+    for (std::size_t beat = 0; beat < 4; ++beat) {
+      const Note& n = s.notes[4 * bar + beat];
+      CHECK(n.bar == static_cast<int>(bar));
+      CHECK(n.string == sounded[bar].first);
+      CHECK(n.fret == sounded[bar].second + static_cast<int>(beat));
+      CHECK(n.onset ==
+            doctest::Approx(2.0 * static_cast<double>(bar) + 0.5 * static_cast<double>(beat)));
+      CHECK(n.duration == doctest::Approx(0.5));
+    }
+  }
+}
+
+TEST_CASE("musicxml: a malformed measure-repeat is an error at its place") {
+  const auto error_in_measure = [](const std::string& style) {
+    return error_of("bad.xml", "<score-partwise><part id=\"P1\"><measure>" + kTab +
+                                   "<attributes>\n" + style + "</attributes>" + tab_note(1, 0) +
+                                   "</measure></part></score-partwise>");
+  };
+  CHECK(error_in_measure("<measure-style><measure-repeat type=\"begin\">1</measure-repeat>"
+                         "</measure-style>") ==
+        "bad.xml:2:16: bad <measure-repeat type=\"begin\"> (start or stop)");
+  CHECK(error_in_measure("<measure-style><measure-repeat/></measure-style>") ==
+        "bad.xml:2:16: bad <measure-repeat type=\"\"> (start or stop)");
+  CHECK(error_in_measure("<measure-style><measure-repeat type=\"start\" slashes=\"x\"/>"
+                         "</measure-style>") ==
+        "bad.xml:2:16: bad <measure-repeat slashes=\"x\"> (expected a positive integer)");
+  CHECK(error_in_measure("<measure-style><measure-repeat type=\"start\">two</measure-repeat>"
+                         "</measure-style>") ==
+        "bad.xml:2:16: bad <measure-repeat> 'two' (expected the number of bars repeated, 1 or "
+        "more)");
+  CHECK(error_in_measure("<measure-style number=\"0\"><measure-repeat type=\"stop\"/>"
+                         "</measure-style>") ==
+        "bad.xml:2:1: bad <measure-style number=\"0\"> (expected a staff, 1..64)");
 }
 
 TEST_CASE("mxl: the same score zipped, and a zip that is neither .mxl nor .gp") {

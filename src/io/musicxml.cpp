@@ -16,8 +16,17 @@
 // Grace notes as alphaTab times them: one grace note lasts a 32nd, two a 64th each, three or
 // more a 128th each; <grace/> plays on the beat (delaying and shortening its principal note),
 // <grace slash="yes"/> or make-time before it (shortening the beat before in the same voice).
+// Simile bars as alphaTab reads them: <measure-style [number]><measure-repeat type="start">N
+// </measure-repeat></measure-style> before the measure's first note marks that measure (on staff
+// `number`, or on all staves) as a repeat of the bar before it (N = 1), or it and the next one
+// as a repeat of the two bars before them (N = 2), wherever its stop stands; the notes written in a
+// marked measure do not sound, the repeated bar's do (simile.hpp). alphaTab takes N from the
+// slashes attribute; we take it from the text, as the schema says, and from slashes where the text
+// is empty (docs/reader_differences.md). A repeat of more bars is no simile: its measures play as
+// written.
 #include "errors.hpp"
 #include "formats.hpp"
+#include "simile.hpp"
 #include "text.hpp"
 #include "timing.hpp"
 #include "zip.hpp"
@@ -26,6 +35,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <map>
 #include <tuple>
 
@@ -64,6 +74,17 @@ public:
                      ")");
     return *v;
   }
+  // The integer attribute `name` of `element`, in lo..hi; `absent` where it is not written.
+  long integer_attribute(const pugi::xml_node& element, const char* name, long lo, long hi,
+                         long absent, const char* expected) const {
+    const pugi::xml_attribute a = element.attribute(name);
+    if (!a) return absent;
+    const auto v = parse_int(a.value(), lo, hi);
+    if (!v)
+      fail(element, std::string("bad <") + element.name() + " " + name + "=\"" + a.value() +
+                        "\"> (expected " + expected + ")");
+    return *v;
+  }
   double decimal(const char* text, const pugi::xml_node& where, double lo, double hi,
                  const char* what) const {
     const auto v = parse_decimal(text, lo, hi);
@@ -98,6 +119,7 @@ double type_quarters(const std::string& type) {
 
 struct PendingNote {
   Note note;
+  int staff = 1;
   double start_q = 0, end_q = 0;
 };
 
@@ -105,24 +127,66 @@ struct PendingNote {
 // partwise files, the <part> inside the <measure> in timewise files.
 using MeasureList = std::vector<std::pair<pugi::xml_node, pugi::xml_node>>;
 
-// What the parts share: the bar table, and an ending that runs on from one measure to the next
-// (alphaTab keeps it across parts too).
+// What the parts share: the bar table, and the signs that run on from one measure to the next
+// (alphaTab keeps them across parts too): an ending, and the simile signs still to mark a
+// measure (the sign for all staves, and per staff number).
 struct BarTable {
   std::vector<Bar> bars;
   std::uint32_t open_ending = 0;
+  Simile simile_all_staves = Simile::none;
+  std::map<int, Simile> simile_per_staff;
 };
 
 class PartReader {
 public:
   PartReader(const Doc& doc, int track, TempoMap& tempo, std::vector<PendingNote>& out,
-             BarTable& table)
-      : doc_(doc), track_(track), tempo_(tempo), out_(out), table_(table) {}
+             BarTable& table, const MeasureList& measures)
+      : doc_(doc), track_(track), tempo_(tempo), out_(out), table_(table), measures_(measures) {}
 
-  void read(const MeasureList& measures) {
-    for (const auto& [measure, music] : measures) {
-      read_measure(measure, music);
-      ++bar_;
+  // Reads the part's next measure; false once all are read.
+  bool read_next() {
+    if (bar_ >= measures_.size()) return false;
+    read_measure(measures_[bar_].first, measures_[bar_].second);
+    ++bar_;
+    return true;
+  }
+  // After the last measure: the simile bars sound the bars they repeat. Their own notes are
+  // dropped and the repeated bar's notes copied in, moved by the distance between the two bars.
+  void expand_simile_bars() {
+    std::map<std::pair<int, std::size_t>, std::vector<std::size_t>> written; // (staff, bar)
+    for (std::size_t i = 0; i < out_.size(); ++i)
+      if (out_[i].note.track == track_)
+        written[{out_[i].staff, static_cast<std::size_t>(out_[i].note.bar)}].push_back(i);
+    std::vector<bool> silent(out_.size(), false);
+    const std::size_t written_count = out_.size();
+    for (const auto& entry : staff_tuning_) {
+      const int staff = entry.first;
+      const std::vector<std::size_t> sources =
+          simile_sources(bar_, [&](std::size_t i) { return simile_mark(staff, i); });
+      for (std::size_t b = 0; b < bar_; ++b) {
+        const std::size_t source = sources[b];
+        if (source == b) continue;
+        if (const auto own = written.find({staff, b}); own != written.end())
+          for (const std::size_t i : own->second) silent[i] = true;
+        const auto repeated = written.find({staff, source});
+        if (repeated == written.end()) continue;
+        const double moved = table_.bars[b].quarter_position - table_.bars[source].quarter_position;
+        for (const std::size_t i : repeated->second) {
+          PendingNote copy = out_[i];
+          copy.note.bar = static_cast<int>(b);
+          copy.start_q += moved;
+          copy.end_q += moved;
+          out_.push_back(std::move(copy));
+        }
+        if (out_.size() > kMaxScoreNotes)
+          doc_.fail(measures_[b].first, "more than " + std::to_string(kMaxScoreNotes) +
+                                            " notes (simile bars repeat too much)");
+      }
     }
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < out_.size(); ++i)
+      if (i >= written_count || !silent[i]) out_[kept++] = std::move(out_[i]);
+    out_.resize(kept);
   }
   std::vector<int> first_tuning() const {
     return staff_tuning_.empty() ? std::vector<int>{} : staff_tuning_.begin()->second;
@@ -135,6 +199,7 @@ private:
     cursor_ = 0;
     double longest = 0;
     last_start_ = 0;
+    music_started_ = false;
     const bool new_bar = table_.bars.size() <= bar_;
     if (new_bar) table_.bars.resize(bar_ + 1);
     bar().endings = table_.open_ending;
@@ -161,6 +226,7 @@ private:
       longest = std::max(longest, cursor_);
     }
     for (const pugi::xml_node& b : barlines) read_barline(b);
+    mark_simile_bar();
     const bool pickup = std::strcmp(measure.attribute("implicit").value(), "yes") == 0;
     const double length = pickup ? longest : beats_ * 4.0 / beat_type_;
     if (new_bar) {
@@ -177,14 +243,8 @@ private:
       const std::string name = c.name();
       if (name == "repeat") {
         const std::string direction = c.attribute("direction").value();
-        int times = 2;
-        if (const pugi::xml_attribute t = c.attribute("times")) {
-          const auto v = parse_int(t.value(), 0, 10000);
-          if (!v)
-            doc_.fail(c, std::string("bad <repeat times=\"") + t.value() +
-                             "\"> (expected the number of times played, 0..10000)");
-          times = static_cast<int>(*v);
-        }
+        const int times = static_cast<int>(doc_.integer_attribute(
+            c, "times", 0, 10000, 2, "the number of times played, 0..10000"));
         if (direction == "backward")
           bar().repeat_count = times;
         else if (direction == "forward")
@@ -215,6 +275,70 @@ private:
           table_.open_ending &= ~passes;
       }
     }
+  }
+
+  // <measure-style [number]><measure-repeat type="start|stop">: a start sets the simile sign
+  // that marks the measure, on one staff or on all, a stop clears it. alphaTab reads it only before
+  // the measure's first note; later in the measure it changes nothing (but is still checked).
+  void read_measure_style(const pugi::xml_node& style) {
+    for (const pugi::xml_node& repeat : style.children("measure-repeat")) {
+      const std::string type = repeat.attribute("type").value();
+      if (type != "start" && type != "stop")
+        doc_.fail(repeat, "bad <measure-repeat type=\"" + type + "\"> (start or stop)");
+      const Simile sign = type == "start" ? repeated_bars(repeat) : Simile::none;
+      if (music_started_) continue;
+      const int staff =
+          static_cast<int>(doc_.integer_attribute(style, "number", 1, 64, 0, "a staff, 1..64"));
+      if (staff == 0)
+        table_.simile_all_staves = sign;
+      else if (sign == Simile::none)
+        table_.simile_per_staff.erase(staff);
+      else
+        table_.simile_per_staff[staff] = sign;
+    }
+  }
+
+  // The sign a <measure-repeat type="start"> gives its first measure: the number of bars it
+  // repeats is its text, or where that is empty its slashes (default 1).
+  Simile repeated_bars(const pugi::xml_node& repeat) const {
+    long bars = doc_.integer_attribute(repeat, "slashes", 1, 1000, 1, "a positive integer");
+    const std::string text = repeat.child_value();
+    if (text.find_first_not_of(" \t\r\n") != std::string::npos) {
+      const auto v = parse_int(text, 1, 1000);
+      if (!v)
+        doc_.fail(repeat, "bad <measure-repeat> '" + text +
+                              "' (expected the number of bars repeated, 1 or more)");
+      bars = *v;
+    }
+    return bars == 1 ? Simile::simple : bars == 2 ? Simile::first_of_double : Simile::none;
+  }
+
+  // At the end of a measure, as alphaTab: the pending signs mark it; a two-bar sign goes on to
+  // mark the next measure as the second of its two.
+  void mark_simile_bar() {
+    const auto next = [](Simile s) {
+      return s == Simile::first_of_double ? Simile::second_of_double : Simile::none;
+    };
+    if (table_.simile_all_staves != Simile::none) {
+      set_mark(simile_all_, table_.simile_all_staves);
+      table_.simile_all_staves = next(table_.simile_all_staves);
+    }
+    for (auto it = table_.simile_per_staff.begin(); it != table_.simile_per_staff.end();) {
+      set_mark(simile_staff_[it->first], it->second);
+      it->second = next(it->second);
+      it = it->second == Simile::none ? table_.simile_per_staff.erase(it) : std::next(it);
+    }
+  }
+  void set_mark(std::vector<Simile>& marks, Simile sign) const {
+    if (marks.size() <= bar_) marks.resize(bar_ + 1, Simile::none);
+    marks[bar_] = sign;
+  }
+  // A staff's own sign wins over the one for all staves (alphaTab sets it last).
+  Simile simile_mark(int staff, std::size_t b) const {
+    if (const auto own = simile_staff_.find(staff);
+        own != simile_staff_.end() && b < own->second.size() && own->second[b] != Simile::none)
+      return own->second[b];
+    return b < simile_all_.size() ? simile_all_[b] : Simile::none;
   }
 
   // <sound> jump attributes and <direction-type> targets.
@@ -261,12 +385,11 @@ private:
         beat_type_ = static_cast<int>(doc_.integer(type, 1, 1024, "<beat-type>"));
     }
     for (const pugi::xml_node& details : attributes.children("staff-details")) {
-      const long staff = details.attribute("number")
-                             ? parse_int(details.attribute("number").value(), 1, 64).value_or(0)
-                             : 1;
-      if (staff == 0) doc_.fail(details, "bad staff-details number");
+      const long staff = doc_.integer_attribute(details, "number", 1, 64, 1, "a staff, 1..64");
       read_tuning(details, static_cast<int>(staff));
     }
+    for (const pugi::xml_node& style : attributes.children("measure-style"))
+      read_measure_style(style);
   }
 
   // <staff-tuning line="1"> is the lowest line = the lowest string = our string N.
@@ -377,6 +500,7 @@ private:
   }
 
   void read_note(const pugi::xml_node& n) {
+    music_started_ = true;
     const pugi::xml_node grace_node = n.child("grace");
     const bool grace = static_cast<bool>(grace_node);
     const bool chord = static_cast<bool>(n.child("chord"));
@@ -424,6 +548,7 @@ private:
     note.track = track_;
     note.voice = voice;
     note.bar = static_cast<int>(bar_);
+    p.staff = staff;
     p.start_q = measure_start_ + start;
     p.end_q = p.start_q + length;
     read_techniques(n, notations, technical, note, grace);
@@ -521,7 +646,11 @@ private:
   TempoMap& tempo_;
   std::vector<PendingNote>& out_;
   BarTable& table_;
-  std::size_t bar_ = 0; // index of the measure being read
+  const MeasureList& measures_;
+  std::size_t bar_ = 0;                             // index of the measure being read
+  bool music_started_ = false;                      // a <note> was read in this measure
+  std::vector<Simile> simile_all_;                  // per bar: the sign on all staves
+  std::map<int, std::vector<Simile>> simile_staff_; // staff number → per bar: its own sign
   std::map<int, std::vector<int>> staff_tuning_;
   std::map<std::tuple<int, int, int>, std::size_t> open_ties_;
   double divisions_ = 1;
@@ -569,11 +698,26 @@ Score read_document(const Doc& doc, const ReadOptions& options) {
   TempoMap tempo(options.tempo_bpm > 0 ? options.tempo_bpm : 120.0);
   std::vector<PendingNote> pending;
   BarTable table;
+  std::vector<PartReader> parts;
+  parts.reserve(ids.size());
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    parts.emplace_back(doc, static_cast<int>(i), tempo, pending, table, measures[ids[i]]);
+  // In alphaTab's order, which the signs that run on across parts follow: part by part in a
+  // partwise file, measure by measure in a timewise one.
+  if (kind == "score-partwise") {
+    for (PartReader& part : parts)
+      while (part.read_next()) {
+      }
+  } else {
+    for (bool more = true; more;) {
+      more = false;
+      for (PartReader& part : parts) more = part.read_next() || more;
+    }
+  }
   for (std::size_t i = 0; i < ids.size(); ++i) {
-    PartReader part(doc, static_cast<int>(i), tempo, pending, table);
-    part.read(measures[ids[i]]);
+    parts[i].expand_simile_bars();
     score.track_names.push_back(names.count(ids[i]) ? names[ids[i]] : ids[i]);
-    score.track_tunings.push_back(part.first_tuning());
+    score.track_tunings.push_back(parts[i].first_tuning());
   }
   for (const std::vector<int>& t : score.track_tunings) {
     if (!t.empty()) {

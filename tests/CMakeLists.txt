@@ -55,7 +55,8 @@ endif()
 if(TARGET frethand_io)
   # Reader tests see src/io's private headers (zip.hpp, formats.hpp).
   frethand_add_test(io io_zip_test.cpp io_ascii_tab_test.cpp io_jams_test.cpp
-    io_musicxml_alphatex_test.cpp io_notes_json_test.cpp played_order_test.cpp CORPUS
+    io_musicxml_alphatex_test.cpp io_notes_json_test.cpp io_midi_test.cpp played_order_test.cpp
+    CORPUS
     LIBS frethand::io)
   target_include_directories(frethand_test_io PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
   frethand_add_test(io_guitarpro io_guitarpro_test.cpp CORPUS LIBS frethand::io)
@@ -113,6 +114,15 @@ if(TARGET frethand_cli)
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract_test.py ${check}
         --frethand $<TARGET_FILE:frethand_cli> --root ${PROJECT_SOURCE_DIR})
   endforeach()
+  # The MIDI reader against the notes and errors make_midi.py wrote its fixtures with, and tabs of
+  # every format written as MIDI, read back with the same pitches and times.
+  set(io_fixtures ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/io)
+  frethand_python_test(io_midi
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/midi_test.py --frethand $<TARGET_FILE:frethand_cli>
+      --fixtures ${io_fixtures}/midi ${io_fixtures}/oracle/features.musicxml
+      ${io_fixtures}/oracle/features.atex ${io_fixtures}/played/dal_segno_al_fine.gp5
+      ${io_fixtures}/played/endings.gp4 ${io_fixtures}/notes_json/two_tracks.notes.json
+      ${io_fixtures}/jams/parallel_arrays.jams ${PROJECT_SOURCE_DIR}/examples/tabs/demo.txt)
   # `frethand takes --split / --variants / --no-capture` write what they say (index.json, files).
   frethand_python_test(cli_takes_options MODULES numpy
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract_test.py takes_options

@@ -20,7 +20,7 @@ import sys
 import tempfile
 
 TEXT = {".xml", ".musicxml", ".atex", ".jams", ".json", ".tab", ".txt"}
-BINARY = {".gp3", ".gp4", ".gp5", ".gpx", ".gp", ".mxl", ".zip"}
+BINARY = {".gp3", ".gp4", ".gp5", ".gpx", ".gp", ".mxl", ".zip", ".mid", ".midi"}
 KEYS = {"string", "fret", "pitch", "onset", "duration", "finger", "track", "bar", "techniques"}
 
 
@@ -87,7 +87,8 @@ def main():
             return 1
     files = [f for root in args.folders
              for f in sorted(root.rglob("*")) if f.is_file() and f.suffix.lower() in TEXT | BINARY
-             and "no_tab" not in f.name and "mismatch" not in f.name and f.suffix != ".zip"]
+             and "no_tab" not in f.name and "mismatch" not in f.name and f.suffix != ".zip"
+             and "malformed" not in f.parts]
     if not files:
         print(f"FAIL: no tab files under {', '.join(map(str, args.folders))}")
         return 1

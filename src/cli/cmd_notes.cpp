@@ -16,9 +16,11 @@ namespace {
 constexpr const char* kUsage =
     "usage: frethand notes FILE [--track N] [--tempo BPM] [--as-written] [--json]\n"
     "  FILE         ASCII tab, MusicXML (.xml/.musicxml/.mxl), Guitar Pro 3-5/6/7-8, GuitarSet\n"
-    "               JAMS, alphaTex or this command's --json output (name it *.notes.json or\n"
-    "               *.json); the format is detected from the content\n"
+    "               JAMS, alphaTex, MIDI (.mid: pitches, string 0 until placed) or this\n"
+    "               command's --json output (name it *.notes.json or *.json); the format is\n"
+    "               detected from the content\n"
     "  --track N    only track N (0-based, as in the file); default: all stringed tracks\n"
+    "               (MIDI: the first guitar track)\n"
     "  --tempo BPM  tempo for files that carry none (ASCII tab: one dash column = a 16th)\n"
     "  --as-written each bar once, in written order (default: as played, through repeats,\n"
     "               alternate endings, D.C./D.S./Coda/Fine)\n"
@@ -70,7 +72,7 @@ int run_notes(const frethand::cli::Args& args) {
   }
   frethand::Score score;
   try {
-    score = in_played_order(frethand::io::read_score(file, options), as_written, file);
+    score = in_played_order(read_tab(file, options), as_written, file);
   } catch (const frethand::io::ParseError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;
@@ -81,14 +83,14 @@ int run_notes(const frethand::cli::Args& args) {
   }
   std::printf("%zu notes, %d strings, %.6g BPM at the start\n", score.notes.size(),
               score.string_count(), score.initial_bpm());
-  std::printf("%10s %10s %6s %4s %6s %5s %5s  techniques\n", "onset", "duration", "string", "fret",
-              "finger", "track", "bar");
+  std::printf("%10s %10s %6s %4s %5s %6s %5s %5s  techniques\n", "onset", "duration", "string",
+              "fret", "pitch", "finger", "track", "bar");
   for (const frethand::Note& n : score.notes) {
     std::string tech;
     for (const char* name : frethand::io::technique_names(n.techniques))
       tech += std::string(tech.empty() ? "" : ",") + name;
-    std::printf("%10.4f %10.4f %6d %4d %6s %5d %5s  %s\n", n.onset, n.duration, n.string, n.fret,
-                n.finger ? std::to_string(*n.finger).c_str() : "-", n.track,
+    std::printf("%10.4f %10.4f %6d %4d %5d %6s %5d %5s  %s\n", n.onset, n.duration, n.string,
+                n.fret, n.pitch, n.finger ? std::to_string(*n.finger).c_str() : "-", n.track,
                 n.bar >= 0 ? std::to_string(n.bar + 1).c_str() : "-", tech.c_str());
   }
   return kExitOk;

@@ -139,6 +139,15 @@ int perform_neural(const PerformOptions& opt, double tail, PerformedTake& take) 
 }
 } // namespace
 
+Score read_tab(const std::string& file, io::ReadOptions options) {
+  std::vector<std::string> warnings;
+  options.warnings = &warnings;
+  Score score = io::read_score(file, options);
+  for (const std::string& w : warnings)
+    std::fprintf(stderr, "%s: warning: %s\n", file.c_str(), w.c_str());
+  return score;
+}
+
 Score in_played_order(Score score, bool as_written, const std::string& file) {
   if (as_written) return score;
   std::vector<std::string> warnings;
@@ -153,7 +162,7 @@ int perform(const PerformOptions& opt, PerformedTake& take) {
   read.track = opt.track;
   read.tempo_bpm = opt.tempo_bpm;
   try {
-    take.score = in_played_order(io::read_score(opt.file, read), opt.as_written, opt.file);
+    take.score = in_played_order(read_tab(opt.file, read), opt.as_written, opt.file);
   } catch (const io::ParseError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;

@@ -6,6 +6,7 @@
 
 #include <frethand/core/fretboard.hpp>
 #include <frethand/core/hand.hpp>
+#include <frethand/io/reader.hpp>
 #include <frethand/plan/score.hpp>
 
 #include <cstdint>
@@ -42,6 +43,10 @@ struct PerformedTake {
   std::vector<Pose> poses;
   double fps = 60;
 };
+
+// Reads the tab (throws io::ParseError); the reader's warnings go to stderr as
+// "FILE: warning: ...".
+Score read_tab(const std::string& file, io::ReadOptions options);
 
 // The score as played (played_order.hpp), or as written when `as_written`; the unrolling's
 // warnings go to stderr as "FILE: warning: bar N: ...".

@@ -1,6 +1,7 @@
-// A little-endian reader over a byte buffer for the binary tab formats (GP3-5, the GPX container).
-// Every read is bounds-checked; running past the end, and any count that cannot fit in the bytes
-// left, ends in one ParseError line "FILE: offset N: message" (reader.hpp), never in UB.
+// A reader over a byte buffer for the binary tab formats: little-endian (GP3-5, the GPX container)
+// and big-endian (Standard MIDI Files). Every read is bounds-checked; running past the end, and
+// any count that cannot fit in the bytes left, ends in one ParseError line
+// "FILE: offset N: message" (reader.hpp), never in UB.
 #pragma once
 
 #include "errors.hpp"
@@ -14,14 +15,20 @@ class ByteCursor {
 public:
   ByteCursor(const std::string& path, const std::uint8_t* data, std::size_t size)
       : path_(path), data_(data), size_(size) {}
+  // The bytes [begin, end) of `data`, with offsets in errors counted from data[0]: a part of a
+  // file read on its own, which `part` names in errors ("a track chunk").
+  ByteCursor(const std::string& path, const std::uint8_t* data, std::size_t begin, std::size_t end,
+             const char* part)
+      : path_(path), data_(data), size_(end), pos_(begin), part_(part) {}
 
   std::size_t remaining() const { return size_ - pos_; }
+  std::size_t position() const { return pos_; }
   const std::string& path() const { return path_; }
 
   [[noreturn]] void fail(const std::string& message) const { fail_at_offset(path_, pos_, message); }
 
   void need(std::size_t n, const char* what) const {
-    if (n > remaining()) fail(std::string("unexpected end of file reading ") + what);
+    if (n > remaining()) fail(std::string("unexpected end of ") + part_ + " reading " + what);
   }
   void skip(std::size_t n, const char* what) {
     need(n, what);
@@ -49,6 +56,22 @@ public:
     return static_cast<std::int32_t>(v);
   }
 
+  std::uint16_t u16be(const char* what) {
+    need(2, what);
+    const auto v = static_cast<std::uint16_t>((data_[pos_] << 8) | data_[pos_ + 1]);
+    pos_ += 2;
+    return v;
+  }
+  std::uint32_t u32be(const char* what) {
+    need(4, what);
+    const std::uint32_t v = (static_cast<std::uint32_t>(data_[pos_]) << 24) |
+                            (static_cast<std::uint32_t>(data_[pos_ + 1]) << 16) |
+                            (static_cast<std::uint32_t>(data_[pos_ + 2]) << 8) |
+                            static_cast<std::uint32_t>(data_[pos_ + 3]);
+    pos_ += 4;
+    return v;
+  }
+
   // A count read from the file, refused when negative or when `count` items of at least
   // `min_item_bytes` each cannot fit in the rest of the file (a lying length never allocates).
   std::size_t count(const char* what, std::size_t min_item_bytes) {
@@ -74,6 +97,7 @@ private:
   const std::uint8_t* data_;
   std::size_t size_;
   std::size_t pos_ = 0;
+  const char* part_ = "file";
 };
 
 } // namespace frethand::io

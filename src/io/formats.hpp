@@ -27,6 +27,8 @@ Score read_jams(const std::string& path, const Bytes& bytes, const ReadOptions& 
 Score read_alphatex(const std::string& path, const Bytes& bytes, const ReadOptions& options);
 // The JSON of `frethand notes --json` (notes_json.hpp), read in notes_json.cpp.
 Score read_notes_json(const std::string& path, const Bytes& bytes, const ReadOptions& options);
+// Standard MIDI Files (midi.cpp): pitch-only notes of one track.
+Score read_midi(const std::string& path, const Bytes& bytes, const ReadOptions& options);
 
 Score read_gp3(const std::string& path, const Bytes& bytes, const ReadOptions& options);
 Score read_gp4(const std::string& path, const Bytes& bytes, const ReadOptions& options);

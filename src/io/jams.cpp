@@ -23,7 +23,6 @@ namespace frethand::io {
 namespace {
 
 constexpr int kMaxFret = 30;
-constexpr double kMaxSeconds = 1e6;
 const std::vector<int> kOpenLowToHigh = {40, 45, 50, 55, 59, 64};
 
 class Jams : public JsonDocument {

@@ -84,7 +84,6 @@ namespace {
 constexpr double kMaxStrings = 32;
 constexpr double kMaxFret = 99;
 constexpr double kMaxMidi = 127;
-constexpr double kMaxSeconds = 1e6;
 constexpr double kMaxIndex = 1e7; // tracks and bars
 
 using Kind = JsonValue::Kind;

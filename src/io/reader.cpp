@@ -28,6 +28,7 @@ const char* format_name(Format f) {
   case Format::jams: return "jams";
   case Format::alphatex: return "alphatex";
   case Format::notes_json: return "notes_json";
+  case Format::midi: return "midi";
   default: return "unknown";
   }
 }
@@ -148,6 +149,7 @@ Format detect_format(const std::string& path, const Bytes& bytes) {
   const std::string ext = lower_extension(path);
   if (const Format gp = guitar_pro_version(bytes); gp != Format::unknown) return gp;
   if (starts_with(bytes, 0, "BCFZ") || starts_with(bytes, 0, "BCFS")) return Format::gpx;
+  if (starts_with(bytes, 0, "MThd")) return Format::midi;
   if (starts_with(bytes, 0, "PK\x03\x04")) {
     if (zip_has_entry(bytes, "Content/score.gpif")) return Format::gp7;
     if (zip_has_entry(bytes, "META-INF/container.xml")) return Format::mxl;
@@ -170,6 +172,7 @@ Format detect_format(const std::string& path, const Bytes& bytes) {
   if (ext == "gp5") return Format::gp5;
   if (ext == "gpx") return Format::gpx;
   if (ext == "gp") return Format::gp7;
+  if (ext == "mid" || ext == "midi") return Format::midi;
   if (!head.empty() && head[0] == '\\') return Format::alphatex; // alphaTex starts with \tags
   if (looks_like_ascii_tab(bytes)) return Format::ascii_tab;
   return Format::unknown;
@@ -191,10 +194,11 @@ Score read_score_from_bytes(const std::string& path, const Bytes& bytes,
   case Format::jams: score = read_jams(path, bytes, options); break;
   case Format::alphatex: score = read_alphatex(path, bytes, options); break;
   case Format::notes_json: score = read_notes_json(path, bytes, options); break;
+  case Format::midi: score = read_midi(path, bytes, options); break;
   default:
     fail_at_offset(path, 0,
                    "unknown tab format (expected ASCII tab, MusicXML, .mxl, GP3-5, "
-                   "GPX, GP7/8, GuitarSet JAMS, alphaTex or frethand notes JSON)");
+                   "GPX, GP7/8, GuitarSet JAMS, alphaTex, frethand notes JSON or MIDI)");
   }
   // Readers of tabbed formats leave the pitch to the tuning, before --track replaces `tuning`.
   for (Note& n : score.notes)

@@ -31,5 +31,7 @@ private:
 // Tempo limits every reader enforces, so that a hostile file cannot make time infinite or NaN.
 inline constexpr double kMinBpm = 1.0;
 inline constexpr double kMaxBpm = 2000.0;
+// The longest a score may last, in seconds (JAMS, notes JSON and MIDI times; over 11 days).
+inline constexpr double kMaxSeconds = 1e6;
 
 } // namespace frethand::io

@@ -20,7 +20,7 @@ frethand_add_fuzzer(model_file fuzz_model_file.cpp LIBS frethand::frethand)
 if(TARGET frethand_io)
   # The reader fuzzers reach the private headers of src/io (formats.hpp, zip.hpp, gpif.hpp).
   include_directories(${PROJECT_SOURCE_DIR}/src/io)
-  foreach(reader musicxml mxl ascii_tab alphatex jams notes_json)
+  foreach(reader musicxml mxl ascii_tab alphatex jams notes_json midi)
     frethand_add_fuzzer(${reader} fuzz_reader.cpp LIBS frethand::io
       DEFINES FUZZ_READER=read_${reader} FUZZ_PATH="fuzz.${reader}")
   endforeach()

@@ -1,5 +1,6 @@
 // libFuzzer target for one reader of formats.hpp, chosen at compile time: FUZZ_READER is the
-// function (read_musicxml, read_mxl, read_ascii_tab, read_alphatex, read_jams, read_notes_json)
+// function (read_musicxml, read_mxl, read_ascii_tab, read_alphatex, read_jams, read_notes_json,
+// read_midi)
 // and FUZZ_PATH the file name it reports. Anything but a Score or a ParseError (a crash, a
 // sanitizer report, another exception, a hang, a huge allocation) is a finding.
 #include "formats.hpp"

@@ -27,6 +27,7 @@ declare -A seeds=(
   [alphatex]="$shared/corpus/alphatex tests/fixtures/io/oracle/features.atex tests/fixtures/io/played/endings.atex tests/fixtures/io/played/dal_segno_segno_double_coda.atex"
   [jams]="$shared/corpus/guitarset tests/fixtures/io/jams"
   [notes_json]="tests/fixtures/io/notes_json"
+  [midi]="tests/fixtures/io/midi"
   [read_score]="$shared/corpus/musicxml $shared/corpus/alphatex $shared/corpus/guitarset $shared/corpus/guitarpro tests/fixtures/io"
   [gp3to5]="$shared/corpus/guitarpro/gp3 $shared/corpus/guitarpro/gp4 $shared/corpus/guitarpro/gp5 tests/fixtures/io/played/dal_segno_al_fine.gp5 tests/fixtures/io/played/da_capo_al_coda.gp5"
   [gpx]="$shared/corpus/guitarpro/gpx"

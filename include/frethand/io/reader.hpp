@@ -32,13 +32,18 @@ enum class Format {
   jams,
   alphatex,
   notes_json, // what `frethand notes --json` writes (notes_json.hpp)
+  midi,       // Standard MIDI File, formats 0 and 1: pitch-only notes (string 0)
 };
 
 const char* format_name(Format f);
 
 struct ReadOptions {
-  int track = -1;       // -1: all stringed tracks; otherwise the 0-based track index
+  // -1: all stringed tracks (MIDI: the first guitar track); otherwise the 0-based track index
+  int track = -1;
   double tempo_bpm = 0; // > 0 overrides the tempo for formats without one (ASCII tab)
+  // Where a reader reports what it read otherwise than written or left out (MIDI: notes that
+  // never end, tracks not read), one line each without the file name; nullptr: not reported.
+  std::vector<std::string>* warnings = nullptr;
 };
 
 // Picks the format from the content (magic bytes, root element) with the extension as a hint.

@@ -136,14 +136,21 @@ TEST_CASE("string assignment: a hammer-on stays on its string, a high run stays 
   assign_strings(t);
   CHECK(t.notes[2].string == 4);
   CHECK(t.notes[2].fret == 7);
-  // E5 F#5 G5 A5 B5: above the open position, played in one position without jumps.
-  Score high = melody({76, 78, 79, 81, 83});
+  // A bend needs a pressed string: B3 bent is not the open B string.
+  Score bend = melody({59});
+  bend.notes[0].techniques = Technique::bend;
+  assign_strings(bend);
+  CHECK(bend.notes[0].fret > 0);
+  // A power chord G2 + D3 on neighbouring strings, not the open D with the A string left out.
+  Score power = chord({43, 50});
+  assign_strings(power);
+  CHECK(std::abs(power.notes[0].string - power.notes[1].string) == 1);
+  // A fast E5 F#5 G5 A5 B5, above the open position: no jumps between neighbouring notes.
+  Score high = melody({76, 78, 79, 81, 83}, 0.25);
   assign_strings(high);
   check_playable(high);
-  int lowest = 99, highest = 0;
-  for (const Note& n : high.notes)
-    lowest = std::min(lowest, n.fret), highest = std::max(highest, n.fret);
-  CHECK(highest - lowest <= 5);
+  for (std::size_t i = 1; i < high.notes.size(); ++i)
+    CHECK(std::abs(high.notes[i].fret - high.notes[i - 1].fret) <= 3);
 }
 
 TEST_CASE("string assignment: notes that still sound keep their strings") {

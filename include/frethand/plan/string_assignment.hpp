@@ -8,13 +8,16 @@
 // planner accepts for its pressed notes (so a chord is within the hand's reach exactly when the
 // planner can finger it). Costs, weights in FingeringCosts and StringAssignmentCosts:
 //   unary        the planner's candidate cost (stretch, weak fingers, barres), plus the hand's
-//                height: per fret of hand position above the first
+//                height (per fret of hand position above the first), a chord's span beyond one
+//                finger per fret, and the strings a chord leaves out between its outer strings
 //   open string  per open string, more the higher the hand sits; an event of open strings only
 //                leaves the hand where it is, so an open string is cheap where it saves a shift
-//   transition   the planner's shift and same-finger costs; a note that lands on a string still
-//                sounding another note (it would cut it short); a held note the new hand
-//                position cannot reach; a legato (hammer-on, pull-off, slide) whose next event
-//                has no note on its string
+//   transition   the planner's shift (less after a pause) and same-finger costs; strings a line
+//                of single notes skips; a note that lands on a string still sounding another
+//                note (it would cut it short); a held note the new hand position cannot reach; a
+//                legato (hammer-on, pull-off, slide) whose next event has no note on its string
+// Bends, vibrato, slides and pull-offs need a pressed string: they get an open one only where
+// the pitch has no other place.
 // A beam Viterbi keeps the best `beam` states per event (a state is a candidate with the hand
 // position it leaves and the strings still sounding), so the time is linear in the number of
 // events; events with the same pitches and marks share their candidates.
@@ -39,12 +42,17 @@
 namespace frethand {
 
 struct StringAssignmentCosts {
-  double fret_height = 0.12;          // per fret of hand position above the first
+  double fret_height = 0.5;           // per fret of hand position above the first
+  double chord_span = 1.0;            // per fret a chord's pressed frets span beyond four frets
+  double inner_string_gap = 1.0;      // per string a chord leaves out between its outer strings
   double open_string = 0.1;           // per open string
   double open_string_per_fret = 0.25; // per open string, per fret of hand position above the first
+  double string_skip = 0.3;           // per string a line of single notes skips to its next note
   double cut_sounding = 2.5;          // a note on a string that still sounds another note
   double held_out_of_reach = 1.5;     // a sounding pressed note the new hand position cannot reach
   double legato_string_change = 6.0;  // a legato's next event has no note on its string
+  double pause = 0.5;                 // seconds between onsets after which a shift is easier:
+  double shift_after_pause = 0.5;     // the planner's shift cost is scaled by this
 };
 
 struct StringAssignmentOptions {
@@ -88,6 +96,16 @@ inline bool is_legato_origin(const Note& n) {
          has(n.techniques, Technique::slide_shift) || has(n.techniques, Technique::slide_legato);
 }
 
+// Marks that only a pressed string can play: a bend, vibrato, a slide, a pull-off from the note.
+inline bool needs_pressed_string(const Note& n) {
+  constexpr Technique pressed[] = {
+      Technique::bend,           Technique::vibrato,        Technique::pull_off,
+      Technique::slide_shift,    Technique::slide_legato,   Technique::slide_in_below,
+      Technique::slide_in_above, Technique::slide_out_down, Technique::slide_out_up};
+  return std::any_of(std::begin(pressed), std::end(pressed),
+                     [&](Technique t) { return has(n.techniques, t); });
+}
+
 // A note of an event as the assignment sees it: free (placed from its pitch) or fixed (its tab
 // stays), in a canonical slot order so that equal events share their candidates.
 struct SlotNote {
@@ -95,11 +113,12 @@ struct SlotNote {
   int pitch = -1;
   int string = 0, fret = 0; // fixed notes only
   int annotated = -1;
-  bool pressable = true; // neither dead nor tapped: a fretted place needs the hand
+  bool pressable = true;      // neither dead nor tapped: a fretted place needs the hand
+  bool needs_pressed = false; // no open string (needs_pressed_string)
   bool slides_out = false;
   bool legato = false;
   std::vector<int> key() const {
-    return {pitch, string, fret, annotated, pressable, slides_out, legato};
+    return {pitch, string, fret, annotated, pressable, needs_pressed, slides_out, legato};
   }
 };
 
@@ -132,15 +151,38 @@ struct TrackTuning {
 
 inline bool presses(const SlotNote& n, int fret, int capo) { return n.pressable && fret > capo; }
 
-// The places of one slot: every string whose fret range holds the pitch (fixed: its own).
+// The places of one slot: every string whose fret range holds the pitch (fixed: its own); a
+// note that needs a pressed string gets an open one only where no pressed place exists.
 inline std::vector<Placement> places_of(const SlotNote& n, const TrackTuning& t) {
   if (n.string > 0) return {Placement{n.string, n.fret}};
   std::vector<Placement> out;
-  for (int s = 1; s <= static_cast<int>(t.open->size()); ++s) {
-    const int fret = n.pitch - (*t.open)[s - 1];
-    if (fret >= t.capo && fret <= t.max_fret) out.push_back(Placement{s, fret});
+  for (int lowest : {n.needs_pressed ? t.capo + 1 : t.capo, t.capo}) {
+    for (int s = 1; s <= static_cast<int>(t.open->size()); ++s) {
+      const int fret = n.pitch - (*t.open)[s - 1];
+      if (fret >= lowest && fret <= t.max_fret) out.push_back(Placement{s, fret});
+    }
+    if (!out.empty()) break;
   }
   return out;
+}
+
+// Strings between the lowest and the highest bit of `strings` that are not in it.
+inline int inner_gaps(std::uint32_t strings) {
+  if (!strings) return 0;
+  int low = 0, high = 31;
+  while (!((strings >> low) & 1u)) ++low;
+  while (!((strings >> high) & 1u)) --high;
+  int gaps = 0;
+  for (int b = low; b <= high; ++b) gaps += !((strings >> b) & 1u);
+  return gaps;
+}
+
+// The string of a one-string mask, 0 for none or several.
+inline int only_string(std::uint32_t strings) {
+  if (!strings || (strings & (strings - 1))) return 0;
+  int s = 1;
+  while (!(strings & 1u)) strings >>= 1, ++s;
+  return s;
 }
 
 // Joint candidates of the slots, each assignment with its cheapest fingerings; empty when no
@@ -201,6 +243,12 @@ inline std::vector<PlacedCandidate> place_event(const std::vector<SlotNote>& slo
         ++base.open_strings;
       }
     }
+    // The chord's shape: pressed frets beyond one finger per fret, strings left out inside it.
+    int low = std::numeric_limits<int>::max(), high = 0;
+    for (const EventNote& e : base.pressed.notes)
+      low = std::min(low, e.fret), high = std::max(high, e.fret);
+    if (!base.pressed.notes.empty()) base.cost += o.costs.chord_span * std::max(0, high - low - 3);
+    base.cost += o.costs.inner_string_gap * inner_gaps(base.strings);
     if (base.pressed.notes.empty()) {
       out.push_back(base); // nothing to press: the hand stays where it is
       continue;
@@ -214,7 +262,7 @@ inline std::vector<PlacedCandidate> place_event(const std::vector<SlotNote>& slo
     for (const FingeringCandidate& f : fingerings) {
       PlacedCandidate c = base;
       c.fingering = f;
-      c.cost = f.cost + o.costs.fret_height * (f.position - 1);
+      c.cost = f.cost + o.costs.fret_height * (f.position - 1) + base.cost;
       out.push_back(std::move(c));
     }
   }
@@ -308,18 +356,24 @@ struct AssignEvent {
 };
 
 inline double step_cost(const BeamState& s, const PlacedCandidate* before, const PlacedCandidate& c,
-                        double onset, const StringAssignmentOptions& o) {
+                        double onset, double gap, const StringAssignmentOptions& o) {
   const StringAssignmentCosts& w = o.costs;
   const int position =
       c.fingering.position > 0 && !c.pressed.notes.empty() ? c.fingering.position : s.position;
   double cost = c.cost;
   if (!c.pressed.notes.empty()) {
-    if (s.position > 0) cost += shift_cost(s.position, position, o.fingering);
+    if (s.position > 0)
+      cost += shift_cost(s.position, position, o.fingering) *
+              (gap >= w.pause ? w.shift_after_pause : 1.0);
     if (before && !before->pressed.notes.empty())
       cost += finger_change_cost(before->pressed, before->fingering, c.pressed, c.fingering,
                                  o.fingering);
   }
   cost += c.open_strings * (w.open_string + w.open_string_per_fret * std::max(0, position - 1));
+  if (before) {
+    const int from = only_string(before->strings), to = only_string(c.strings);
+    if (from > 0 && to > 0) cost += w.string_skip * std::max(0, std::abs(from - to) - 1);
+  }
   for (std::uint32_t lost = s.legato & ~c.strings; lost; lost &= lost - 1)
     cost += w.legato_string_change;
   for (int string = 1; string <= kMaxEventNotes; ++string) {
@@ -360,7 +414,8 @@ inline std::vector<int> beam_viterbi(const Score& score, const std::vector<Assig
           before && s.candidate >= 0 ? &(*before)[static_cast<std::size_t>(s.candidate)] : nullptr;
       for (std::size_t j = 0; j < cands.size(); ++j) {
         const PlacedCandidate& c = cands[j];
-        const double cost = s.cost + step_cost(s, prev, c, ev.onset, o);
+        const double cost = s.cost + step_cost(s, prev, c, ev.onset,
+                                               e > 0 ? ev.onset - events[e - 1].onset : 0.0, o);
         const int position = c.pressed.notes.empty() ? s.position : c.fingering.position;
         const std::size_t key =
             j * static_cast<std::size_t>(positions) + static_cast<std::size_t>(position);
@@ -501,6 +556,7 @@ inline StringAssignmentReport assign_strings(Score& score,
       slot.slides_out =
           has(n.techniques, Technique::slide_shift) || has(n.techniques, Technique::slide_legato);
       slot.legato = is_legato_origin(n);
+      slot.needs_pressed = needs_pressed_string(n);
       if (place) {
         if (n.pitch < 0) {
           drop_note(i, "it has neither a pitch nor a string and fret");

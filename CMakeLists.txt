@@ -31,6 +31,9 @@ if(FRETHAND_IS_TOP_LEVEL)
   set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 endif()
 
+if(EMSCRIPTEN)
+  include(cmake/FrethandWasm.cmake)
+endif()
 include(cmake/FrethandDependencies.cmake)
 include(cmake/FrethandWarnings.cmake)
 
@@ -66,6 +69,11 @@ endif()
 
 if(FRETHAND_BUILD_C_API)
   add_subdirectory(src/c_api)
+endif()
+
+# The WebAssembly module and its npm package (web/), in an emscripten build only.
+if(EMSCRIPTEN)
+  add_subdirectory(web)
 endif()
 
 if(FRETHAND_BUILD_CLI AND FRETHAND_BUILD_IO)

@@ -8,8 +8,10 @@
 // Cases that read the shared corpus are the doctest suite "corpus" (corpus.hpp).
 #include <frethand/c_api.h>
 #include <frethand/core/engine_skeleton.hpp>
+#include <frethand/eval/metrics.hpp>
 #include <frethand/io/reader.hpp>
 #include <frethand/perform/initial_pose.hpp>
+#include <frethand/perform/procedural.hpp>
 #include <frethand/perform/synthesizer.hpp>
 #include <frethand/plan/played_order.hpp>
 
@@ -693,4 +695,131 @@ TEST_CASE("skeleton queries agree with hand.hpp and engine_skeleton.hpp") {
     CHECK(length == doctest::Approx(glm::length(bone)).epsilon(1e-6));
   }
   for (int i = 0; i < 3; ++i) CHECK(offsets[i] == 0.0f);
+}
+
+namespace {
+const std::string kDemoTab = FRETHAND_SOURCE_DIR "/examples/tabs/demo.txt";
+
+// The demo tab through frethand_tab_read_memory, as a browser hands over a file's bytes.
+frethand_tab* read_demo_tab() {
+  const std::vector<unsigned char> bytes = bytes_of(kDemoTab);
+  frethand_tab* tab = nullptr;
+  REQUIRE(frethand_tab_read_memory(bytes.data(), bytes.size(), "demo.txt", 0, -1, 0, &tab) ==
+          FRETHAND_OK);
+  return tab;
+}
+} // namespace
+
+TEST_CASE("a tab read from memory lists the reader's notes and plays as the same file loaded") {
+  const std::string path = kDemoTab;
+  frethand_tab* tab = read_demo_tab();
+  Score score = played_order(io::read_score(path));
+  score.sort_notes();
+  REQUIRE(frethand_tab_note_count(tab) == score.notes.size());
+  std::vector<frethand_note> notes(score.notes.size());
+  CHECK(frethand_tab_notes(tab, notes.data(), notes.size() - 1) == FRETHAND_ERROR_BUFFER_SIZE);
+  REQUIRE(frethand_tab_notes(tab, notes.data(), notes.size()) == FRETHAND_OK);
+  for (std::size_t i = 0; i < notes.size(); ++i) {
+    CAPTURE(i);
+    CHECK(notes[i].onset == score.notes[i].onset);
+    CHECK(notes[i].duration == score.notes[i].duration);
+    CHECK(notes[i].string == score.notes[i].string);
+    CHECK(notes[i].fret == score.notes[i].fret);
+    CHECK(notes[i].finger == score.notes[i].finger.value_or(-1));
+  }
+  CHECK(frethand_tab_end_time(tab) == score.end_time());
+  int32_t tuning[8] = {};
+  REQUIRE(frethand_tab_tuning(tab, tuning, 8) == score.tuning.size());
+  for (std::size_t s = 0; s < score.tuning.size(); ++s) CHECK(tuning[s] == score.tuning[s]);
+
+  Handles from_memory, from_file;
+  REQUIRE(frethand_synth_schedule_tab(from_memory.synth, tab) == FRETHAND_OK);
+  REQUIRE(frethand_synth_load_tab(from_file.synth, path.c_str(), 0, -1, nullptr) == FRETHAND_OK);
+  REQUIRE(frethand_synth_start(from_memory.synth) == FRETHAND_OK);
+  REQUIRE(frethand_synth_start(from_file.synth) == FRETHAND_OK);
+  for (int k = 0; k < 240; ++k) {
+    float a[FRETHAND_POSE_SIZE], b[FRETHAND_POSE_SIZE];
+    REQUIRE(step(from_memory.synth, a, nullptr, nullptr) == FRETHAND_OK);
+    REQUIRE(step(from_file.synth, b, nullptr, nullptr) == FRETHAND_OK);
+    REQUIRE(std::memcmp(a, b, sizeof a) == 0);
+  }
+  frethand_tab_destroy(tab);
+
+  // Bad bytes: the reader's own line, under the name given.
+  const std::string broken = "<?xml version=\"1.0\"?>\n<score-partwise><part>\n";
+  CHECK(frethand_tab_read_memory(broken.data(), broken.size(), "broken.musicxml", 0, -1, 0, &tab) ==
+        FRETHAND_ERROR_BAD_TAB);
+  CHECK(std::string(frethand_last_error()).rfind("broken.musicxml:", 0) == 0);
+  const std::vector<unsigned char> bytes = bytes_of(path);
+  CHECK(frethand_tab_read_memory(bytes.data(), bytes.size(), nullptr, 0, -1, 0, &tab) ==
+        FRETHAND_ERROR_NULL_ARGUMENT);
+  CHECK(frethand_tab_read_memory(bytes.data(), bytes.size(), "demo.txt", 0, -1, 8, &tab) ==
+        FRETHAND_ERROR_INVALID_ARGUMENT);
+  CHECK(frethand_tab_note_count(nullptr) == 0);
+}
+
+TEST_CASE("the procedural synthesizer plays perform_procedural's frames; evaluation and glTF of "
+          "a take match the C++ API") {
+  const std::string path = kDemoTab;
+  frethand_tab* tab = read_demo_tab();
+  Score score = played_order(io::read_score(path));
+  Fretboard board;
+  board.tuning = score.tuning;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  ProceduralOptions po;
+  po.seed = 7;
+  const std::vector<Pose> expected = perform_procedural(score, board, hand, po).poses;
+
+  frethand_synth* synth = nullptr;
+  REQUIRE(frethand_synth_create_procedural(nullptr, 7, &synth) == FRETHAND_OK);
+  float pose[FRETHAND_POSE_SIZE], rot[FRETHAND_ROTATION_FLOATS], tips[FRETHAND_FINGERTIP_FLOATS];
+  CHECK(step(synth, pose, rot, tips) == FRETHAND_ERROR_STATE); // not started
+  REQUIRE(frethand_synth_schedule_tab(synth, tab) == FRETHAND_OK);
+  REQUIRE(frethand_synth_start(synth) == FRETHAND_OK);
+  CHECK(frethand_synth_schedule_note(synth, 1, 3, 0, 1) == FRETHAND_ERROR_STATE);
+  CHECK(frethand_synth_start_from_pose(synth, pose, FRETHAND_POSE_SIZE) == FRETHAND_ERROR_STATE);
+  std::vector<float> played;
+  for (std::size_t k = 0; k < expected.size() + 2; ++k) {
+    CAPTURE(k);
+    double time = -1;
+    REQUIRE(frethand_synth_step(synth, pose, FRETHAND_POSE_SIZE, rot, FRETHAND_ROTATION_FLOATS,
+                                tips, FRETHAND_FINGERTIP_FLOATS, &time) == FRETHAND_OK);
+    CHECK(time == doctest::Approx(static_cast<double>(k) / 60));
+    const Pose& p = expected[std::min(k, expected.size() - 1)]; // the last frame held
+    SynthFrame cpp;
+    cpp.pose = p;
+    check_frame(cpp, pose, rot, tips, hand);
+    if (k < expected.size()) played.insert(played.end(), pose, pose + FRETHAND_POSE_SIZE);
+  }
+  frethand_synth_destroy(synth);
+
+  std::vector<Pose> as_floats(expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k)
+    for (int i = 0; i < kPoseSize; ++i) as_floats[k][i] = played[k * kPoseSize + i];
+  const EvaluationResult cpp = evaluate_poses(as_floats, 60, score, board, hand, table2_limits());
+  frethand_evaluation e{};
+  REQUIRE(frethand_tab_evaluate(tab, played.data(), expected.size(), 60, 0.193, &e) == FRETHAND_OK);
+  CHECK(e.f1 == cpp.accuracy.f1());
+  CHECK(e.f1 > 0.8);
+  CHECK(e.micro_recall == cpp.accuracy.micro_recall());
+  CHECK(e.max_penetration == cpp.max_penetration);
+  // Counted as `frethand eval` counts the double poses: float rounding past a limit is none.
+  CHECK(e.joint_limit_violations ==
+        evaluate_poses(expected, 60, score, board, hand, table2_limits()).joint_limit_violations);
+  CHECK(frethand_tab_evaluate(tab, played.data(), 0, 60, 0.193, &e) ==
+        FRETHAND_ERROR_INVALID_ARGUMENT);
+
+  const std::string glb = "c_api_take.glb";
+  REQUIRE(frethand_tab_write_gltf(tab, played.data(), expected.size(), 60, 0.193,
+                                  FRETHAND_NAMING_UNITY, glb.c_str()) == FRETHAND_OK);
+  const std::vector<unsigned char> written = bytes_of(glb);
+  REQUIRE(written.size() > 1000);
+  CHECK(std::string(written.begin(), written.begin() + 4) == "glTF");
+  CHECK(std::string(written.begin(), written.end()).find("LeftHand") != std::string::npos);
+  std::remove(glb.c_str());
+  CHECK(frethand_tab_write_gltf(tab, played.data(), expected.size(), 60, 0.193, 9, glb.c_str()) ==
+        FRETHAND_ERROR_INVALID_ARGUMENT);
+  CHECK(frethand_tab_write_gltf(tab, played.data(), expected.size(), 60, 0.193, 0,
+                                "no-such-dir/take.glb") == FRETHAND_ERROR_IO);
+  frethand_tab_destroy(tab);
 }

@@ -186,6 +186,79 @@ FRETHAND_C_EXPORT frethand_status frethand_synth_load_tab_with(frethand_synth* s
                                                                int32_t track, uint32_t flags,
                                                                double* end_time);
 
+/* ---- tabs in memory: read once, then list, schedule, evaluate or export (hosts without files,
+ * such as a browser, and tools that show the notes) ---- */
+typedef struct frethand_tab frethand_tab;
+
+/* One note of a tab, as the tab reader gives it (plan/score.hpp Note). */
+typedef struct frethand_note {
+  double onset;    /* seconds from the start */
+  double duration; /* seconds */
+  int32_t string;  /* 1..string count, 1 = highest-pitched */
+  int32_t fret;    /* 0 = open string */
+  int32_t finger;  /* the file's fretting finger: 0 thumb, 1 index .. 4 little; -1 none */
+  int32_t track;   /* 0-based index of the file's track */
+} frethand_note;
+
+/* Reads `size` bytes of a tab in any format frethand_synth_load_tab reads, with its tempo_bpm,
+ * track and flags (FRETHAND_LOAD_*). `name`, the file's name, is a hint for the format beside the
+ * content and starts every error text ("NAME:LINE:COL: ..." or "NAME: offset N: ..."). The bytes
+ * may be released once this returns. */
+FRETHAND_C_EXPORT frethand_status frethand_tab_read_memory(const void* data, size_t size,
+                                                           const char* name, double tempo_bpm,
+                                                           int32_t track, uint32_t flags,
+                                                           frethand_tab** out);
+/* NULL is allowed. */
+FRETHAND_C_EXPORT void frethand_tab_destroy(frethand_tab* tab);
+/* How many notes the tab holds (0 for NULL). */
+FRETHAND_C_EXPORT size_t frethand_tab_note_count(const frethand_tab* tab);
+/* Copies the notes, by onset then string, into `notes` (count: its capacity in notes, at least
+ * frethand_tab_note_count). */
+FRETHAND_C_EXPORT frethand_status frethand_tab_notes(const frethand_tab* tab, frethand_note* notes,
+                                                     size_t count);
+/* The end of the last note in seconds (0 for NULL or no notes). */
+FRETHAND_C_EXPORT double frethand_tab_end_time(const frethand_tab* tab);
+/* Writes the first min(count, strings) string tunings as MIDI notes, string 1 first, and returns
+ * the tab's string count (0 for NULL). */
+FRETHAND_C_EXPORT size_t frethand_tab_tuning(const frethand_tab* tab, int32_t* midi_notes,
+                                             size_t count);
+/* Replaces the synthesizer's notes and tuning with the tab's, as frethand_synth_load_tab does
+ * with a file; the synthesizer must be started afterwards. */
+FRETHAND_C_EXPORT frethand_status frethand_synth_schedule_tab(frethand_synth* synth,
+                                                              const frethand_tab* tab);
+
+/* What `frethand eval` reports of a take (eval/metrics.hpp, docs/architecture.md §3). */
+typedef struct frethand_evaluation {
+  double precision, recall, f1;                   /* per frame, averaged (paper §6.2) */
+  double micro_precision, micro_recall, micro_f1; /* summed over frames */
+  double max_penetration;                         /* metres, the deepest finger point in the neck */
+  double wrist_jerk;                              /* m/s^3, mean over the frames */
+  int32_t joint_limit_violations;                 /* DOFs outside Table 2's limits, summed */
+} frethand_evaluation;
+
+/* Scores `frames` poses (frames x FRETHAND_POSE_SIZE floats, as frethand_synth_step writes them,
+ * frame k at k / fps) performed from the tab by a hand of hand_length metres (0.193: the
+ * default). */
+FRETHAND_C_EXPORT frethand_status frethand_tab_evaluate(const frethand_tab* tab, const float* poses,
+                                                        size_t frames, double fps,
+                                                        double hand_length,
+                                                        frethand_evaluation* out);
+/* Writes those poses as the glTF 2.0 take `frethand play -o PATH` writes (hand and guitar meshes,
+ * goal and contact markers; docs/skeleton.md), joints named by `naming` (a frethand_naming): PATH
+ * ending in .glb (one file) or .gltf (with PATH's stem .bin beside it). */
+FRETHAND_C_EXPORT frethand_status frethand_tab_write_gltf(const frethand_tab* tab,
+                                                          const float* poses, size_t frames,
+                                                          double fps, double hand_length,
+                                                          int naming, const char* path);
+
+/* A synthesizer without a network: the procedural performer (planner + IK,
+ * perform/procedural.hpp; `frethand play --performer procedural --seed N`). Each start performs
+ * the scheduled notes ahead of time (allocating); step then plays those frames, the last one held
+ * after the end (options->ik is unused). Notes scheduled while it runs and
+ * frethand_synth_start_from_pose are FRETHAND_ERROR_STATE. */
+FRETHAND_C_EXPORT frethand_status frethand_synth_create_procedural(
+    const frethand_synth_options* options, uint64_t seed, frethand_synth** out);
+
 /* Starts at frame 0 (time 0) with the paper's initial pose (§5.4): the teacher's pose for the
  * first scheduled note or chord, the rest pose if none. Every start builds the hand anew from
  * the notes scheduled before start or read by frethand_synth_load_tab. */

@@ -4,16 +4,20 @@
 // allocate either.
 #include <frethand/c_api.h>
 #include <frethand/core/engine_skeleton.hpp>
+#include <frethand/eval/metrics.hpp>
 #include <frethand/perform/initial_pose.hpp>
+#include <frethand/perform/procedural.hpp>
 #include <frethand/perform/synthesizer.hpp>
 #include <frethand/plan/played_order.hpp>
 #ifdef FRETHAND_C_HAS_IO
+#include <frethand/io/export.hpp>
 #include <frethand/io/reader.hpp>
 #endif
 
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -21,7 +25,9 @@
 #include <memory>
 #include <new>
 #include <optional>
+#include <stdexcept>
 #include <tuple>
+#include <vector>
 
 using namespace frethand;
 
@@ -29,13 +35,21 @@ struct frethand_model {
   std::shared_ptr<const Model> model;
 };
 
+struct frethand_tab {
+  Score score; // as played (or as written), notes by onset then string
+};
+
 struct frethand_synth {
-  std::shared_ptr<const Model> model; // keeps the model alive whatever the caller destroys first
+  std::shared_ptr<const Model> model; // keeps the model alive; null: the procedural performer
+  std::uint64_t seed = 1;             // procedural: ProceduralOptions::seed
   frethand_synth_options options{};
   Fretboard board;
   HandSkeleton hand;
   Score score; // the notes the next start plays (and takes its initial pose from, §5.4)
   std::optional<Synthesizer> running;
+  // Procedural: the frames performed at start (empty until then) and the next one to play.
+  std::vector<Pose> performed;
+  std::size_t next_frame = 0;
   // Last frame's engine-frame rotations (x, y, z, w), for sign continuity.
   std::array<std::array<float, 4>, kJointCount> last_rotation{};
   bool has_last = false;
@@ -125,21 +139,157 @@ void engine_point(const Vec3& p, float* xyz) {
   for (int i = 0; i < 3; ++i) xyz[i] = static_cast<float>(e[i]);
 }
 
+bool started(const frethand_synth& s) { return s.running || !s.performed.empty(); }
+
+void sort_by_onset(Score& score) {
+  const auto by_onset = [](const Note& a, const Note& b) {
+    return std::tie(a.onset, a.string) < std::tie(b.onset, b.string);
+  };
+  if (!std::is_sorted(score.notes.begin(), score.notes.end(), by_onset)) score.sort_notes();
+}
+
+// The procedural performer plays the whole score now; step replays its frames.
+void start_procedural(frethand_synth& s) {
+  ProceduralOptions po;
+  po.fps = s.options.fps;
+  po.seed = s.seed;
+  s.performed = perform_procedural(s.score, s.board, s.hand, po).poses;
+  if (s.performed.empty()) s.performed.push_back(initial_pose(s.score, s.board, s.hand));
+  s.next_frame = 0;
+  s.has_last = false;
+}
+
 // Builds the hand from synth->score and starts it from `initial` (or the §5.4 initial pose).
 void start(frethand_synth& s, const Pose* initial) {
+  sort_by_onset(s.score);
+  if (!s.model) return start_procedural(s);
   SynthesizerOptions so;
   so.fps = s.options.fps;
   so.ik = s.options.ik != 0;
   so.note_capacity = std::max<std::size_t>(s.options.note_capacity, s.score.notes.size() + 1);
-  const auto by_onset = [](const Note& a, const Note& b) {
-    return std::tie(a.onset, a.string) < std::tie(b.onset, b.string);
-  };
-  if (!std::is_sorted(s.score.notes.begin(), s.score.notes.end(), by_onset)) s.score.sort_notes();
   s.running.reset();
   s.running.emplace(*s.model, s.board, s.hand, so);
   s.running->schedule(s.score); // the notes were checked when they were scheduled or read
   s.running->start(initial ? *initial : initial_pose(s.score, s.board, s.hand));
   s.has_last = false;
+}
+
+// The step outputs of one frame (each may be NULL), in the engine frame.
+void write_frame(frethand_synth& s, const Pose& p, const std::array<Quat, kJointCount>& local,
+                 const std::array<Vec3, kFingerCount>& tips, float* pose, float* rotations,
+                 float* fingertips) {
+  if (pose)
+    for (int i = 0; i < kPoseSize; ++i) pose[i] = static_cast<float>(p[i]);
+  float ignored[4];
+  for (int j = 0; j < kJointCount; ++j) // tracked even when not wanted: signs stay continuous
+    engine_quaternion(local[j], s.last_rotation[j], s.has_last,
+                      rotations ? rotations + 4 * j : ignored);
+  s.has_last = true;
+  if (fingertips)
+    for (int k = 0; k < kFingerCount; ++k) engine_point(tips[k], fingertips + 3 * k);
+}
+
+// Procedural frames are computed at start; a step is their kinematics (no allocation).
+frethand_status step_procedural(frethand_synth& s, float* pose, float* rotations, float* fingertips,
+                                double* time) {
+  const Pose& p = s.performed[std::min(s.next_frame, s.performed.size() - 1)];
+  const HandFrames frames = forward_kinematics(s.hand, p);
+  std::array<Quat, kJointCount> local;
+  for (int j = 0; j < kJointCount; ++j) local[j] = matrix_to_quat(frames.local_rotation[j]);
+  std::array<Vec3, kFingerCount> tips;
+  for (int f = 1; f <= kFingerCount; ++f) tips[f - 1] = frames.position[fingertip_joint(f)];
+  write_frame(s, p, local, tips, pose, rotations, fingertips);
+  if (time) *time = static_cast<double>(s.next_frame) / s.options.fps;
+  ++s.next_frame;
+  return FRETHAND_OK;
+}
+
+// Checks a score read for playing, as the CLI does: every note on a string, 1..8 strings.
+frethand_status check_playable(const Score& score, const char* name) {
+  if (const std::size_t untabbed = score.notes_without_tab())
+    return fail(FRETHAND_ERROR_BAD_TAB, "%s: %zu notes have a pitch but no string/fret", name,
+                untabbed);
+  if (score.string_count() < 1 || score.string_count() > FRETHAND_MAX_STRINGS)
+    return fail(FRETHAND_ERROR_BAD_TAB, "%s: %d strings: frethand plays 1..%d", name,
+                score.string_count(), FRETHAND_MAX_STRINGS);
+  return FRETHAND_OK;
+}
+
+frethand_status check_read_options(const char* where, double tempo_bpm, int32_t track,
+                                   uint32_t flags) {
+  if (!(tempo_bpm == 0 || (tempo_bpm >= 1 && tempo_bpm <= 2000)) || track < -1)
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT,
+                "%s: tempo_bpm must be 0 or 1..2000 and track -1 or a track index", where);
+  if (flags & ~static_cast<uint32_t>(FRETHAND_LOAD_AS_WRITTEN))
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT, "%s: unknown flags 0x%x", where,
+                static_cast<unsigned>(flags));
+  return FRETHAND_OK;
+}
+
+#ifdef FRETHAND_C_HAS_IO
+// A read score in the order the flags ask for, checked; throws ParseError as the readers do.
+frethand_status read_tab(const char* name, const std::vector<std::uint8_t>* bytes, double tempo_bpm,
+                         int32_t track, uint32_t flags, Score& out) {
+  io::ReadOptions read;
+  read.track = track;
+  read.tempo_bpm = tempo_bpm;
+  Score score = bytes ? io::read_score_from_bytes(name, *bytes, read) : io::read_score(name, read);
+  // A library cannot print the unrolling's warnings; the jumps they name are not taken.
+  if (!(flags & FRETHAND_LOAD_AS_WRITTEN)) score = played_order(score);
+  if (const frethand_status s = check_playable(score, name)) return s;
+  sort_by_onset(score);
+  out = std::move(score);
+  return FRETHAND_OK;
+}
+#endif
+
+void replace_score(frethand_synth& s, const Score& score) {
+  s.board.tuning = score.tuning;
+  s.score = score;
+  s.running.reset();
+  s.performed.clear();
+}
+
+// Poses as frethand_synth_step writes them (floats), for the evaluation and the exporters.
+std::vector<Pose> poses_from_floats(const float* poses, size_t frames) {
+  std::vector<Pose> out(frames);
+  for (size_t k = 0; k < frames; ++k)
+    for (int i = 0; i < kPoseSize; ++i) out[k][i] = poses[k * kPoseSize + i];
+  return out;
+}
+
+frethand_status check_take(const char* where, const frethand_tab* tab, const float* poses,
+                           size_t frames, double fps, double hand_length) {
+  if (!tab) return null_argument(where, "tab");
+  if (!poses) return null_argument(where, "poses");
+  if (frames == 0 || !(fps >= 1 && fps <= 1000) || !(hand_length >= 0.12 && hand_length <= 0.26))
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT,
+                "%s: needs at least one frame, fps 1..1000 and hand_length 0.12..0.26 m", where);
+  return FRETHAND_OK;
+}
+
+// A synthesizer over `model`, or the procedural performer when it is null.
+frethand_status create_synth(const char* where, std::shared_ptr<const Model> model,
+                             const frethand_synth_options* options, std::uint64_t seed,
+                             frethand_synth** out) {
+  if (!out) return null_argument(where, "out");
+  frethand_synth_options o;
+  frethand_synth_options_default(&o);
+  if (options) o = *options;
+  if (!valid_options(o))
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT,
+                "%s: options out of range (fps 1..1000, hand_length 0.12..0.26 m, note_capacity "
+                "1..1048576)",
+                where);
+  return guarded(where, [&] {
+    auto s = std::make_unique<frethand_synth>();
+    s->model = std::move(model);
+    s->options = o;
+    s->seed = seed;
+    s->hand = HandSkeleton::from_hand_length(o.hand_length);
+    *out = s.release();
+    return FRETHAND_OK;
+  });
 }
 
 } // namespace
@@ -198,23 +348,12 @@ frethand_status frethand_synth_create(const frethand_model* model,
                                       const frethand_synth_options* options, frethand_synth** out) {
   constexpr const char* where = "frethand_synth_create";
   if (!model) return null_argument(where, "model");
-  if (!out) return null_argument(where, "out");
-  frethand_synth_options o;
-  frethand_synth_options_default(&o);
-  if (options) o = *options;
-  if (!valid_options(o))
-    return fail(FRETHAND_ERROR_INVALID_ARGUMENT,
-                "%s: options out of range (fps 1..1000, hand_length 0.12..0.26 m, note_capacity "
-                "1..1048576)",
-                where);
-  return guarded(where, [&] {
-    auto s = std::make_unique<frethand_synth>();
-    s->model = model->model;
-    s->options = o;
-    s->hand = HandSkeleton::from_hand_length(o.hand_length);
-    *out = s.release();
-    return FRETHAND_OK;
-  });
+  return create_synth(where, model->model, options, 1, out);
+}
+
+frethand_status frethand_synth_create_procedural(const frethand_synth_options* options,
+                                                 uint64_t seed, frethand_synth** out) {
+  return create_synth("frethand_synth_create_procedural", nullptr, options, seed, out);
 }
 
 void frethand_synth_destroy(frethand_synth* synth) { delete synth; }
@@ -236,6 +375,7 @@ frethand_status frethand_synth_set_tuning(frethand_synth* synth, const int32_t* 
     synth->score = Score{};
     synth->score.tuning = synth->board.tuning;
     synth->running.reset();
+    synth->performed.clear();
     return FRETHAND_OK;
   });
 }
@@ -258,6 +398,9 @@ frethand_status frethand_synth_schedule_note(frethand_synth* synth, int32_t stri
   n.fret = fret;
   n.onset = onset;
   n.duration = duration;
+  if (!synth->model && started(*synth))
+    return fail(FRETHAND_ERROR_STATE,
+                "%s: the procedural performer plays the notes scheduled before start", where);
   if (synth->running) // live: into the running hand's fixed-size buffer, no allocation
     return synth->running->schedule(n)
                ? FRETHAND_OK
@@ -275,32 +418,15 @@ frethand_status load_tab(const char* where, frethand_synth* synth, const char* p
   if (!synth) return null_argument(where, "synth");
   if (!path) return null_argument(where, "path");
 #ifdef FRETHAND_C_HAS_IO
-  if (!(tempo_bpm == 0 || (tempo_bpm >= 1 && tempo_bpm <= 2000)) || track < -1)
-    return fail(FRETHAND_ERROR_INVALID_ARGUMENT,
-                "%s: tempo_bpm must be 0 or 1..2000 and track -1 or a track index", where);
-  if (flags & ~static_cast<uint32_t>(FRETHAND_LOAD_AS_WRITTEN))
-    return fail(FRETHAND_ERROR_INVALID_ARGUMENT, "%s: unknown flags 0x%x", where,
-                static_cast<unsigned>(flags));
+  if (const frethand_status s = check_read_options(where, tempo_bpm, track, flags)) return s;
   if (std::FILE* f = std::fopen(path, "rb"))
     std::fclose(f);
   else
     return fail(FRETHAND_ERROR_IO, "%s: cannot open %s: %s", where, path, std::strerror(errno));
   return guarded(where, [&] {
-    io::ReadOptions read;
-    read.track = track;
-    read.tempo_bpm = tempo_bpm;
-    Score score = io::read_score(path, read);
-    // A library cannot print the unrolling's warnings; the jumps they name are not taken.
-    if (!(flags & FRETHAND_LOAD_AS_WRITTEN)) score = played_order(score);
-    if (const std::size_t untabbed = score.notes_without_tab())
-      return fail(FRETHAND_ERROR_BAD_TAB, "%s: %zu notes have a pitch but no string/fret", path,
-                  untabbed);
-    if (score.string_count() < 1 || score.string_count() > FRETHAND_MAX_STRINGS)
-      return fail(FRETHAND_ERROR_BAD_TAB, "%s: %d strings: frethand plays 1..%d", path,
-                  score.string_count(), FRETHAND_MAX_STRINGS);
-    synth->board.tuning = score.tuning;
-    synth->score = std::move(score);
-    synth->running.reset();
+    Score score;
+    if (const frethand_status s = read_tab(path, nullptr, tempo_bpm, track, flags, score)) return s;
+    replace_score(*synth, score);
     if (end_time) *end_time = synth->score.end_time();
     return FRETHAND_OK;
   });
@@ -336,6 +462,9 @@ frethand_status frethand_synth_start_from_pose(frethand_synth* synth, const floa
   constexpr const char* where = "frethand_synth_start_from_pose";
   if (!synth) return null_argument(where, "synth");
   if (!pose) return null_argument(where, "pose");
+  if (!synth->model)
+    return fail(FRETHAND_ERROR_STATE, "%s: the procedural performer chooses its own first pose",
+                where);
   if (count != FRETHAND_POSE_SIZE)
     return fail(FRETHAND_ERROR_BUFFER_SIZE, "%s: pose has %zu floats, must be %d", where, count,
                 FRETHAND_POSE_SIZE);
@@ -358,26 +487,138 @@ frethand_status frethand_synth_step(frethand_synth* synth, float* pose, size_t p
     return buffer_size(where, "rotations", rotation_count, FRETHAND_ROTATION_FLOATS);
   if (too_small(fingertips, fingertip_count, FRETHAND_FINGERTIP_FLOATS))
     return buffer_size(where, "fingertips", fingertip_count, FRETHAND_FINGERTIP_FLOATS);
-  if (!synth->running)
+  if (!started(*synth))
     return fail(FRETHAND_ERROR_STATE, "%s: not started (frethand_synth_start)", where);
+  if (!synth->model) return step_procedural(*synth, pose, rotations, fingertips, time);
+  // Synthesizer::step never throws: no try block here, which under WebAssembly's JavaScript
+  // exceptions would route every call inside the frame through the JavaScript host.
+  const SynthFrame& f = synth->running->step();
+  if (!f.network)
+    return fail(FRETHAND_ERROR_NETWORK,
+                "%s: frame %zu (%.3f s): %s; the hand holds its previous pose", where,
+                synth->running->frame_index() - 1, f.time, f.network.message());
+  write_frame(*synth, f.pose, f.local_rotation, f.fingertip, pose, rotations, fingertips);
+  if (time) *time = f.time;
+  return FRETHAND_OK;
+}
+
+frethand_status frethand_tab_read_memory(const void* data, size_t size, const char* name,
+                                         double tempo_bpm, int32_t track, uint32_t flags,
+                                         frethand_tab** out) {
+  constexpr const char* where = "frethand_tab_read_memory";
+  if (!data && size) return null_argument(where, "data");
+  if (!name) return null_argument(where, "name");
+  if (!out) return null_argument(where, "out");
+#ifdef FRETHAND_C_HAS_IO
+  if (const frethand_status s = check_read_options(where, tempo_bpm, track, flags)) return s;
   return guarded(where, [&] {
-    const SynthFrame& f = synth->running->step();
-    if (!f.network)
-      return fail(FRETHAND_ERROR_NETWORK,
-                  "%s: frame %zu (%.3f s): %s; the hand holds its previous pose", where,
-                  synth->running->frame_index() - 1, f.time, f.network.message());
-    if (pose)
-      for (int i = 0; i < kPoseSize; ++i) pose[i] = static_cast<float>(f.pose[i]);
-    float ignored[4];
-    for (int j = 0; j < kJointCount; ++j) // tracked even when not wanted: signs stay continuous
-      engine_quaternion(f.local_rotation[j], synth->last_rotation[j], synth->has_last,
-                        rotations ? rotations + 4 * j : ignored);
-    synth->has_last = true;
-    if (fingertips)
-      for (int k = 0; k < kFingerCount; ++k) engine_point(f.fingertip[k], fingertips + 3 * k);
-    if (time) *time = f.time;
+    const auto* first = static_cast<const std::uint8_t*>(data);
+    const std::vector<std::uint8_t> bytes(first, first + size);
+    auto tab = std::make_unique<frethand_tab>();
+    if (const frethand_status s = read_tab(name, &bytes, tempo_bpm, track, flags, tab->score))
+      return s;
+    *out = tab.release();
     return FRETHAND_OK;
   });
+#else
+  (void)tempo_bpm, (void)track, (void)flags;
+  return fail(FRETHAND_ERROR_UNSUPPORTED, "%s: built without the tab readers", where);
+#endif
+}
+
+void frethand_tab_destroy(frethand_tab* tab) { delete tab; }
+
+size_t frethand_tab_note_count(const frethand_tab* tab) {
+  return tab ? tab->score.notes.size() : 0;
+}
+
+frethand_status frethand_tab_notes(const frethand_tab* tab, frethand_note* notes, size_t count) {
+  constexpr const char* where = "frethand_tab_notes";
+  if (!tab) return null_argument(where, "tab");
+  if (!notes && !tab->score.notes.empty()) return null_argument(where, "notes");
+  if (count < tab->score.notes.size())
+    return fail(FRETHAND_ERROR_BUFFER_SIZE, "%s: notes holds %zu notes, needs %zu", where, count,
+                tab->score.notes.size());
+  for (size_t i = 0; i < tab->score.notes.size(); ++i) {
+    const Note& n = tab->score.notes[i];
+    notes[i] = frethand_note{n.onset, n.duration, n.string, n.fret, n.finger.value_or(-1), n.track};
+  }
+  return FRETHAND_OK;
+}
+
+double frethand_tab_end_time(const frethand_tab* tab) { return tab ? tab->score.end_time() : 0; }
+
+size_t frethand_tab_tuning(const frethand_tab* tab, int32_t* midi_notes, size_t count) {
+  if (!tab) return 0;
+  const std::vector<int>& tuning = tab->score.tuning;
+  for (size_t i = 0; midi_notes && i < std::min(count, tuning.size()); ++i)
+    midi_notes[i] = tuning[i];
+  return tuning.size();
+}
+
+frethand_status frethand_synth_schedule_tab(frethand_synth* synth, const frethand_tab* tab) {
+  constexpr const char* where = "frethand_synth_schedule_tab";
+  if (!synth) return null_argument(where, "synth");
+  if (!tab) return null_argument(where, "tab");
+  return guarded(where, [&] {
+    replace_score(*synth, tab->score);
+    return FRETHAND_OK;
+  });
+}
+
+frethand_status frethand_tab_evaluate(const frethand_tab* tab, const float* poses, size_t frames,
+                                      double fps, double hand_length, frethand_evaluation* out) {
+  constexpr const char* where = "frethand_tab_evaluate";
+  if (const frethand_status s = check_take(where, tab, poses, frames, fps, hand_length)) return s;
+  if (!out) return null_argument(where, "out");
+  return guarded(where, [&] {
+    Fretboard board;
+    board.tuning = tab->score.tuning;
+    // A value clamped onto a limit may round past it as a float: limits widened by that rounding.
+    JointLimits limits = table2_limits();
+    for (int i = 0; i < kPoseSize; ++i) {
+      limits.lower[i] -= std::abs(limits.lower[i]) * FLT_EPSILON;
+      limits.upper[i] += std::abs(limits.upper[i]) * FLT_EPSILON;
+    }
+    const EvaluationResult r =
+        evaluate_poses(poses_from_floats(poses, frames), fps, tab->score, board,
+                       HandSkeleton::from_hand_length(hand_length), limits);
+    const NoteAccuracy& a = r.accuracy;
+    *out = frethand_evaluation{a.precision(),       a.recall(),       a.f1(),
+                               a.micro_precision(), a.micro_recall(), a.micro_f1(),
+                               r.max_penetration,   r.wrist_jerk,     r.joint_limit_violations};
+    return FRETHAND_OK;
+  });
+}
+
+frethand_status frethand_tab_write_gltf(const frethand_tab* tab, const float* poses, size_t frames,
+                                        double fps, double hand_length, int naming,
+                                        const char* path) {
+  constexpr const char* where = "frethand_tab_write_gltf";
+  if (const frethand_status s = check_take(where, tab, poses, frames, fps, hand_length)) return s;
+  if (!path) return null_argument(where, "path");
+  if (naming < 0 || naming >= kSkeletonNamingCount)
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT, "%s: naming %d, allowed 0..%d", where, naming,
+                kSkeletonNamingCount - 1);
+#ifdef FRETHAND_C_HAS_IO
+  return guarded(where, [&] {
+    Fretboard board;
+    board.tuning = tab->score.tuning;
+    io::AnimationExportOptions options;
+    options.naming = static_cast<SkeletonNaming>(naming);
+    try {
+      io::write_gltf(path, poses_from_floats(poses, frames), fps, tab->score, board,
+                     HandSkeleton::from_hand_length(hand_length), options);
+    } catch (const std::invalid_argument& e) { // a pose value that is not finite
+      return fail(FRETHAND_ERROR_INVALID_ARGUMENT, "%s: %s", where, e.what());
+    } catch (const std::runtime_error& e) { // a file that cannot be written
+      return fail(FRETHAND_ERROR_IO, "%s: %s", where, e.what());
+    }
+    return FRETHAND_OK;
+  });
+#else
+  return fail(FRETHAND_ERROR_UNSUPPORTED, "%s: built without the exporters", where);
+#endif
 }
 
 size_t frethand_frame_count(double seconds, double fps) {

@@ -1,8 +1,13 @@
 # frethand::io — tab readers (one source file per format, see formats.hpp). Optional so that the
 # core target stays Eigen + GLM only. Sources are globbed so that each format's owner adds or
 # replaces a file without editing this list.
-find_package(pugixml REQUIRED)
-find_package(ZLIB REQUIRED)
+# The WebAssembly build brings its own (cmake/FrethandWasm.cmake).
+if(NOT TARGET pugixml::pugixml)
+  find_package(pugixml REQUIRED)
+endif()
+if(NOT TARGET ZLIB::ZLIB)
+  find_package(ZLIB REQUIRED)
+endif()
 
 file(GLOB FRETHAND_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(frethand_io STATIC ${FRETHAND_IO_SOURCES})

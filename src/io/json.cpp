@@ -3,8 +3,10 @@
 #include "errors.hpp"
 #include "text.hpp"
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 
 namespace frethand::io {
 
@@ -129,8 +131,17 @@ private:
       if (!digits()) fail("bad number: exponent digits expected");
     }
     double out = 0;
-    const auto r = std::from_chars(s_.data() + start, s_.data() + pos_, out);
-    if (r.ec != std::errc() || !std::isfinite(out)) {
+#if defined(__cpp_lib_to_chars)
+    const bool read = std::from_chars(s_.data() + start, s_.data() + pos_, out).ec == std::errc();
+#else
+    // libc++ before 17 (emscripten's) has no floating-point from_chars. The text is a checked
+    // JSON number, which strtod reads alike in the "C" locale, the only one WebAssembly has.
+    const std::string text(s_.substr(start, pos_ - start));
+    errno = 0;
+    out = std::strtod(text.c_str(), nullptr);
+    const bool read = errno != ERANGE;
+#endif
+    if (!read || !std::isfinite(out)) {
       pos_ = start;
       fail("number out of range");
     }

@@ -66,8 +66,16 @@ endif()
 if(TARGET frethand_io)
   frethand_add_test(performer performer_test.cpp CORPUS LIBS frethand::io)
 endif()
-# Strings and frets for pitch-only notes (plan/string_assignment.hpp).
+# Strings and frets for pitch-only notes (plan/string_assignment.hpp); on the corpus tabs placed
+# again from their pitches: agreement with their own tab, playability, F1 after IK.
 frethand_add_test(string_assignment string_assignment_test.cpp)
+if(TARGET frethand_cli)
+  frethand_python_test(string_assignment_corpus CORPUS
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/string_assignment_corpus.py
+      --frethand $<TARGET_FILE:frethand_cli>
+      ${FRETHAND_CORPUS_DIR}/guitarpro ${FRETHAND_CORPUS_DIR}/musicxml)
+  set_tests_properties(string_assignment_corpus PROPERTIES TIMEOUT 600)
+endif()
 if(TARGET frethand_io)
   # Exporters: glTF read back with nlohmann-json (an independent parser), BVH checks.
   find_package(nlohmann_json 3 REQUIRED)

@@ -136,6 +136,13 @@ TEST_CASE("string assignment: a hammer-on stays on its string, a high run stays 
   assign_strings(t);
   CHECK(t.notes[2].string == 4);
   CHECK(t.notes[2].fret == 7);
+  // A hammer-on's next note is the first later one above it: a lower note between them goes to
+  // another string.
+  Score later = melody({76, 74, 77}, 0.125);
+  later.notes[0].techniques = Technique::hammer_on;
+  assign_strings(later);
+  CHECK(later.notes[0].string == later.notes[2].string);
+  CHECK(later.notes[1].string != later.notes[0].string);
   // A bend needs a pressed string: B3 bent is not the open B string.
   Score bend = melody({59});
   bend.notes[0].techniques = Technique::bend;

@@ -1,21 +1,44 @@
 // `frethand eval FILE [options] --json`: the paper's note accuracy (§6.2, metrics.hpp) of a
-// performance, with joint-limit violations, the deepest finger penetration into the neck and the
-// realism statistics (realism.hpp: hover, position shifts, filtered wrist jerk).
+// performance, with joint-limit violations, the deepest finger penetration into the neck, the
+// realism statistics (realism.hpp: hover, position shifts, filtered wrist jerk) and the notes the
+// fingering planner cannot finger.
 #include "performance.hpp"
 
 #include <frethand/eval/metrics.hpp>
 #include <frethand/eval/realism.hpp>
+#include <frethand/plan/fingering.hpp>
 
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 
 namespace {
+
+// Notes the fingering planner cannot finger with the notes beside them (fingering.hpp), each
+// track planned on its own: a tab's tracks are different players.
+std::size_t unplayable_notes(const frethand::Score& score) {
+  std::vector<int> tracks;
+  for (const frethand::Note& n : score.notes)
+    if (std::find(tracks.begin(), tracks.end(), n.track) == tracks.end()) tracks.push_back(n.track);
+  std::size_t count = 0;
+  for (int track : tracks) {
+    frethand::Score part = score;
+    part.notes.clear();
+    for (const frethand::Note& n : score.notes)
+      if (n.track == track) part.notes.push_back(n);
+    count += frethand::plan_fingering(part).unplayable.size();
+  }
+  return count;
+}
 
 int run_eval(const frethand::cli::Args& args) {
   using namespace frethand::cli;
   PerformOptions opt;
   bool help = false;
   if (const int rc = parse_perform_options(args, "eval", opt, help); rc != kExitOk || help) {
-    if (help) std::printf("usage: frethand eval FILE [options] [--json]\n%s", kPerformOptionsUsage);
+    if (help)
+      std::printf("usage: frethand eval FILE [options] [--json]\n%s%s", kPerformOptionsUsage,
+                  kPlacementUsage);
     return rc;
   }
   PerformedTake take;
@@ -24,8 +47,10 @@ int run_eval(const frethand::cli::Args& args) {
       take.poses, take.fps, take.score, take.board, take.hand, frethand::table2_limits());
   const frethand::RealismResult m = frethand::measure_pose_realism(take.poses, take.fps, take.hand);
   const auto& a = r.accuracy;
+  const std::size_t unplayable = unplayable_notes(take.score);
   if (opt.json) {
-    std::printf("{\"precision\":%.6f,\"recall\":%.6f,\"f1\":%.6f,\"frames\":%zu,\"joint_limit_"
+    std::printf("{\"unplayable_notes\":%zu,", unplayable);
+    std::printf("\"precision\":%.6f,\"recall\":%.6f,\"f1\":%.6f,\"frames\":%zu,\"joint_limit_"
                 "violations\":%d,"
                 "\"max_penetration_mm\":%.4f,\"wrist_jerk\":%.4f,\"micro_precision\":%.6f,\"micro_"
                 "recall\":%.6f,"
@@ -52,6 +77,8 @@ int run_eval(const frethand::cli::Args& args) {
                 "max penetration %.2f mm, wrist jerk %.1f m/s^3\n",
                 opt.file.c_str(), r.frames, a.precision(), a.recall(), a.f1(), a.micro_f1(),
                 r.joint_limit_violations, r.max_penetration * 1000, r.wrist_jerk);
+    if (unplayable)
+      std::printf("%zu notes cannot be fingered with the notes beside them\n", unplayable);
     std::printf("realism: hover %.1f / %.1f mm (median / p90, mean of the fingers), %zu position "
                 "shifts (median %.2f s, peak %.2f m/s), filtered wrist jerk %.1f m/s^3%s\n",
                 m.hover_median_mm, m.hover_p90_mm, m.shifts, m.shift_median_s,

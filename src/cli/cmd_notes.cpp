@@ -1,6 +1,7 @@
 // `frethand notes FILE [--track N] [--tempo BPM] [--as-written] [--json]`: the notes a tab file
 // holds, after format detection, tie merging and --track selection (frethand::io::read_score),
-// as played through repeats and jumps (played_order.hpp) unless --as-written.
+// with strings and frets for the notes that have only a pitch (string_assignment.hpp) unless
+// --unplaced, as played through repeats and jumps (played_order.hpp) unless --as-written.
 #include "command.hpp"
 #include "performance.hpp"
 
@@ -14,9 +15,10 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: frethand notes FILE [--track N] [--tempo BPM] [--as-written] [--json]\n"
+    "usage: frethand notes FILE [--track N] [--tempo BPM] [--as-written] [--json] [--unplaced]\n"
+    "                      [--tuning LIST] [--capo N] [--reassign]\n"
     "  FILE         ASCII tab, MusicXML (.xml/.musicxml/.mxl), Guitar Pro 3-5/6/7-8, GuitarSet\n"
-    "               JAMS, alphaTex, MIDI (.mid: pitches, string 0 until placed) or this\n"
+    "               JAMS, alphaTex, MIDI (.mid: pitches, placed on strings) or this\n"
     "               command's --json output (name it *.notes.json or *.json); the format is\n"
     "               detected from the content\n"
     "  --track N    only track N (0-based, as in the file); default: all stringed tracks\n"
@@ -26,19 +28,27 @@ constexpr const char* kUsage =
     "               alternate endings, D.C./D.S./Coda/Fine)\n"
     "  --json       one JSON line: {\"tuning\",\"track_tunings\",\"tempo_bpm\",\"played_bars\",\n"
     "               \"notes\":[...]}; a note's \"bar\" is the written bar it stands in (0-based,\n"
-    "               -1 for formats without bars; the table below counts bars from 1)\n";
+    "               -1 for formats without bars; the table below counts bars from 1)\n"
+    "  --unplaced   notes with only a pitch (MIDI, MusicXML without TAB) as read: string 0,\n"
+    "               fret 0 (default: placed on strings and frets as the options below say)\n";
 
 int run_notes(const frethand::cli::Args& args) {
   using namespace frethand::cli;
   frethand::io::ReadOptions options;
   std::string file;
-  bool json = false, as_written = false;
+  bool json = false, as_written = false, unplaced = false;
+  PlacementOptions placement;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     double v = 0;
+    int rc = kExitOk;
     if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
+      std::printf("%s%s", kUsage, kPlacementUsage);
       return kExitOk;
+    } else if (parse_placement_option(args, i, "notes", placement, rc)) {
+      if (rc != kExitOk) return rc;
+    } else if (a == "--unplaced") {
+      unplaced = true;
     } else if (a == "--json") {
       json = true;
     } else if (a == "--as-written") {
@@ -70,9 +80,15 @@ int run_notes(const frethand::cli::Args& args) {
     std::fputs(kUsage, stderr);
     return kExitUsage;
   }
+  if (unplaced && (placement.reassign || placement.capo > 0 || !placement.tuning.empty())) {
+    std::fputs("frethand notes: --unplaced places nothing: drop --tuning, --capo, --reassign\n",
+               stderr);
+    return kExitUsage;
+  }
   frethand::Score score;
   try {
-    score = in_played_order(read_tab(file, options), as_written, file);
+    score = unplaced ? in_played_order(read_tab(file, options), as_written, file)
+                     : load_tab(file, options, placement, as_written);
   } catch (const frethand::io::ParseError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;

@@ -29,10 +29,10 @@ int run_play(const frethand::cli::Args& all_args) {
   bool help = false;
   if (const int rc = parse_perform_options(args, "play", opt, help); rc != kExitOk || help) {
     if (help)
-      std::printf("usage: frethand play FILE [options] -o OUT.{csv,bvh,gltf,glb}\n%s"
+      std::printf("usage: frethand play FILE [options] -o OUT.{csv,bvh,gltf,glb}\n%s%s"
                   "  --skeleton NAMES   joint names in .bvh/.gltf/.glb: frethand (default), "
                   "unity, ue5, mixamo\n",
-                  kPerformOptionsUsage);
+                  kPerformOptionsUsage, kPlacementUsage);
     return rc;
   }
   const auto ends_with = [&](const char* ext) {

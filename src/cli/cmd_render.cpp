@@ -61,11 +61,11 @@ int run_render(const Args& args) {
       rc != kExitOk || help) {
     if (help)
       std::printf(
-          "usage: frethand render FILE --at SECONDS[,SECONDS...] -o DIR [options]\n%s%s"
+          "usage: frethand render FILE --at SECONDS[,SECONDS...] -o DIR [options]\n%s%s%s"
           "  --size WxH         image size in pixels (default 1280x720, at least 640x360)\n"
           "  --camera VIEW      player (default: the guitarist's look down at the neck) or\n"
           "                     audience (from the front)\n",
-          kPerformOptionsUsage, kViewerOptionsUsage);
+          kPerformOptionsUsage, kPlacementUsage, kViewerOptionsUsage);
     return rc;
   }
   std::vector<double> times;

@@ -208,10 +208,10 @@ int run_view(const Args& args) {
   if (const int rc = parse_viewer_options(args, "view", own, request, help);
       rc != kExitOk || help) {
     if (help)
-      std::printf("usage: frethand view FILE [options]\n%s%s"
+      std::printf("usage: frethand view FILE [options]\n%s%s%s"
                   "  --port N           port on 127.0.0.1 (default %d, else any free one; 0 = "
                   "any)\n",
-                  kPerformOptionsUsage, kViewerOptionsUsage, kDefaultPort);
+                  kPerformOptionsUsage, kPlacementUsage, kViewerOptionsUsage, kDefaultPort);
     return rc;
   }
   int port = kDefaultPort;

@@ -10,8 +10,18 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 
 namespace frethand::cli {
+
+const char* const kPlacementUsage =
+    "  --tuning LIST      strings for notes placed from their pitch, lowest first: names or MIDI\n"
+    "                     numbers, such as E2,A2,D3,G3,B3,E4 (default: the file's, else that);\n"
+    "                     a tab written for another tuning is placed again\n"
+    "  --capo N           capo at fret N: frets below it are unavailable, frets still count from\n"
+    "                     the nut (fret N is the open string)\n"
+    "  --reassign         place every note from its pitch, also those the file gives a tab\n"
+    "                     (notes without one are always placed)\n";
 
 const char* const kPerformOptionsUsage =
     "  FILE               a tab file in any format `frethand notes` reads\n"
@@ -26,15 +36,71 @@ const char* const kPerformOptionsUsage =
     "  --as-written       each bar once, in written order (default: as played, through\n"
     "                     repeats, alternate endings, D.C./D.S./Coda/Fine)\n";
 
+bool parse_placement_option(const Args& args, std::size_t& i, const char* command,
+                            PlacementOptions& placement, int& rc) {
+  rc = kExitOk;
+  const std::string& a = args[i];
+  if (a == "--reassign") {
+    placement.reassign = true;
+    return true;
+  }
+  if (a != "--tuning" && a != "--capo") return false;
+  if (i + 1 >= args.size()) {
+    std::fprintf(stderr, "frethand %s: %s needs a value\n", command, a.c_str());
+    rc = kExitUsage;
+    return true;
+  }
+  const std::string& value = args[++i];
+  if (a == "--capo") {
+    double v = 0;
+    if (!parse_number(value, v) || !(v >= 0 && v <= 20) || v != static_cast<int>(v)) {
+      std::fprintf(stderr, "frethand %s: --capo must be a fret 0..20\n", command);
+      rc = kExitUsage;
+    }
+    placement.capo = static_cast<int>(v);
+    return true;
+  }
+  std::vector<int> lowest_first;
+  std::size_t start = 0;
+  while (start <= value.size()) {
+    const std::size_t comma = std::min(value.find(',', start), value.size());
+    const std::string name = value.substr(start, comma - start);
+    double v = 0;
+    int midi = midi_from_pitch_name(name);
+    if (midi < 0 && parse_number(name, v) && v >= 0 && v <= 127 && v == static_cast<int>(v))
+      midi = static_cast<int>(v);
+    if (midi < 0) {
+      std::fprintf(stderr,
+                   "frethand %s: --tuning: '%s' is no pitch (names such as E2 or F#3, or MIDI "
+                   "numbers, lowest string first)\n",
+                   command, name.c_str());
+      rc = kExitUsage;
+      return true;
+    }
+    lowest_first.push_back(midi);
+    start = comma + 1;
+  }
+  if (lowest_first.size() > static_cast<std::size_t>(kMaxStrings)) {
+    std::fprintf(stderr, "frethand %s: --tuning: 1..%d strings\n", command, kMaxStrings);
+    rc = kExitUsage;
+    return true;
+  }
+  placement.tuning.assign(lowest_first.rbegin(), lowest_first.rend());
+  return true;
+}
+
 int parse_perform_options(const Args& args, const char* command, PerformOptions& opt, bool& help) {
   help = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     const bool has_value = i + 1 < args.size();
     double v = 0;
+    int rc = kExitOk;
     if (a == "--help" || a == "-h") {
       help = true;
       return kExitOk;
+    } else if (parse_placement_option(args, i, command, opt.placement, rc)) {
+      if (rc != kExitOk) return rc;
     } else if (a == "--json") {
       opt.json = true;
     } else if (a == "-o" && has_value) {
@@ -148,6 +214,45 @@ Score read_tab(const std::string& file, io::ReadOptions options) {
   return score;
 }
 
+namespace {
+// What assign_strings() had to leave out (notes, fingers), on stderr.
+void report_left_out(const std::string& file, const StringAssignmentReport& report) {
+  constexpr std::size_t kListed = 20;
+  for (std::size_t i = 0; i < report.dropped.size() && i < kListed; ++i) {
+    const DroppedNote& d = report.dropped[i];
+    std::string where = "track " + std::to_string(d.note.track);
+    if (d.note.bar >= 0) where = "bar " + std::to_string(d.note.bar + 1) + ", " + where;
+    std::fprintf(stderr, "%s: warning: the note %s at %.3f s (%s) is dropped: %s\n", file.c_str(),
+                 d.note.pitch >= 0 ? pitch_name(d.note.pitch).c_str() : "without a pitch",
+                 d.note.onset, where.c_str(), d.reason.c_str());
+  }
+  if (report.dropped.size() > kListed)
+    std::fprintf(stderr, "%s: warning: ... and %zu more\n", file.c_str(),
+                 report.dropped.size() - kListed);
+  if (!report.dropped.empty())
+    std::fprintf(stderr, "%s: warning: %zu notes dropped: no place on the strings\n", file.c_str(),
+                 report.dropped.size());
+}
+} // namespace
+
+Score load_tab(const std::string& file, const io::ReadOptions& read,
+               const PlacementOptions& placement, bool as_written) {
+  Score score = read_tab(file, read);
+  if (score.notes_without_tab() > 0 || placement.reassign || placement.capo > 0 ||
+      !placement.tuning.empty()) {
+    StringAssignmentOptions options;
+    options.tuning = placement.tuning;
+    options.capo = placement.capo;
+    options.reassign_all = placement.reassign;
+    try {
+      report_left_out(file, assign_strings(score, options));
+    } catch (const std::invalid_argument& e) {
+      throw io::ParseError(file + ": " + e.what());
+    }
+  }
+  return in_played_order(std::move(score), as_written, file);
+}
+
 Score in_played_order(Score score, bool as_written, const std::string& file) {
   if (as_written) return score;
   std::vector<std::string> warnings;
@@ -162,14 +267,9 @@ int perform(const PerformOptions& opt, PerformedTake& take) {
   read.track = opt.track;
   read.tempo_bpm = opt.tempo_bpm;
   try {
-    take.score = in_played_order(read_tab(opt.file, read), opt.as_written, opt.file);
+    take.score = load_tab(opt.file, read, opt.placement, opt.as_written);
   } catch (const io::ParseError& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return kExitBadInput;
-  }
-  if (const std::size_t untabbed = take.score.notes_without_tab()) {
-    std::fprintf(stderr, "%s: %zu notes have a pitch but no string/fret\n", opt.file.c_str(),
-                 untabbed);
     return kExitBadInput;
   }
   if (opt.tempo_bpm > 0) take.score.retime_to_bpm(opt.tempo_bpm);

@@ -8,12 +8,30 @@
 #include <frethand/core/hand.hpp>
 #include <frethand/io/reader.hpp>
 #include <frethand/plan/score.hpp>
+#include <frethand/plan/string_assignment.hpp>
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace frethand::cli {
+
+// How notes get strings and frets when the file has only pitches (string_assignment.hpp):
+// --tuning, --capo and --reassign, shared by every command that reads a tab.
+struct PlacementOptions {
+  std::vector<int> tuning; // string 1 first; empty: the file's
+  int capo = 0;
+  bool reassign = false; // also the notes that have a tab
+};
+
+// Usage text of --tuning, --capo and --reassign.
+extern const char* const kPlacementUsage;
+
+// When args[i] is --tuning, --capo or --reassign: reads it and its value into `placement`,
+// advances i past them and returns true, with rc = kExitOk, or kExitUsage after printing what is
+// wrong. Otherwise returns false.
+bool parse_placement_option(const Args& args, std::size_t& i, const char* command,
+                            PlacementOptions& placement, int& rc);
 
 struct PerformOptions {
   std::string file;
@@ -27,6 +45,7 @@ struct PerformOptions {
   std::uint64_t seed = 1;  // procedural: ProceduralOptions::seed
   bool as_written = false; // each bar once, in written order (no repeats, endings or jumps)
   bool json = false;       // eval only
+  PlacementOptions placement;
 };
 
 // Usage text of the shared options, for the subcommands' --help.
@@ -51,6 +70,13 @@ Score read_tab(const std::string& file, io::ReadOptions options);
 // The score as played (played_order.hpp), or as written when `as_written`; the unrolling's
 // warnings go to stderr as "FILE: warning: bar N: ...".
 Score in_played_order(Score score, bool as_written, const std::string& file);
+
+// Reads the tab (read_tab), places the notes that need a string and fret (assign_strings: the
+// notes without a tab; with --tuning, --capo or --reassign also tabbed ones, as
+// StringAssignmentOptions says; each dropped note a warning on stderr), then unrolls it
+// (in_played_order). Throws io::ParseError.
+Score load_tab(const std::string& file, const io::ReadOptions& read,
+               const PlacementOptions& placement, bool as_written);
 
 // Reads the tab and performs it. Returns kExitOk or kExitBadInput (message printed).
 int perform(const PerformOptions& opt, PerformedTake& take);

@@ -533,30 +533,13 @@ private:
       fail_at(at, "\\tuning expects 1 to 16 notes such as E4");
     std::vector<int> t;
     for (const Value& v : args) {
-      const int midi = pitch(v.text);
+      const int midi = midi_from_pitch_name(v.text);
       if (midi < 0) fail_at(at, "bad tuning note '" + v.text + "'");
       t.push_back(midi);
     }
     staff().tuning = t;
     staff().stringed = true;
   }
-  // "E4" = 64, "c#3", "Bb2": octave after the name, C4 = 60.
-  static int pitch(const std::string& name) {
-    static const int base[] = {9, 11, 0, 2, 4, 5, 7}; // a..g
-    if (name.size() < 2) return -1;
-    const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(name[0])));
-    if (c < 'a' || c > 'g') return -1;
-    int pc = base[c - 'a'];
-    std::size_t i = 1;
-    if (name[i] == '#')
-      ++pc, ++i;
-    else if (name[i] == 'b' && i + 1 < name.size())
-      --pc, ++i;
-    const auto octave = parse_int(std::string_view(name).substr(i), -1, 9);
-    if (!octave) return -1;
-    return static_cast<int>((*octave + 1) * 12) + pc;
-  }
-
   // ---- beats ----
   long duration_value() {
     skip_space();

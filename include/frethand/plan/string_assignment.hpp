@@ -15,7 +15,9 @@
 //   transition   the planner's shift (less after a pause) and same-finger costs; strings a line
 //                of single notes skips; a note that lands on a string still sounding another
 //                note (it would cut it short); a held note the new hand position cannot reach; a
-//                legato (hammer-on, pull-off, slide) whose next event has no note on its string
+//                legato (hammer-on, pull-off, slide) whose next note (the first later note a
+//                hammer-on can reach upwards, a pull-off downwards, a slide either way) is not on
+//                its string, or whose string another note takes first
 // Bends, vibrato, slides and pull-offs need a pressed string: they get an open one only where
 // the pitch has no other place.
 // A beam Viterbi keeps the best `beam` states per event (a state is a candidate with the hand
@@ -50,7 +52,7 @@ struct StringAssignmentCosts {
   double string_skip = 0.3;           // per string a line of single notes skips to its next note
   double cut_sounding = 2.5;          // a note on a string that still sounds another note
   double held_out_of_reach = 1.5;     // a sounding pressed note the new hand position cannot reach
-  double legato_string_change = 6.0;  // a legato's next event has no note on its string
+  double legato_string_change = 6.0;  // a legato's next note is not on its string
   double pause = 0.5;                 // seconds between onsets after which a shift is easier:
   double shift_after_pause = 0.5;     // the planner's shift cost is scaled by this
 };
@@ -75,7 +77,8 @@ struct DroppedNote {
 };
 
 struct StringAssignmentReport {
-  std::size_t placed = 0; // notes given a string and fret
+  std::size_t placed = 0;          // notes given a string and fret
+  std::size_t fingers_cleared = 0; // the file's fingers that do not fit where notes were placed
   std::vector<DroppedNote> dropped;
 };
 
@@ -90,10 +93,24 @@ inline constexpr std::size_t kMaxFingeringsPerAssignment = 6;
 inline constexpr std::size_t kMaxEnumeratedAssignments = 4096;
 inline constexpr std::size_t kMaxSearchSteps = 32768;
 
-// Legato marks that ask for the next note on the same string.
-inline bool is_legato_origin(const Note& n) {
-  return has(n.techniques, Technique::hammer_on) || has(n.techniques, Technique::pull_off) ||
-         has(n.techniques, Technique::slide_shift) || has(n.techniques, Technique::slide_legato);
+// Legato marks that ask for the next note on the same string: +1 a hammer-on (the next note is
+// higher), -1 a pull-off (lower), 2 a slide (either way); 0 none.
+inline int legato_direction(const Note& n) {
+  if (has(n.techniques, Technique::hammer_on)) return 1;
+  if (has(n.techniques, Technique::pull_off)) return -1;
+  if (has(n.techniques, Technique::slide_shift) || has(n.techniques, Technique::slide_legato))
+    return 2;
+  return 0;
+}
+
+// Whether `pitch` can be the next note of a legato from `from` (legato_direction()): a hammer-on
+// or pull-off within the hand's four frets and their stretch, a slide within an octave; the same
+// pitch too, as files mark legato to a repeated note.
+inline bool continues_legato(int from, int direction, int pitch) {
+  constexpr int kHandReach = 3 + 2 * kFingerReach;
+  if (direction == 1) return pitch >= from && pitch <= from + kHandReach;
+  if (direction == -1) return pitch <= from && pitch >= from - kHandReach;
+  return std::abs(pitch - from) <= 12;
 }
 
 // Marks that only a pressed string can play: a bend, vibrato, a slide, a pull-off from the note.
@@ -116,7 +133,7 @@ struct SlotNote {
   bool pressable = true;      // neither dead nor tapped: a fretted place needs the hand
   bool needs_pressed = false; // no open string (needs_pressed_string)
   bool slides_out = false;
-  bool legato = false;
+  int legato = 0; // legato_direction()
   std::vector<int> key() const {
     return {pitch, string, fret, annotated, pressable, needs_pressed, slides_out, legato};
   }
@@ -135,10 +152,12 @@ struct PlacedCandidate {
   double cost = 0;
   int open_strings = 0;
   std::uint32_t strings = 0; // bit s - 1 per string it plays
-  std::uint32_t legato = 0;  // bit s - 1 per string whose note is a legato origin
+  bool fingers_kept = true;  // the file's fingers fit; else the planner ignored them
 };
 
 struct EventOptions {
+  std::vector<int> pitches; // per slot
+  std::vector<int> legato;  // per slot: legato_direction()
   std::vector<PlacedCandidate> candidates;
   std::vector<int> dropped_slots;
   std::string drop_reason;
@@ -232,10 +251,10 @@ inline std::vector<PlacedCandidate> place_event(const std::vector<SlotNote>& slo
   for (const Assignment& a : found) {
     PlacedCandidate base;
     base.place = a.place;
+    base.fingers_kept = keep_annotations;
     for (int i = 0; i < k; ++i) {
       const Placement& p = a.place[i];
       base.strings |= 1u << (p.string - 1);
-      if (slots[i].legato) base.legato |= 1u << (p.string - 1);
       if (presses(slots[i], p.fret, t.capo)) {
         base.pressed.notes.push_back(EventNote{
             i, p.string, p.fret, keep_annotations ? slots[i].annotated : -1, slots[i].slides_out});
@@ -286,6 +305,10 @@ inline std::vector<PlacedCandidate> place_slots(const std::vector<SlotNote>& slo
 inline EventOptions event_options(std::vector<SlotNote> slots, const TrackTuning& t,
                                   const StringAssignmentOptions& o) {
   EventOptions out;
+  for (const SlotNote& slot : slots) {
+    out.pitches.push_back(slot.pitch);
+    out.legato.push_back(slot.legato);
+  }
   const std::size_t written = slots.size();
   std::vector<int> slot_index(slots.size());
   for (std::size_t i = 0; i < slots.size(); ++i) slot_index[i] = static_cast<int>(i);
@@ -334,9 +357,12 @@ inline EventOptions event_options(std::vector<SlotNote> slots, const TrackTuning
   return out;
 }
 
+// What a string holds after an event: the note that sounds, and the legato it starts.
 struct Sounding {
   double until = -1;
-  int fret = 0; // > 0: pressed
+  int fret = 0;         // > 0: pressed
+  int legato_from = -1; // the pitch of a legato waiting for its next note
+  int legato_direction = 0;
 };
 
 struct BeamState {
@@ -344,7 +370,6 @@ struct BeamState {
   int from = -1;      // in the previous layer
   int position = 0;   // hand position after the event; 0: not placed yet
   double cost = 0;
-  std::uint32_t legato = 0; // strings whose last note asks for a legato continuation
   std::array<Sounding, kMaxEventNotes> sounding{};
 };
 
@@ -355,8 +380,30 @@ struct AssignEvent {
   const EventOptions* options = nullptr;
 };
 
+// What an event does to the legato a string is waiting on: its next note lands on the string
+// (continues), lands elsewhere or another note takes the string first (broken), or neither
+// (waits).
+enum class LegatoStep { waits, continues, broken };
+
+inline LegatoStep legato_step(const Sounding& held, int string, const EventOptions& ev,
+                              const PlacedCandidate& c) {
+  if (held.legato_from < 0) return LegatoStep::waits;
+  bool next_here = false, next_elsewhere = false, other_here = false;
+  for (std::size_t i = 0; i < ev.pitches.size(); ++i) {
+    const int placed = c.place[i].string;
+    if (placed <= 0) continue; // a dropped slot
+    if (continues_legato(held.legato_from, held.legato_direction, ev.pitches[i]))
+      (placed == string ? next_here : next_elsewhere) = true;
+    else if (placed == string)
+      other_here = true;
+  }
+  if (next_here) return LegatoStep::continues;
+  return next_elsewhere || other_here ? LegatoStep::broken : LegatoStep::waits;
+}
+
 inline double step_cost(const BeamState& s, const PlacedCandidate* before, const PlacedCandidate& c,
-                        double onset, double gap, const StringAssignmentOptions& o) {
+                        const EventOptions& ev, double onset, double gap,
+                        const StringAssignmentOptions& o) {
   const StringAssignmentCosts& w = o.costs;
   const int position =
       c.fingering.position > 0 && !c.pressed.notes.empty() ? c.fingering.position : s.position;
@@ -374,14 +421,13 @@ inline double step_cost(const BeamState& s, const PlacedCandidate* before, const
     const int from = only_string(before->strings), to = only_string(c.strings);
     if (from > 0 && to > 0) cost += w.string_skip * std::max(0, std::abs(from - to) - 1);
   }
-  for (std::uint32_t lost = s.legato & ~c.strings; lost; lost &= lost - 1)
-    cost += w.legato_string_change;
   for (int string = 1; string <= kMaxEventNotes; ++string) {
     const Sounding& held = s.sounding[string - 1];
+    const LegatoStep legato = legato_step(held, string, ev, c);
+    if (legato == LegatoStep::broken) cost += w.legato_string_change;
     if (held.until <= onset + kSameOnset) continue;
-    const std::uint32_t bit = 1u << (string - 1);
-    if (c.strings & bit) {
-      if (!(s.legato & bit)) cost += w.cut_sounding;
+    if (c.strings & (1u << (string - 1))) {
+      if (legato != LegatoStep::continues) cost += w.cut_sounding;
     } else if (held.fret > 0 && position > 0 && !hand_reaches(position, held.fret)) {
       cost += w.held_out_of_reach;
     }
@@ -398,7 +444,6 @@ inline std::vector<int> beam_viterbi(const Score& score, const std::vector<Assig
   std::vector<std::vector<std::pair<int, int>>> history(events.size());
   const int positions = t.max_fret + 2;
   std::vector<int> slot_of_key;
-  std::vector<int> touched;
   for (std::size_t e = 0; e < events.size(); ++e) {
     const AssignEvent& ev = events[e];
     const std::vector<PlacedCandidate>& cands = ev.options->candidates;
@@ -414,7 +459,7 @@ inline std::vector<int> beam_viterbi(const Score& score, const std::vector<Assig
           before && s.candidate >= 0 ? &(*before)[static_cast<std::size_t>(s.candidate)] : nullptr;
       for (std::size_t j = 0; j < cands.size(); ++j) {
         const PlacedCandidate& c = cands[j];
-        const double cost = s.cost + step_cost(s, prev, c, ev.onset,
+        const double cost = s.cost + step_cost(s, prev, c, *ev.options, ev.onset,
                                                e > 0 ? ev.onset - events[e - 1].onset : 0.0, o);
         const int position = c.pressed.notes.empty() ? s.position : c.fingering.position;
         const std::size_t key =
@@ -445,13 +490,18 @@ inline std::vector<int> beam_viterbi(const Score& score, const std::vector<Assig
       const BeamState& s = layer[static_cast<std::size_t>(n.from)];
       const PlacedCandidate& c = cands[static_cast<std::size_t>(n.candidate)];
       n.sounding = s.sounding;
-      n.legato = c.legato;
+      for (int string = 1; string <= kMaxEventNotes; ++string) {
+        Sounding& held = n.sounding[static_cast<std::size_t>(string - 1)];
+        if (legato_step(held, string, *ev.options, c) != LegatoStep::waits) held.legato_from = -1;
+      }
       for (std::size_t i = 0; i < ev.notes.size(); ++i) {
         const Note& note = score.notes[static_cast<std::size_t>(ev.notes[i])];
         const Placement& p = c.place[i];
         if (p.string <= 0) continue; // a dropped slot
+        const int legato = ev.options->legato[i];
         n.sounding[static_cast<std::size_t>(p.string - 1)] =
-            Sounding{note.onset + note.duration, p.fret > t.capo ? p.fret : 0};
+            Sounding{note.onset + note.duration, p.fret > t.capo ? p.fret : 0,
+                     legato ? ev.options->pitches[i] : -1, legato};
       }
       history[e].emplace_back(n.candidate, n.from);
     }
@@ -469,12 +519,6 @@ inline std::vector<int> beam_viterbi(const Score& score, const std::vector<Assig
     state = from;
   }
   return choice;
-}
-
-inline std::string pitch_name(int midi) {
-  static const char* const names[12] = {"C",  "C#", "D",  "D#", "E",  "F",
-                                        "F#", "G",  "G#", "A",  "A#", "B"};
-  return std::string(names[((midi % 12) + 12) % 12]) + std::to_string(midi / 12 - 1);
 }
 
 } // namespace detail
@@ -555,7 +599,7 @@ inline StringAssignmentReport assign_strings(Score& score,
           !has(n.techniques, Technique::dead_note) && !has(n.techniques, Technique::tapped);
       slot.slides_out =
           has(n.techniques, Technique::slide_shift) || has(n.techniques, Technique::slide_legato);
-      slot.legato = is_legato_origin(n);
+      slot.legato = legato_direction(n);
       slot.needs_pressed = needs_pressed_string(n);
       if (place) {
         if (n.pitch < 0) {
@@ -618,6 +662,10 @@ inline StringAssignmentReport assign_strings(Score& score,
         n.string = c.place[i].string;
         n.fret = c.place[i].fret;
         report.placed += events[e].free[i];
+        if (!c.fingers_kept && n.finger) {
+          n.finger.reset();
+          ++report.fingers_cleared;
+        }
       }
     }
   }

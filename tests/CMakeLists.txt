@@ -173,6 +173,8 @@ if(TARGET frethand_c_example AND TARGET frethand_io)
 endif()
 # Browser viewer: src/viewer/tests.cmake.
 include(${PROJECT_SOURCE_DIR}/src/viewer/tests.cmake)
+# The WebAssembly build, its npm package and example page: web/tests.cmake.
+include(${PROJECT_SOURCE_DIR}/web/tests.cmake)
 # The streaming runtime with the shipped models. The hour-long run is labelled `long`: the
 # sanitizer build of CI leaves it out (`ctest -LE long`), the Release suite runs it.
 frethand_add_test(synthesizer synthesizer_test.cpp)

@@ -1,0 +1,98 @@
+// CTest `wasm_native`: the WebAssembly module (build-wasm/npm) against the native CLI on the same
+// tabs, every frame against `frethand play -o OUT.csv` and the F1 against `frethand eval --json`
+// (to its 6 decimals), for the neural performer (shipped Baseline, IK) and the procedural one.
+// The two builds round differently (clang's WebAssembly SIMD and musl's libm against GCC and
+// glibc), and the recurrent network carries that rounding from frame to frame: the neural pose
+// must stay within 1e-4 (rad, m; short takes stay near 1e-6, a 22 s take reached 1.8e-5, a
+// 7.8 min one 3.7e-5). The procedural wrist must stay within 1e-5; its fingers take discrete
+// decisions (the IK tolerance, millimetre steps out of the strings and the neck) that rounding
+// can flip, so their difference is printed, not checked.
+// Usage: node wasm_vs_native.mjs --frethand CLI --module frethand.mjs --model baseline.fhm
+//   --workdir DIR TAB...  (a TAB whose corpus folder is absent is skipped with a message)
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { basename, join } from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+const args = process.argv.slice(2);
+const option = (name) => {
+  const i = args.indexOf(name);
+  if (i < 0 || i + 1 >= args.length) throw new Error(`missing ${name}`);
+  const value = args[i + 1];
+  args.splice(i, 2);
+  return value;
+};
+const cli = option('--frethand'), modulePath = option('--module'), modelPath = option('--model');
+const workdir = option('--workdir');
+const corpus = option('--corpus');
+mkdirSync(workdir, { recursive: true });
+if (!existsSync(modulePath)) {
+  console.error(`${modulePath}: no WebAssembly build; run scripts/build_wasm.sh`);
+  process.exit(1);
+}
+const { loadFrethand } = await import(pathToFileURL(modulePath));
+const frethand = await loadFrethand();
+const model = frethand.loadModel(readFileSync(modelPath));
+
+const POSE = 31;
+const WRIST = 6; // pose[0..5]: wrist position and rotation
+const NEURAL_TOLERANCE = 1e-4, WRIST_TOLERANCE = 1e-5;
+let failures = 0, passed = 0;
+
+// Poses (frames x 31) from `frethand play` CSV: time, then the 31 pose values.
+function nativePoses(tab, performerArgs) {
+  const csv = join(workdir, `${basename(tab)}.${performerArgs.length ? 'procedural' : 'neural'}.csv`);
+  execFileSync(cli, ['play', tab, ...performerArgs, '-o', csv], { stdio: ['ignore', 'ignore', 'inherit'] });
+  const rows = readFileSync(csv, 'utf8').trim().split('\n').slice(1);
+  return rows.map((line) => line.split(',').slice(1, 1 + POSE).map(Number));
+}
+
+function compare(tab, performer) {
+  const performerArgs = performer === 'procedural' ? ['--performer', 'procedural'] : [];
+  const native = nativePoses(tab, performerArgs);
+  const nativeEval = JSON.parse(execFileSync(cli, ['eval', tab, ...performerArgs, '--json'], { encoding: 'utf8' }));
+  const score = frethand.readTab(readFileSync(tab), basename(tab));
+  const synth = performer === 'procedural'
+    ? frethand.createProceduralSynth({ seed: 1 })
+    : frethand.createSynth(model, { ik: true });
+  synth.schedule(score);
+  synth.start();
+  const frames = frethand.frameCount(score.endTime + 0.5, synth.fps);
+  const label = `${basename(tab)} ${performer}`;
+  if (frames !== native.length) console.error(`${label}: ${frames} frames, the CLI wrote ${native.length}`);
+  const poses = new Float32Array(frames * POSE);
+  const worst = { wrist: 0, fingers: 0 }, at = { wrist: 0, fingers: 0 };
+  for (let k = 0; k < frames; ++k) {
+    const frame = synth.step();
+    poses.set(frame.pose, k * POSE);
+    for (let i = 0; i < POSE && k < native.length; ++i) {
+      const d = Math.abs(frame.pose[i] - native[k][i]);
+      const part = i < WRIST ? 'wrist' : 'fingers';
+      if (!(d <= worst[part])) (worst[part] = d), (at[part] = k);
+    }
+  }
+  const f1 = score.evaluate(poses, synth.fps).f1;
+  synth.free();
+  score.free();
+  const within = performer === 'procedural' ? worst.wrist <= WRIST_TOLERANCE
+    : Math.max(worst.wrist, worst.fingers) <= NEURAL_TOLERANCE;
+  const ok = frames === native.length && within &&
+    Number(f1.toFixed(6)) === nativeEval.f1;
+  console.log(`${ok ? 'ok' : 'FAIL'}   ${label}: ${frames} frames, largest difference: wrist ` +
+    `${worst.wrist.toExponential(2)} (frame ${at.wrist}), fingers ${worst.fingers.toExponential(2)} ` +
+    `(frame ${at.fingers}); ` +
+    `F1 ${f1.toFixed(6)} (native ${nativeEval.f1})`);
+  if (ok) ++passed;
+  else ++failures;
+}
+
+for (const tab of args) {
+  if (tab.startsWith(corpus) && !existsSync(corpus)) {
+    console.log(`SKIPPED ${tab}: no corpus at ${corpus}`);
+    continue;
+  }
+  for (const performer of ['neural', 'procedural']) compare(tab, performer);
+}
+model.free();
+console.log(`${passed} passed, ${failures} failed`);
+process.exit(failures ? 1 : 0);

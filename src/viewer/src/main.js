@@ -6,6 +6,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { loadTake } from './take.js';
 import { TabStrip } from './tabstrip.js';
+import { CAMERAS, world } from './stage.js';
 
 const $ = (id) => document.getElementById(id);
 const ui = {
@@ -25,38 +26,6 @@ const tabStrip = new TabStrip($('tab'));
 
 const state = { takes: [], worlds: [], time: 0, playing: false, renders: 0, bones: false };
 
-// A take's scene inside a world with its own lights (one renderer draws both worlds).
-function world(take) {
-  const w = new THREE.Scene();
-  w.add(new THREE.HemisphereLight(0xffffff, 0x404048, 1.6));
-  const sun = new THREE.DirectionalLight(0xffffff, 2.2);
-  sun.position.set(0.4, 1.0, 0.3);
-  w.add(sun);
-  w.add(take.scene);
-  return w;
-}
-
-// Two views of a right-handed player's guitar, in the engine frame of docs/skeleton.md (+x from
-// string 1 to string N, which is up while the guitar is played; +y out of the board, towards
-// the audience; +z from the bridge to the nut, the player's left). The camera looks at the
-// hand's centre shifted by `aim`, from `offset` away from that point (metres), `up` its up.
-//   player: the guitarist's own look down at the neck, from above the low string, a little
-//     towards the body and in front of the board so its face shows; the head bent forward, so
-//     up is the audience's way: nut on the left, string 1 at the far edge as in the tab strip.
-//   audience: from the front, a little below and towards the body, the low string's side up:
-//     the back of the hand under the neck, the fingers coming over the high e, the nut right;
-//     aimed below the joints' centre so that the palm under the neck is in the picture.
-// ?cam=x,y,z[,ux,uy,uz] overrides the chosen view's offset (and up).
-const CAMERAS = {
-  player: {
-    offset: new THREE.Vector3(0.24, 0.14, -0.10), aim: new THREE.Vector3(0, 0, 0),
-    up: new THREE.Vector3(0.2, 1, 0).normalize(),
-  },
-  audience: {
-    offset: new THREE.Vector3(-0.05, 0.31, -0.08), aim: new THREE.Vector3(-0.025, 0, 0),
-    up: new THREE.Vector3(1, 0, 0),
-  },
-};
 const view = { name: 'player', offset: new THREE.Vector3(), aim: new THREE.Vector3(), up: new THREE.Vector3() };
 const followed = new THREE.Vector3();
 

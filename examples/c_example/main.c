@@ -1,18 +1,23 @@
 /* frethand_c_example: plays a tab file through the C ABI and prints one CSV row per frame.
  *
- *   frethand_c_example [--model PATH] [--no-ik] [--fps N] [--tempo BPM] [--track N] FILE
+ *   frethand_c_example [--model PATH] [--no-ik] [--fps N] [--tempo BPM] [--track N] [--time]
+ *                      FILE
  *
  * The model is --model, else $FRETHAND_MODEL, else the shipped Baseline
  * (weights_tool/models/baseline.fhm, or the installed share/frethand/models/baseline.fhm).
  * Output: a header row, then per frame: frame, time, the 31 pose values (fretboard frame, hand.hpp
  * order), every joint's local quaternion (engine frame, x y z w) and the fingertips of index..
  * little (engine frame, x y z), floats printed with 9 significant digits (exact round trip).
- * It plays half a second past the last note, as `frethand play` does. */
+ * It plays half a second past the last note, as `frethand play` does. --time prints no CSV but
+ * the wall-clock time of frethand_synth_step: the take played 5 times from the start, the median
+ * of the passes' mean per frame (web/test/page_test.mjs compares the browser's with it). */
+#define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include <frethand/c_api.h>
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 static const char* default_model(void) {
   static const char source[] = FRETHAND_SOURCE_MODELS "/baseline.fhm";
@@ -28,7 +33,7 @@ static int usage(const char* why) {
   fprintf(stderr,
           "frethand_c_example: %s\n"
           "usage: frethand_c_example [--model PATH] [--no-ik] [--fps N] [--tempo BPM] "
-          "[--track N] FILE\n",
+          "[--track N] [--time] FILE\n",
           why);
   return 2;
 }
@@ -57,11 +62,45 @@ static void print_floats(const float* v, int n) {
   for (i = 0; i < n; ++i) printf(",%.9g", (double)v[i]);
 }
 
+static double seconds_now(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int by_value(const void* a, const void* b) {
+  const double x = *(const double*)a, y = *(const double*)b;
+  return (x > y) - (x < y);
+}
+
+/* --time: `passes` plays of the whole take, each from frethand_synth_start. */
+static frethand_status time_steps(frethand_synth* synth, long frames, const char* file) {
+  enum { passes = 5 };
+  double per_frame[passes];
+  float pose[FRETHAND_POSE_SIZE], rotations[FRETHAND_ROTATION_FLOATS],
+      tips[FRETHAND_FINGERTIP_FLOATS];
+  int p;
+  long k;
+  for (p = 0; p < passes; ++p) {
+    frethand_status s = frethand_synth_start(synth);
+    const double start = seconds_now();
+    for (k = 0; k < frames && s == FRETHAND_OK; ++k)
+      s = frethand_synth_step(synth, pose, FRETHAND_POSE_SIZE, rotations, FRETHAND_ROTATION_FLOATS,
+                              tips, FRETHAND_FINGERTIP_FLOATS, NULL);
+    if (s != FRETHAND_OK) return s;
+    per_frame[p] = (seconds_now() - start) / (double)frames;
+  }
+  qsort(per_frame, passes, sizeof per_frame[0], by_value);
+  printf("%s: %ld frames x %d passes, median %.2f us per frame\n", file, frames, (int)passes,
+         1e6 * per_frame[passes / 2]);
+  return FRETHAND_OK;
+}
+
 int main(int argc, char** argv) {
   const char* file = NULL;
   const char* model_path = getenv("FRETHAND_MODEL");
   double tempo = 0, end_time = 0;
-  int track = -1, i;
+  int track = -1, timed = 0, i;
   long frames, k;
   frethand_synth_options options;
   frethand_model* model = NULL;
@@ -84,6 +123,8 @@ int main(int argc, char** argv) {
       tempo = atof(argv[++i]);
     } else if (strcmp(argv[i], "--track") == 0 && has_value) {
       track = atoi(argv[++i]);
+    } else if (strcmp(argv[i], "--time") == 0) {
+      timed = 1;
     } else if (argv[i][0] != '-' && !file) {
       file = argv[i];
     } else {
@@ -107,6 +148,11 @@ int main(int argc, char** argv) {
   }
 
   frames = (long)frethand_frame_count(end_time + 0.5, options.fps);
+  if (timed) {
+    s = time_steps(synth, frames, file);
+    frethand_synth_destroy(synth);
+    return s == FRETHAND_OK ? 0 : failed("frethand_synth_step", s);
+  }
   print_header();
   for (k = 0; k < frames; ++k) {
     s = frethand_synth_step(synth, pose, FRETHAND_POSE_SIZE, rotations, FRETHAND_ROTATION_FLOATS,

@@ -24,3 +24,27 @@ export function settle(page) {
   return page.evaluate(() => new Promise((done) =>
     requestAnimationFrame(() => requestAnimationFrame(() => done()))));
 }
+
+// The pixels of the WebGL canvas `id`, kept in the page under `name` so that only counts cross
+// over (drawnShare, and the tests' own censuses of window.shots).
+export function canvasShot(page, id, name) {
+  return page.evaluate(([id, n]) => {
+    const src = document.getElementById(id);
+    const c = document.createElement('canvas');
+    c.width = src.width, c.height = src.height;
+    const g = c.getContext('2d');
+    g.drawImage(src, 0, 0);
+    (window.shots ||= {})[n] = g.getImageData(0, 0, c.width, c.height).data;
+  }, [id, name]);
+}
+
+// Share of a shot's pixels that are not the viewer's background (0x1b1e24).
+export function drawnShare(page, name) {
+  return page.evaluate((n) => {
+    const d = window.shots[n];
+    let drawn = 0;
+    for (let i = 0; i < d.length; i += 4)
+      if (Math.abs(d[i] - 0x1b) + Math.abs(d[i + 1] - 0x1e) + Math.abs(d[i + 2] - 0x24) > 24) ++drawn;
+    return drawn / (d.length / 4);
+  }, name);
+}

@@ -26,7 +26,8 @@ if (!existsSync(join(here, '..', 'node_modules', 'playwright-core'))) {
   console.log('SKIPPED: src/viewer/node_modules is missing (npm ci in src/viewer)');
   process.exit(77);
 }
-const { launch, viewerReady, settle } = await import('../browser.mjs');
+const { launch, viewerReady, settle, canvasShot, drawnShare } = await import('../browser.mjs');
+const shoot = (page, name) => canvasShot(page, 'view', name);
 
 let failures = 0, checks = 0;
 function check(ok, what) {
@@ -35,17 +36,6 @@ function check(ok, what) {
   console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
 }
 
-// The WebGL canvas's pixels, kept in the page under `name` so that only counts cross over.
-function shoot(page, name) {
-  return page.evaluate((n) => {
-    const src = document.getElementById('view');
-    const c = document.createElement('canvas');
-    c.width = src.width, c.height = src.height;
-    const g = c.getContext('2d');
-    g.drawImage(src, 0, 0);
-    (window.shots ||= {})[n] = g.getImageData(0, 0, c.width, c.height).data;
-  }, name);
-}
 // Share of pixels whose colour differs (sum of |dr| + |dg| + |db| > 48) between two shots,
 // leaving out pixels of the bone view's own yellow in the second.
 function differing(page, a, b) {
@@ -59,17 +49,6 @@ function differing(page, a, b) {
     return n / (p.length / 4);
   }, [a, b]);
 }
-// Share of pixels that are not the background.
-function drawnShare(page, name) {
-  return page.evaluate((n) => {
-    const d = window.shots[n];
-    let drawn = 0;
-    for (let i = 0; i < d.length; i += 4)
-      if (Math.abs(d[i] - 0x1b) + Math.abs(d[i + 1] - 0x1e) + Math.abs(d[i + 2] - 0x24) > 24) ++drawn;
-    return drawn / (d.length / 4);
-  }, name);
-}
-
 rmSync(args.workdir, { recursive: true, force: true });
 mkdirSync(args.workdir, { recursive: true });
 
@@ -136,13 +115,9 @@ try {
   await page.evaluate(() => window.frethandViewer.pause());
   await page.evaluate(() => window.frethandViewer.seek(1.0));
   await settle(page);
+  await shoot(page, 'chord');
   const census = await page.evaluate(() => {
-    const src = document.getElementById('view');
-    const c = document.createElement('canvas');
-    c.width = src.width, c.height = src.height;
-    const g = c.getContext('2d');
-    g.drawImage(src, 0, 0);
-    const d = g.getImageData(0, 0, c.width, c.height).data;
+    const d = window.shots.chord;
     let drawn = 0, blue = 0, red = 0;
     const bg = [0x1b, 0x1e, 0x24];
     for (let i = 0; i < d.length; i += 4) {

@@ -758,6 +758,33 @@ TEST_CASE("a tab read from memory lists the reader's notes and plays as the same
   CHECK(frethand_tab_note_count(nullptr) == 0);
 }
 
+TEST_CASE("notes with only a pitch are placed on strings, those without a place counted") {
+  // C3 as a pitch; A0 lies below the guitar's lowest string.
+  const std::string json =
+      R"({"tuning":[64,59,55,50,45,40],"track_tunings":[],"tempo_bpm":120,"played_bars":[],)"
+      R"("notes":[{"pitch":48,"onset":0,"duration":0.5,"finger":null,"track":0,"bar":-1,)"
+      R"("techniques":[]},{"pitch":21,"onset":0.5,"duration":0.5,"finger":null,"track":0,)"
+      R"("bar":-1,"techniques":[]}]})";
+  frethand_tab* tab = nullptr;
+  REQUIRE(frethand_tab_read_memory(json.data(), json.size(), "pitches.notes.json", 0, -1, 0,
+                                   &tab) == FRETHAND_OK);
+  REQUIRE(frethand_tab_note_count(tab) == 1);
+  frethand_note note{};
+  REQUIRE(frethand_tab_notes(tab, &note, 1) == FRETHAND_OK);
+  CHECK(note.string == 5); // C3: the A string's third fret
+  CHECK(note.fret == 3);
+  CHECK(frethand_tab_dropped_note_count(tab) == 1);
+  CHECK(frethand_tab_dropped_note_count(nullptr) == 0);
+  Handles h;
+  CHECK(frethand_synth_dropped_note_count(h.synth) == 0);
+  REQUIRE(frethand_synth_schedule_tab(h.synth, tab) == FRETHAND_OK);
+  CHECK(frethand_synth_dropped_note_count(h.synth) == 1);
+  REQUIRE(frethand_synth_load_tab(h.synth, kDemoTab.c_str(), 0, -1, nullptr) == FRETHAND_OK);
+  CHECK(frethand_synth_dropped_note_count(h.synth) == 0);
+  CHECK(frethand_synth_dropped_note_count(nullptr) == 0);
+  frethand_tab_destroy(tab);
+}
+
 TEST_CASE("the procedural synthesizer plays perform_procedural's frames; evaluation and glTF of "
           "a take match the C++ API") {
   const std::string path = kDemoTab;

@@ -164,12 +164,15 @@ FRETHAND_C_EXPORT frethand_status frethand_synth_schedule_note(frethand_synth* s
                                                                double onset, double duration);
 
 /* Reads a tab file in any format `frethand notes` reads (ASCII tab, MusicXML/.mxl, GP3-5, GPX,
- * GP7/8, JAMS, alphaTex, notes JSON) and replaces the synthesizer's notes and tuning with it, as
- * the CLI does: as played, through repeats, alternate endings and D.C./D.S./Coda/Fine jumps (a
- * jump whose target is missing is not taken). tempo_bpm > 0 sets the tempo of tempo-less formats
- * (0: the file's or 120); track -1 is every stringed track, else a 0-based track index. end_time
- * (may be NULL) receives the end of the last note in seconds. The synthesizer must be started
- * afterwards. Same as frethand_synth_load_tab_with(..., 0, end_time). */
+ * GP7/8, JAMS, alphaTex, MIDI, notes JSON) and replaces the synthesizer's notes and tuning with
+ * it, as the CLI does: notes with only a pitch (MIDI, MusicXML without TAB) placed on strings
+ * and frets in the file's tuning (standard where it names none; those that find no place are
+ * left out: frethand_synth_dropped_note_count), as played, through repeats, alternate endings
+ * and D.C./D.S./Coda/Fine jumps (a jump whose target is missing is not taken). tempo_bpm > 0 sets
+ * the tempo of tempo-less formats (0: the file's or 120); track -1 is every stringed track, else a
+ * 0-based track index. end_time (may be NULL) receives the end of the last note in seconds. The
+ * synthesizer must be started afterwards. Same as frethand_synth_load_tab_with(..., 0, end_time).
+ */
 FRETHAND_C_EXPORT frethand_status frethand_synth_load_tab(frethand_synth* synth, const char* path,
                                                           double tempo_bpm, int32_t track,
                                                           double* end_time);
@@ -226,6 +229,11 @@ FRETHAND_C_EXPORT size_t frethand_tab_tuning(const frethand_tab* tab, int32_t* m
  * with a file; the synthesizer must be started afterwards. */
 FRETHAND_C_EXPORT frethand_status frethand_synth_schedule_tab(frethand_synth* synth,
                                                               const frethand_tab* tab);
+/* How many notes with only a pitch the tab left out because they found no place on the strings
+ * (a pitch outside the tuning, a chord beyond the hand's reach); 0 for NULL. */
+FRETHAND_C_EXPORT size_t frethand_tab_dropped_note_count(const frethand_tab* tab);
+/* The same for the tab the synthesizer loaded or scheduled last (0 for NULL or none). */
+FRETHAND_C_EXPORT size_t frethand_synth_dropped_note_count(const frethand_synth* synth);
 
 /* What `frethand eval` reports of a take (eval/metrics.hpp, docs/architecture.md §3). */
 typedef struct frethand_evaluation {

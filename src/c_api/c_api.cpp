@@ -9,6 +9,7 @@
 #include <frethand/perform/procedural.hpp>
 #include <frethand/perform/synthesizer.hpp>
 #include <frethand/plan/played_order.hpp>
+#include <frethand/plan/string_assignment.hpp>
 #ifdef FRETHAND_C_HAS_IO
 #include <frethand/io/export.hpp>
 #include <frethand/io/reader.hpp>
@@ -36,7 +37,8 @@ struct frethand_model {
 };
 
 struct frethand_tab {
-  Score score; // as played (or as written), notes by onset then string
+  Score score;                   // as played (or as written), notes by onset then string
+  std::size_t dropped_notes = 0; // pitch-only notes that found no place on the strings
 };
 
 struct frethand_synth {
@@ -46,6 +48,7 @@ struct frethand_synth {
   Fretboard board;
   HandSkeleton hand;
   Score score; // the notes the next start plays (and takes its initial pose from, §5.4)
+  std::size_t dropped_notes = 0; // of the tab loaded last (frethand_synth_dropped_note_count)
   std::optional<Synthesizer> running;
   // Procedural: the frames performed at start (empty until then) and the next one to play.
   std::vector<Pose> performed;
@@ -228,12 +231,22 @@ frethand_status check_read_options(const char* where, double tempo_bpm, int32_t 
 
 #ifdef FRETHAND_C_HAS_IO
 // A read score in the order the flags ask for, checked; throws ParseError as the readers do.
+// Notes with only a pitch are placed on strings as the CLI places them (string_assignment.hpp);
+// `dropped` counts those that found no place, as a library cannot print the CLI's warnings.
 frethand_status read_tab(const char* name, const std::vector<std::uint8_t>* bytes, double tempo_bpm,
-                         int32_t track, uint32_t flags, Score& out) {
+                         int32_t track, uint32_t flags, Score& out, std::size_t& dropped) {
   io::ReadOptions read;
   read.track = track;
   read.tempo_bpm = tempo_bpm;
   Score score = bytes ? io::read_score_from_bytes(name, *bytes, read) : io::read_score(name, read);
+  dropped = 0;
+  if (score.notes_without_tab()) {
+    try {
+      dropped = assign_strings(score).dropped.size();
+    } catch (const std::invalid_argument& e) { // a track of more strings than are placed
+      return fail(FRETHAND_ERROR_BAD_TAB, "%s: %s", name, e.what());
+    }
+  }
   // A library cannot print the unrolling's warnings; the jumps they name are not taken.
   if (!(flags & FRETHAND_LOAD_AS_WRITTEN)) score = played_order(score);
   if (const frethand_status s = check_playable(score, name)) return s;
@@ -425,8 +438,11 @@ frethand_status load_tab(const char* where, frethand_synth* synth, const char* p
     return fail(FRETHAND_ERROR_IO, "%s: cannot open %s: %s", where, path, std::strerror(errno));
   return guarded(where, [&] {
     Score score;
-    if (const frethand_status s = read_tab(path, nullptr, tempo_bpm, track, flags, score)) return s;
+    std::size_t dropped = 0;
+    if (const frethand_status s = read_tab(path, nullptr, tempo_bpm, track, flags, score, dropped))
+      return s;
     replace_score(*synth, score);
+    synth->dropped_notes = dropped;
     if (end_time) *end_time = synth->score.end_time();
     return FRETHAND_OK;
   });
@@ -515,7 +531,8 @@ frethand_status frethand_tab_read_memory(const void* data, size_t size, const ch
     const auto* first = static_cast<const std::uint8_t*>(data);
     const std::vector<std::uint8_t> bytes(first, first + size);
     auto tab = std::make_unique<frethand_tab>();
-    if (const frethand_status s = read_tab(name, &bytes, tempo_bpm, track, flags, tab->score))
+    if (const frethand_status s =
+            read_tab(name, &bytes, tempo_bpm, track, flags, tab->score, tab->dropped_notes))
       return s;
     *out = tab.release();
     return FRETHAND_OK;
@@ -562,8 +579,17 @@ frethand_status frethand_synth_schedule_tab(frethand_synth* synth, const frethan
   if (!tab) return null_argument(where, "tab");
   return guarded(where, [&] {
     replace_score(*synth, tab->score);
+    synth->dropped_notes = tab->dropped_notes;
     return FRETHAND_OK;
   });
+}
+
+size_t frethand_tab_dropped_note_count(const frethand_tab* tab) {
+  return tab ? tab->dropped_notes : 0;
+}
+
+size_t frethand_synth_dropped_note_count(const frethand_synth* synth) {
+  return synth ? synth->dropped_notes : 0;
 }
 
 frethand_status frethand_tab_evaluate(const frethand_tab* tab, const float* poses, size_t frames,

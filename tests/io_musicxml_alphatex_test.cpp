@@ -1,7 +1,8 @@
 // MusicXML and alphaTex behaviour that the alphaTab comparison (tests/alphatab) cannot check:
 // the thumb written T, timewise scores, --track with per-track tunings, .mxl container errors,
-// error positions, measure repeats read by the schema. Note positions and timing of both formats
-// are checked against alphaTab there.
+// error positions, measure repeats read by the schema, pitch-only parts (ties on transposed
+// staves, a TAB staff that comes late). Note positions and timing of both formats are checked
+// against alphaTab there.
 #include <doctest/doctest.h>
 
 #include <frethand/io/reader.hpp>
@@ -110,6 +111,65 @@ TEST_CASE("musicxml: errors carry the line and column") {
                             "</attributes></measure></part></score-partwise>") ==
         "bad.xml:1:44: bad divisions '0'");
   CHECK(error_of("x.xml", "<opus/>") == "x.xml:1:1: not a MusicXML score (root element <opus>)");
+}
+
+std::string pitch_note(const std::string& pitch, const std::string& extra = "") {
+  return "<note><pitch>" + pitch + "</pitch><duration>2</duration>" + extra + "</note>";
+}
+std::string one_part(const std::string& measures) {
+  return "<score-partwise><part id=\"P1\">" + measures + "</part></score-partwise>";
+}
+
+TEST_CASE("musicxml: a part without a TAB staff gives its sounding pitches, not on a string") {
+  // Pitches, the tie and the tunings of the oracle fixture (alphaTab checks the times).
+  const Score f = io::read_score(FRETHAND_FIXTURE_DIR "/io/oracle/pitches.musicxml");
+  REQUIRE(f.track_tunings.size() == 3);
+  CHECK(f.track_tunings[0] == std::vector<int>{64, 59, 55, 50, 45, 40}); // to place them on
+  CHECK(f.track_tunings[2].empty());                                     // drums: none read
+  std::vector<int> guitar;
+  for (const Note& n : f.notes) {
+    CHECK(n.string == 0);
+    CHECK(n.fret == 0);
+    if (n.track == 0) guitar.push_back(n.pitch);
+  }
+  // E3 F#4 Bb4 C4 E4 G4 A4 A4 D#5 written, an octave lower sounding; the 8vb clef changes none.
+  CHECK(guitar == std::vector<int>{40, 54, 58, 48, 52, 55, 57, 57, 63});
+
+  // A tie on a transposed staff is one note (alphaTab 1.8.4 loses it: reader_differences.md).
+  const std::string transposed =
+      "<attributes><divisions>2</divisions><transpose><chromatic>0</chromatic>"
+      "<octave-change>-1</octave-change></transpose></attributes>";
+  const Score tied = read_text(
+      "tie.xml",
+      one_part("<measure>" + transposed +
+               pitch_note("<step>A</step><octave>4</octave>", "<tie type=\"start\"/>") +
+               pitch_note("<step>A</step><octave>4</octave>", "<tie type=\"stop\"/>") +
+               pitch_note("<step>B</step><alter>-0.5</alter><octave>4</octave>") + "</measure>"));
+  REQUIRE(tied.notes.size() == 2);
+  CHECK(tied.notes[0].pitch == 57);
+  CHECK(tied.notes[0].duration == doctest::Approx(1.0)); // two quarters at 120 BPM
+  CHECK(has(tied.notes[0].techniques, Technique::tie_origin));
+  CHECK(tied.notes[1].pitch == 59); // a quarter-tone flat is cut to B, as alphaTab does
+
+  // A TAB staff whose tuning comes in the second measure: the part's notes are its tab's.
+  const std::string late_tab =
+      one_part("<measure><attributes><divisions>2</divisions></attributes>" +
+               pitch_note("<step>E</step><octave>4</octave>") + "</measure><measure>" + kTab +
+               tab_note(1, 5) + "</measure>");
+  const Score tab = read_text("late.xml", late_tab);
+  REQUIRE(tab.notes.size() == 1);
+  CHECK(tab.notes[0].string == 1);
+  CHECK(tab.notes[0].pitch == 48); // G2 + 5 on the 4-string tuning
+
+  CHECK(error_of("p.xml", one_part("<measure>" + pitch_note("<step>H</step><octave>4</octave>") +
+                                   "</measure>")) == "p.xml:1:46: bad <step> 'H' (expected A..G)");
+  CHECK(error_of("p.xml", one_part("<measure>" + pitch_note("<step>C</step>") + "</measure>")) ==
+        "p.xml:1:46: <pitch> without <octave>");
+  CHECK(
+      error_of("p.xml", one_part("<measure><attributes><transpose><chromatic>12</chromatic>"
+                                 "</transpose></attributes>" +
+                                 pitch_note("<step>B</step><octave>9</octave>") + "</measure>")) ==
+      "p.xml:1:119: pitch 143 is outside MIDI 0..127");
 }
 
 // <measure-repeat type="start">N</measure-repeat> in a measure's attributes (alphaTab's reading is

@@ -23,8 +23,9 @@ TOLERANCE_S = 1e-3
 
 
 def notes_of(frethand, path, *extra):
-    r = subprocess.run([frethand, "notes", str(path), "--json", *extra], capture_output=True,
-                       text=True, timeout=60)
+    """The notes as the reader gives them: --unplaced, no string assignment."""
+    r = subprocess.run([frethand, "notes", str(path), "--json", "--unplaced", *extra],
+                       capture_output=True, text=True, timeout=60)
     if r.returncode != 0:
         raise RuntimeError(f"frethand notes {path} {' '.join(extra)}: exit {r.returncode}: "
                            f"{r.stderr.strip()}")
@@ -72,8 +73,8 @@ def check_fixtures(frethand, folder, make_midi, failures):
         if path.read_bytes() != data:
             failures.append(f"{path}: differs from what make_midi.py writes (run it)")
             continue
-        r = subprocess.run([frethand, "notes", str(path), "--json"], capture_output=True,
-                           text=True, timeout=60)
+        r = subprocess.run([frethand, "notes", str(path), "--json", "--unplaced"],
+                           capture_output=True, text=True, timeout=60)
         if r.returncode != 2 or r.stdout or r.stderr != f"{path}: {error}\n":
             failures.append(f"{name}: exit {r.returncode}, stderr {r.stderr!r}, want "
                             f"'{path}: {error}'")
@@ -111,6 +112,7 @@ def main():
     ap.add_argument("tabs", nargs="+", type=pathlib.Path)
     args = ap.parse_args()
     sys.path.insert(0, str(args.fixtures))
+    sys.dont_write_bytecode = True  # no __pycache__ in the source tree
     import make_midi
 
     failures = []

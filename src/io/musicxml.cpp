@@ -1,6 +1,12 @@
 // MusicXML reader (.xml / .musicxml, and .mxl = zip with META-INF/container.xml), partwise and
 // timewise. Reads the notes of TAB staves: a staff whose <staff-details> carries <staff-tuning>,
-// notes with <technical><string>/<fret> (MusicXML string 1 = highest, as ours).
+// notes with <technical><string>/<fret> (MusicXML string 1 = highest, as ours). A part without
+// a TAB staff gives pitch-only notes (Note::string 0) from <pitch><step><alter><octave>, at the
+// sounding pitch as alphaTab reads it: <transpose> (<chromatic> + 12 <octave-change>, per staff
+// or for all) is added, so a guitar part written an octave up with <octave-change>-1 sounds where
+// it should; a clef's octave change only moves the notes on the page. Fractional <alter> is cut
+// to whole semitones, as alphaTab does; <unpitched> notes are not read. Such a part gets the
+// standard guitar tuning for a string assignment to place its notes in.
 //
 // Timing: <duration> in <divisions> per quarter (fractional divisions allowed), <chord/>,
 // <backup>/<forward>; a note without <duration> is timed from <type>, <dot> and
@@ -33,10 +39,12 @@
 
 #include <pugixml.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <iterator>
 #include <map>
+#include <set>
 #include <tuple>
 
 namespace frethand::io {
@@ -121,6 +129,7 @@ struct PendingNote {
   Note note;
   int staff = 1;
   double start_q = 0, end_q = 0;
+  bool pitch_only = false; // a note of a staff without tab, kept only if its part has no TAB staff
 };
 
 // One part's measures: (measure element, element holding the music) — the same element in
@@ -150,17 +159,29 @@ public:
     ++bar_;
     return true;
   }
-  // After the last measure: the simile bars sound the bars they repeat. Their own notes are
+  // After the last measure: a part with a TAB staff keeps its tabbed notes only, also where the
+  // staff's tuning comes after some pitch-only notes; a part without keeps its pitches.
+  void keep_tab_or_pitches() {
+    if (staff_tuning_.empty()) return;
+    out_.erase(std::remove_if(
+                   out_.begin(), out_.end(),
+                   [&](const PendingNote& p) { return p.note.track == track_ && p.pitch_only; }),
+               out_.end());
+    pitched_ = false;
+  }
+  // After keep_tab_or_pitches(): the simile bars sound the bars they repeat. Their own notes are
   // dropped and the repeated bar's notes copied in, moved by the distance between the two bars.
   void expand_simile_bars() {
     std::map<std::pair<int, std::size_t>, std::vector<std::size_t>> written; // (staff, bar)
+    std::set<int> staves;
     for (std::size_t i = 0; i < out_.size(); ++i)
-      if (out_[i].note.track == track_)
+      if (out_[i].note.track == track_) {
         written[{out_[i].staff, static_cast<std::size_t>(out_[i].note.bar)}].push_back(i);
+        staves.insert(out_[i].staff);
+      }
     std::vector<bool> silent(out_.size(), false);
     const std::size_t written_count = out_.size();
-    for (const auto& entry : staff_tuning_) {
-      const int staff = entry.first;
+    for (const int staff : staves) {
       const std::vector<std::size_t> sources =
           simile_sources(bar_, [&](std::size_t i) { return simile_mark(staff, i); });
       for (std::size_t b = 0; b < bar_; ++b) {
@@ -188,7 +209,9 @@ public:
       if (i >= written_count || !silent[i]) out_[kept++] = std::move(out_[i]);
     out_.resize(kept);
   }
+  // The first TAB staff's tuning; the standard one for a part of pitch-only notes.
   std::vector<int> first_tuning() const {
+    if (pitched_) return {kStandardTuning.begin(), kStandardTuning.end()};
     return staff_tuning_.empty() ? std::vector<int>{} : staff_tuning_.begin()->second;
   }
 
@@ -390,6 +413,37 @@ private:
     }
     for (const pugi::xml_node& style : attributes.children("measure-style"))
       read_measure_style(style);
+    for (const pugi::xml_node& transpose : attributes.children("transpose")) {
+      const int semitones =
+          static_cast<int>(doc_.integer(transpose.child("chromatic"), -127, 127, "<chromatic>")) +
+          12 * static_cast<int>(
+                   transpose.child("octave-change")
+                       ? doc_.integer(transpose.child("octave-change"), -10, 10, "<octave-change>")
+                       : 0);
+      const long staff = doc_.integer_attribute(transpose, "number", 1, 64, 0, "a staff, 1..64");
+      if (staff == 0)
+        transpose_all_ = semitones, transpose_.clear();
+      else
+        transpose_[static_cast<int>(staff)] = semitones;
+    }
+  }
+
+  // The sounding MIDI pitch of <pitch> on `staff`: written pitch plus the staff's <transpose>.
+  int sounding_pitch(const pugi::xml_node& pitch, int staff) const {
+    const std::string step = pitch.child_value("step");
+    const int semi = step.size() == 1 ? step_semitone(step[0]) : -1;
+    if (semi < 0) doc_.fail(pitch, "bad <step> '" + step + "' (expected A..G)");
+    if (!pitch.child("octave")) doc_.fail(pitch, "<pitch> without <octave>");
+    const long octave = doc_.integer(pitch.child("octave"), 0, 9, "<octave>");
+    double alter = 0;
+    if (const pugi::xml_node a = pitch.child("alter"))
+      alter = doc_.decimal(a.child_value(), a, -9, 9, "<alter>");
+    const auto own = transpose_.find(staff);
+    const long value = (octave + 1) * 12 + semi + std::lround(std::trunc(alter)) +
+                       (own != transpose_.end() ? own->second : transpose_all_);
+    if (value < 0 || value > 127)
+      doc_.fail(pitch, "pitch " + std::to_string(value) + " is outside MIDI 0..127");
+    return static_cast<int>(value);
   }
 
   // <staff-tuning line="1"> is the lowest line = the lowest string = our string N.
@@ -533,18 +587,28 @@ private:
     const pugi::xml_node technical = notations.child("technical");
     const pugi::xml_node string_node = technical.child("string");
     const pugi::xml_node fret_node = technical.child("fret");
-    if (!string_node || !fret_node) return; // no tab position: a notation-only note
     int staff = 1;
     if (const pugi::xml_node s = n.child("staff"))
       staff = static_cast<int>(doc_.integer(s, 1, 64, "<staff>"));
     const auto tuning = staff_tuning_.find(staff);
-    if (tuning == staff_tuning_.end()) return; // not a TAB staff (alphaTab ignores these too)
 
     PendingNote p;
     Note& note = p.note;
-    const int strings = static_cast<int>(tuning->second.size());
-    note.string = static_cast<int>(doc_.integer(string_node, 1, strings, "<string>"));
-    note.fret = static_cast<int>(doc_.integer(fret_node, 0, kMaxFret, "<fret>"));
+    if (tuning != staff_tuning_.end()) {
+      if (!string_node || !fret_node) return; // no tab position on a TAB staff (alphaTab: none)
+      const int strings = static_cast<int>(tuning->second.size());
+      note.string = static_cast<int>(doc_.integer(string_node, 1, strings, "<string>"));
+      note.fret = static_cast<int>(doc_.integer(fret_node, 0, kMaxFret, "<fret>"));
+    } else {
+      // Beside a TAB staff a notation staff repeats the tab's notes (alphaTab ignores these too).
+      if (!staff_tuning_.empty()) return;
+      const pugi::xml_node pitch = n.child("pitch");
+      if (!pitch) return; // <unpitched>: percussion
+      note.string = 0;
+      note.fret = 0;
+      note.pitch = sounding_pitch(pitch, staff);
+      p.pitch_only = pitched_ = true;
+    }
     note.track = track_;
     note.voice = voice;
     note.bar = static_cast<int>(bar_);
@@ -553,7 +617,7 @@ private:
     p.end_q = p.start_q + length;
     read_techniques(n, notations, technical, note, grace);
 
-    const auto key = std::make_tuple(note.string, note.fret, note.voice);
+    const auto key = std::make_tuple(note.string, note.fret, note.pitch, note.voice);
     bool tie_start = false, tie_stop = false;
     for (const pugi::xml_node& t : n.children("tie")) {
       tie_start |= std::strcmp(t.attribute("type").value(), "start") == 0;
@@ -652,7 +716,10 @@ private:
   std::vector<Simile> simile_all_;                  // per bar: the sign on all staves
   std::map<int, std::vector<Simile>> simile_staff_; // staff number → per bar: its own sign
   std::map<int, std::vector<int>> staff_tuning_;
-  std::map<std::tuple<int, int, int>, std::size_t> open_ties_;
+  std::map<std::tuple<int, int, int, int>, std::size_t> open_ties_; // string, fret, pitch, voice
+  std::map<int, int> transpose_; // staff → semitones its notes sound from the written pitch
+  int transpose_all_ = 0;        // for the staves without their own
+  bool pitched_ = false;         // pitch-only notes were read (and kept)
   double divisions_ = 1;
   int beats_ = 4, beat_type_ = 4;
   double measure_start_ = 0; // quarters
@@ -715,6 +782,7 @@ Score read_document(const Doc& doc, const ReadOptions& options) {
     }
   }
   for (std::size_t i = 0; i < ids.size(); ++i) {
+    parts[i].keep_tab_or_pitches();
     parts[i].expand_simile_bars();
     score.track_names.push_back(names.count(ids[i]) ? names[ids[i]] : ids[i]);
     score.track_tunings.push_back(parts[i].first_tuning());

@@ -2,8 +2,10 @@
 """Compares `frethand notes FILE --as-written --json` with alphaTab (dump.mjs) on every tab file of
 a group: the notes in written order, each bar once (compare_played.py checks the played order).
 
-Same note count, same (string, fret) each, onset and duration within 1 ms, same finger where
-alphaTab has one. Notes are matched in (track, onset, string, fret) order. frethand's dead notes
+Same note count, same (string, fret) and sounding pitch each, onset and duration within 1 ms,
+same finger where alphaTab has one. Notes are matched in (track, onset, string, fret, pitch)
+order. A MusicXML part without a TAB staff is compared by its pitches (string 0, fret 0), read
+unplaced. frethand's dead notes
 are dropped before comparing: alphaTab's dump skips them (docs/reader_differences.md).
 
 usage: compare.py --frethand BIN --group {musicxml,alphatex,gp} FILE_OR_DIR...
@@ -20,13 +22,17 @@ from oracle import GROUPS, as_alphatab_reads, files_of, not_ready, run_json
 
 HERE = pathlib.Path(__file__).resolve().parent
 TOLERANCE_S = 1e-3
+# Files whose fingers differ on purpose (docs/reader_differences.md): not compared there.
+FINGERS_DIFFER = {
+    "32a-Notations.xml": "several <fingering> on a note: frethand reads the first, alphaTab the last",
+}
 
 
 def key(n):
-    return (n["track"], round(n["onset"], 6), n["string"], n["fret"])
+    return (n["track"], round(n["onset"], 6), n["string"], n["fret"], n["pitch"])
 
 
-def compare(ours, theirs):
+def compare(ours, theirs, fingers=True):
     """Returns a list of differences (strings)."""
     diffs = []
     mine = sorted((n for n in ours["notes"] if "dead_note" not in n["techniques"]), key=key)
@@ -37,16 +43,18 @@ def compare(ours, theirs):
         where = f"note {i} (alphaTab: track {b['track']} string {b['string']} fret {b['fret']} at {b['onset']:.4f}s)"
         if (a["track"], a["string"], a["fret"]) != (b["track"], b["string"], b["fret"]):
             diffs.append(f"{where}: frethand has track {a['track']} string {a['string']} fret {a['fret']} at {a['onset']:.4f}s")
+        if a["pitch"] != b["pitch"]:
+            diffs.append(f"{where}: pitch {a['pitch']} vs {b['pitch']}")
         if abs(a["onset"] - b["onset"]) > TOLERANCE_S:
             diffs.append(f"{where}: onset {a['onset']:.6f} vs {b['onset']:.6f}")
         if abs(a["duration"] - b["duration"]) > TOLERANCE_S:
             diffs.append(f"{where}: duration {a['duration']:.6f} vs {b['duration']:.6f}")
-        if b["finger"] is not None and a["finger"] != b["finger"]:
+        if fingers and b["finger"] is not None and a["finger"] != b["finger"]:
             diffs.append(f"{where}: finger {a['finger']} vs {b['finger']}")
         if len(diffs) > 12:
             diffs.append("...")
             break
-    if ref and ours["tuning"] != theirs["tuning"]:
+    if ref and theirs["tuning"] and ours["tuning"] != theirs["tuning"]:
         diffs.append(f"tuning {ours['tuning']} vs {theirs['tuning']}")
     if abs(ours["tempo_bpm"] - theirs["tempo_bpm"]) > 1e-6:
         diffs.append(f"tempo {ours['tempo_bpm']} vs {theirs['tempo_bpm']}")
@@ -76,12 +84,12 @@ def main():
             print(f"FAIL {f}: alphaTab could not read it: {warn}")
             failed += 1
             continue
-        ours, err = run_json([args.frethand, "notes", str(f), "--as-written", "--json"])
+        ours, err = run_json([args.frethand, "notes", str(f), "--as-written", "--json", "--unplaced"])
         if ours is None:
             print(f"FAIL {f}: frethand: {err}")
             failed += 1
             continue
-        diffs = compare(ours, theirs)
+        diffs = compare(ours, theirs, fingers=f.name not in FINGERS_DIFFER)
         n = len(theirs["notes"])
         fingered = sum(x["finger"] is not None for x in theirs["notes"])
         if diffs:

@@ -4,7 +4,8 @@
 alphaTab plays each file through its MidiFileGenerator (midi_dump.mjs), which resolves repeats,
 alternate endings and jumps; frethand unrolls the bar table (plan/played_order.hpp). Per stringed
 track, the multisets of (onset, MIDI pitch) must agree, onsets within 5 ms, and the bars must be
-played in the same order. Our pitch is the track's tuning of the note's string plus its fret.
+played in the same order. Our pitch is Note::pitch (the track's tuning of the note's string plus
+its fret; a MusicXML part without TAB: its sounding pitch).
 
 Which files: the FILE_OR_DIR arguments given with --fixtures are compared whatever they hold (our
 own files for each construct; *.gpif is zipped into a .gp as Content/score.gpif); those given with
@@ -31,8 +32,7 @@ TOLERANCE_S = 5e-3
 def ours_by_track(ours):
     tracks = {}
     for n in ours["notes"]:
-        tuning = ours["track_tunings"][n["track"]]
-        tracks.setdefault(str(n["track"]), []).append((n["onset"], tuning[n["string"] - 1] + n["fret"]))
+        tracks.setdefault(str(n["track"]), []).append((n["onset"], n["pitch"]))
     return tracks
 
 
@@ -93,7 +93,7 @@ def main():
                 continue
             if not always and theirs["bars"] == list(range(len(theirs["bars"]))):
                 continue  # played as written: nothing to unroll
-            ours, err = run_json([args.frethand, "notes", str(source), "--json"])
+            ours, err = run_json([args.frethand, "notes", str(source), "--json", "--unplaced"])
             if ours is None:
                 print(f"FAIL {f}: frethand: {err}")
                 failed += 1

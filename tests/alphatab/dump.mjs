@@ -83,10 +83,22 @@ function techniques(note) {
   return t;
 }
 
+// MusicXML parts without a TAB staff: frethand reads their pitches (string 0, fret 0).
+const pitchOnly = (track) => isMusicXml && !track.staves.some((s) => s.isStringed);
+
 const notes = [];
 let tuning = null;
 for (const track of score.tracks) {
   for (const staff of track.staves) {
+    if (pitchOnly(track) && !staff.isPercussion) {
+      for (const bar of staff.bars) {
+        const source = playbackBar(bar);
+        const barStart = bar.masterBar.start + tickShift;
+        for (const voice of source.voices)
+          for (const beat of voice.beats) if (!beat.isRest) for (const note of beat.notes) addNote(note, beat, barStart, track, 0, 0);
+      }
+      continue;
+    }
     if (staff.isPercussion || !staff.isStringed || staff.tuning.length === 0) {
       if (staff.bars.some((b) => b.voices.some((v) => v.beats.some((be) => be.notes.length > 0))))
         console.error(`warning: track ${track.index} staff ${staff.index} has notes but no tuning; skipped`);
@@ -100,40 +112,44 @@ for (const track of score.tracks) {
       for (const voice of source.voices) {
         for (const beat of voice.beats) {
           if (beat.isRest) continue;
-          for (const note of beat.notes) {
-            if (note.isTieDestination || note.isDead || note.isPercussion) continue;
-            const start = barStart + beat.playbackStart;
-            let end = start + beat.playbackDuration;
-            for (let n = note; n.tieDestination; n = n.tieDestination) {
-              const b = n.tieDestination.beat;
-              end = b.voice.bar.masterBar.start + tickShift + b.playbackStart + b.playbackDuration;
-            }
-            let finger = note.leftHandFinger >= 0 ? note.leftHandFinger : null;
-            // alphaTab#2826: MusicXML <fingering>1</fingering> (index) is read as Thumb.
-            if (isMusicXml && finger !== null) finger = finger + 1 <= 4 ? finger + 1 : null;
-            const onset = seconds(start);
-            notes.push({
-              string: strings - note.string + 1,
-              fret: note.fret,
-              onset,
-              duration: seconds(end) - onset,
-              finger,
-              track: track.index,
-              techniques: techniques(note),
-            });
-          }
+          for (const note of beat.notes) addNote(note, beat, barStart, track, strings - note.string + 1, note.fret);
         }
       }
     }
   }
 }
 
-notes.sort((a, b) => a.track - b.track || a.onset - b.onset || a.string - b.string || a.fret - b.fret);
+// pitch: the sounding key without harmonics, as frethand's Note::pitch (string tuning + fret).
+function addNote(note, beat, barStart, track, string, fret) {
+  if (note.isTieDestination || note.isDead || note.isPercussion) return;
+  const start = barStart + beat.playbackStart;
+  let end = start + beat.playbackDuration;
+  for (let n = note; n.tieDestination; n = n.tieDestination) {
+    const b = n.tieDestination.beat;
+    end = b.voice.bar.masterBar.start + tickShift + b.playbackStart + b.playbackDuration;
+  }
+  let finger = note.leftHandFinger >= 0 ? note.leftHandFinger : null;
+  // alphaTab#2826: MusicXML <fingering>1</fingering> (index) is read as Thumb.
+  if (isMusicXml && finger !== null) finger = finger + 1 <= 4 ? finger + 1 : null;
+  const onset = seconds(start);
+  notes.push({
+    string,
+    fret,
+    pitch: note.calculateRealValue(true, false),
+    onset,
+    duration: seconds(end) - onset,
+    finger,
+    track: track.index,
+    techniques: techniques(note),
+  });
+}
+
+notes.sort((a, b) => a.track - b.track || a.onset - b.onset || a.string - b.string || a.fret - b.fret || a.pitch - b.pitch);
 // The same fret on one string at one time written twice is one fretting; keep the longer.
 const merged = [];
 for (const n of notes) {
   const last = merged[merged.length - 1];
-  if (last && last.track === n.track && last.string === n.string && last.fret === n.fret && Math.abs(last.onset - n.onset) < 1e-9) {
+  if (last && last.track === n.track && last.string === n.string && last.fret === n.fret && last.pitch === n.pitch && Math.abs(last.onset - n.onset) < 1e-9) {
     console.error(`warning: duplicate string ${n.string} fret ${n.fret} at ${n.onset}s merged`);
     last.duration = Math.max(last.duration, n.duration);
     continue;

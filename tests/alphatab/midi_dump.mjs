@@ -1,6 +1,6 @@
 // Oracle for frethand's played order (plan/played_order.hpp): plays one GP / MusicXML / alphaTex
 // file through alphaTab's own MIDI generator, which resolves repeats, alternate endings and
-// jumps, and prints what it struck, per stringed track:
+// jumps, and prints what it struck, per stringed track (and MusicXML part without TAB):
 //   {"tracks": {"0": [[onset_s, midi_key], ...], ...}, "bars": [master bar index, ...]}
 // Ticks become seconds through the tempo events the generator emits, shifted as alphaTab's
 // AlphaSynthMidiFileHandler shifts them (a song starting with grace notes moves by tickShift,
@@ -16,9 +16,13 @@ const TICKS_PER_QUARTER = 960;
 const path = process.argv[2];
 const { bytes, settings, score } = loadScore(path);
 
+// Stringed tracks, and MusicXML parts without a TAB staff, whose pitches frethand reads.
+const isMusicXml = /<score-(partwise|timewise)/.test(new TextDecoder().decode(bytes.slice(0, 4096))) || /\.(xml|musicxml|mxl)$/i.test(path);
 const stringed = new Set();
 for (const track of score.tracks)
-  if (track.staves.some((s) => !s.isPercussion && s.isStringed && s.tuning.length > 0)) stringed.add(track.index);
+  if (track.staves.some((s) => !s.isPercussion && s.isStringed && s.tuning.length > 0) ||
+      (isMusicXml && !track.staves.some((s) => s.isStringed) && track.staves.some((s) => !s.isPercussion)))
+    stringed.add(track.index);
 
 const notes = [];
 const tempos = [];

@@ -4,6 +4,7 @@
 #include <frethand/perform/initial_pose.hpp>
 #include <frethand/perform/synthesizer.hpp>
 
+#include "counting_new.hpp"
 #include "table2.hpp"
 
 #include <doctest/doctest.h>
@@ -139,8 +140,9 @@ TEST_CASE("the synthesizer feeds the network the goal features the models were t
       for (std::size_t k = 0; k < frames; ++k) {
         synth.step();
         for (int j = 0; j < a.n_goal_frames; ++j) {
-          track.frame_features(k + static_cast<std::size_t>(j), board, expected.data(),
-                               a.goal_encoding);
+          // The latest pass is for the frame network_lead() ahead of the one shown.
+          track.frame_features(k + static_cast<std::size_t>(synth.network_lead() + j), board,
+                               expected.data(), a.goal_encoding);
           for (int i = 0; i < a.goal_features; ++i)
             worst = std::max(
                 worst,
@@ -168,4 +170,66 @@ TEST_CASE("notes at times far past any take are scheduled without overflowing fr
   for (int k = 0; k < 3; ++k) CHECK(std::isfinite(synth.step().pose[0]));
   CHECK(std::all_of(synth.goal_inputs().begin(), synth.goal_inputs().end(),
                     [](float v) { return v == 0.0f || std::isfinite(v); }));
+}
+
+TEST_CASE("a model without pose history shows a centred average of its wrist, without lag") {
+  // Notes Only's output depends on the goal window alone, so a synthesizer without smoothing
+  // gives the network's output of every frame; the smoothed one must show, at frame k, those
+  // outputs' Gaussian average over k - lead .. k + lead (frame 0's before the start) on the
+  // wrist and frame k's own fingers, and allocate nothing while stepping.
+  const Model model = load("notes_only.fhm");
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  repertoire::RepertoireOptions ro;
+  ro.seed = 11;
+  Score score;
+  for (const repertoire::TakeSpec& take : repertoire::build_repertoire(ro))
+    if (take.split == repertoire::Split::test && take.score.notes.size() > 20) {
+      score = take.score;
+      break;
+    }
+  REQUIRE(score.notes.size() > 20);
+  const auto frames = static_cast<std::size_t>(score.end_time() * 60.0) + 30;
+  SynthesizerOptions raw_options, smooth_options;
+  raw_options.ik = smooth_options.ik = false;
+  raw_options.wrist_smoothing = 0.0;
+  smooth_options.wrist_smoothing = 2.5;
+  Synthesizer raw(model, board, hand, raw_options), smooth(model, board, hand, smooth_options);
+  CHECK(raw.network_lead() == 0);
+  const int lead = smooth.network_lead();
+  CHECK(lead == 8); // ceil(3 sigma)
+  const Pose initial = initial_pose(score, board, hand);
+  std::vector<Pose> out;
+  for (Synthesizer* s : {&raw, &smooth}) {
+    REQUIRE(s->schedule(score) == 0);
+    s->start(initial);
+  }
+  for (std::size_t k = 0; k < frames + static_cast<std::size_t>(lead); ++k)
+    out.push_back(raw.step().network_pose);
+  double worst_wrist = 0, worst_fingers = 0, moved = 0;
+  const long before = counting_new::allocations.load();
+  for (std::size_t k = 0; k < frames; ++k) {
+    const Pose shown = smooth.step().network_pose;
+    std::array<double, kWristDofs> sum{};
+    double total = 0;
+    for (int d = -lead; d <= lead; ++d) {
+      const double w = std::exp(-0.5 * d * d / (2.5 * 2.5));
+      const Pose& q = out[static_cast<std::size_t>(std::max<long>(0, static_cast<long>(k) + d))];
+      for (int i = 0; i < kWristDofs; ++i) sum[static_cast<std::size_t>(i)] += w * q[i];
+      total += w;
+    }
+    for (int i = 0; i < kWristDofs; ++i) {
+      worst_wrist =
+          std::max(worst_wrist, std::abs(shown[i] - sum[static_cast<std::size_t>(i)] / total));
+      moved = std::max(moved, std::abs(shown[i] - out[k][i]));
+    }
+    for (int i = kWristDofs; i < kPoseSize; ++i)
+      worst_fingers = std::max(worst_fingers, std::abs(shown[i] - out[k][i]));
+  }
+  CHECK(counting_new::allocations.load() == before);
+  MESSAGE("largest wrist change by the average " << moved << ", error against the reference "
+                                                 << worst_wrist);
+  CHECK(worst_wrist < 1e-9);
+  CHECK(worst_fingers == 0.0);
+  CHECK(moved > 1e-4); // the average does change the wrist
 }

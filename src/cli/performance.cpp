@@ -28,6 +28,10 @@ const char* const kPerformOptionsUsage =
     "  --performer NAME   neural (the paper's network, default) or procedural (planner + IK)\n"
     "  --model PATH       neural: a model file (default: the shipped Baseline)\n"
     "  --no-ik            neural: no IK refinement (the paper's 'before IK')\n"
+    "  --wrist-smoothing SIGMA\n"
+    "                     neural, a model without pose history (Notes Only): the wrist shown is\n"
+    "                     a centred Gaussian average of the network's, SIGMA frames (default 3;\n"
+    "                     0: the network's own)\n"
     "  --tempo BPM        play at BPM: the file's first tempo becomes BPM, later changes keep\n"
     "                     their ratio (ASCII tab, which has none: the tempo)\n"
     "  --fps N            frame rate of the animation (default 60)\n"
@@ -118,9 +122,14 @@ int parse_perform_options(const Args& args, const char* command, PerformOptions&
       opt.ik = false;
     } else if (a == "--as-written") {
       opt.as_written = true;
-    } else if ((a == "--tempo" || a == "--fps" || a == "--track" || a == "--seed") && has_value &&
-               parse_number(args[i + 1], v)) {
+    } else if ((a == "--tempo" || a == "--fps" || a == "--track" || a == "--seed" ||
+                a == "--wrist-smoothing") &&
+               has_value && parse_number(args[i + 1], v)) {
       ++i;
+      if (a == "--wrist-smoothing" && !(v >= 0 && v <= 30)) {
+        std::fprintf(stderr, "frethand %s: --wrist-smoothing must be 0..30 frames\n", command);
+        return kExitUsage;
+      }
       if (a == "--tempo" && !(v >= 1 && v <= 2000)) {
         std::fprintf(stderr, "frethand %s: --tempo must be 1..2000 BPM\n", command);
         return kExitUsage;
@@ -138,6 +147,7 @@ int parse_perform_options(const Args& args, const char* command, PerformOptions&
         return kExitUsage;
       }
       if (a == "--seed") opt.seed = static_cast<std::uint64_t>(v);
+      if (a == "--wrist-smoothing") opt.wrist_smoothing = v;
       if (a == "--tempo") opt.tempo_bpm = v;
       if (a == "--fps") opt.fps = v;
       if (a == "--track") opt.track = static_cast<int>(v);
@@ -179,6 +189,7 @@ int perform_neural(const PerformOptions& opt, double tail, PerformedTake& take) 
   SynthesizerOptions so;
   so.fps = opt.fps;
   so.ik = opt.ik;
+  so.wrist_smoothing = opt.wrist_smoothing;
   so.note_capacity = take.score.notes.size() + 1;
   Synthesizer synth(model.value(), take.board, take.hand, so);
   if (const std::size_t rejected = synth.schedule(take.score))

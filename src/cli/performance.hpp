@@ -37,9 +37,10 @@ struct PerformOptions {
   std::string file;
   std::string output; // play only
   std::string performer = "neural";
-  std::string model;    // neural: model file; empty = the shipped Baseline
-  bool ik = true;       // neural: IK refinement (paper §5.5)
-  double tempo_bpm = 0; // > 0: overrides the tempo of tempo-less formats (ASCII tab)
+  std::string model;            // neural: model file; empty = the shipped Baseline
+  bool ik = true;               // neural: IK refinement (paper §5.5)
+  double wrist_smoothing = 3.0; // neural: SynthesizerOptions::wrist_smoothing
+  double tempo_bpm = 0;         // > 0: overrides the tempo of tempo-less formats (ASCII tab)
   double fps = 60;
   int track = -1;
   std::uint64_t seed = 1;  // procedural: ProceduralOptions::seed

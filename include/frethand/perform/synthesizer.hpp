@@ -14,6 +14,12 @@
 // against feeding back the raw network output (see docs/evaluation.md for the shipped numbers).
 // Frame k is at time k / fps; goal features of frame t + j for j = 0..N_g-1 come from the notes
 // sounding then (goals.hpp), so other frame rates resample the goal track.
+//
+// A model without pose history (Notes Only) maps each goal window to a pose on its own, so
+// consecutive frames jitter (its wrist jerk is many times the teacher's). Its output depends on
+// nothing but the notes, so the synthesizer can run it `network_lead()` frames ahead and show a
+// centred (zero-lag) Gaussian average of the wrist over the frames around t
+// (SynthesizerOptions::wrist_smoothing); the fingers are the network's own, which IK refines.
 #pragma once
 
 #include <frethand/nn/model.hpp>
@@ -29,7 +35,11 @@ namespace frethand {
 
 struct SynthesizerOptions {
   double fps = 60.0;
-  bool ik = true;                   // IK refinement (--no-ik gives the paper's "before IK" numbers)
+  bool ik = true; // IK refinement (--no-ik gives the paper's "before IK" numbers)
+  // Standard deviation, in frames, of the centred wrist average for models without pose history
+  // (0: off; models with history ignore it, their next frame needs the one shown before). The
+  // network then runs ceil(3 sigma) frames ahead of the frame shown.
+  double wrist_smoothing = 3.0;
   std::size_t note_capacity = 4096; // notes scheduled and not yet over, at most
   IkRefineOptions refine;
 };
@@ -39,11 +49,12 @@ struct SynthesizerOptions {
 struct SynthFrame {
   double time = 0;
   Pose pose{};         // after IK refinement (if on)
-  Pose network_pose{}; // the clamped network output
+  Pose network_pose{}; // the clamped network output (wrist: after the centred average)
   std::array<Quat, kJointCount> local_rotation{};
   std::array<Vec3, kFingerCount> fingertip{};
-  // The network's forward pass of this frame. When it fails (a model whose output is not
-  // finite), the frame continues from the previous pose (clamp and IK as usual).
+  // The network's forward passes of this step (one, for the frame network_lead() ahead, after
+  // the first). When one fails (a model whose output is not finite), its frame continues from
+  // the previous pose (clamp and IK as usual) and this reports the failure.
   ForwardStatus network;
 };
 
@@ -56,8 +67,15 @@ public:
     const Architecture& a = model.architecture();
     ng_ = a.n_goal_frames;
     nm_ = a.n_motion_frames;
+    if (!a.baseline() && opt_.wrist_smoothing > 0.0)
+      lead_ = static_cast<int>(std::ceil(3.0 * opt_.wrist_smoothing));
+    wrist_kernel_.assign(static_cast<std::size_t>(lead_) + 1, 1.0);
+    for (int d = 1; d <= lead_; ++d)
+      wrist_kernel_[static_cast<std::size_t>(d)] =
+          std::exp(-0.5 * d * d / (opt_.wrist_smoothing * opt_.wrist_smoothing));
+    ahead_.assign(2 * static_cast<std::size_t>(lead_) + 1, Pose{});
     goals_.assign(static_cast<std::size_t>(ng_) * static_cast<std::size_t>(a.goal_features), 0.0f);
-    lookahead_.assign(static_cast<std::size_t>(std::max(ng_, opt_.refine.blend_frames + 1)),
+    lookahead_.assign(static_cast<std::size_t>(std::max(lead_ + ng_, opt_.refine.blend_frames + 1)),
                       FretSet{});
     lookahead_fingers_.assign(lookahead_.size(), GoalFingers{});
     wrist_.assign(static_cast<std::size_t>(std::max(nm_, 1)) * kWristDofs, 0.0f);
@@ -69,7 +87,10 @@ public:
   const JointLimits& limits() const { return limits_; }
   double fps() const { return opt_.fps; }
   std::size_t frame_index() const { return frame_; }
-  // The goal input of the latest step: [N_g, goal_features] (goals.hpp encodings).
+  // How many frames ahead of the frame shown the network runs (wrist_smoothing).
+  int network_lead() const { return lead_; }
+  // The goal input of the latest step's network pass, for frame frame_index() - 1 +
+  // network_lead(): [N_g, goal_features] (goals.hpp encodings).
   const std::vector<float>& goal_inputs() const { return goals_; }
 
   // Schedules a note (absolute times in seconds) that the fingering planner (fingering.hpp) gave
@@ -122,6 +143,7 @@ public:
   // repeated N_m frames).
   void start(const Pose& initial) {
     frame_ = 0;
+    computed_ = 0;
     position_ = 0;
     Pose p = initial;
     clamp_pose(p, limits_);
@@ -133,31 +155,17 @@ public:
     refiner_.reset();
   }
 
-  // The next frame. Never allocates, locks or throws.
+  // The next frame. Never allocates, locks or throws; the first step of a lead runs the network
+  // network_lead() + 1 times, every later step once.
   const SynthFrame& step() {
     const double t = static_cast<double>(frame_) / opt_.fps;
     drop_finished();
     fill_lookahead();
+    frame_out_.network = ForwardStatus{};
+    while (computed_ <= frame_ + static_cast<std::size_t>(lead_)) run_network(computed_++);
 
-    Inputs in;
-    in.goals = goals_.data();
-    std::array<float, kFingertipCoords> tips{};
-    if (model_->architecture().baseline()) {
-      // Fingertips at t-1: the previous step's (or start's) FK of previous_.
-      for (int f = 0; f < kFingerCount; ++f)
-        for (int i = 0; i < 3; ++i)
-          tips[f * 3 + i] = static_cast<float>(frame_out_.fingertip[f][i]);
-      in.tips = tips.data();
-      in.wrist = wrist_.data();
-      in.fingers = fingers_.data();
-    }
-    std::array<float, kPoseSize> out{};
-    Pose p = previous_;
-    frame_out_.network = model_->forward(in, workspace_, out.data());
-    if (frame_out_.network)
-      for (int i = 0; i < kPoseSize; ++i) p[i] = out[i];
-    clamp_pose(p, limits_);
-
+    Pose p = ahead(frame_);
+    if (lead_ > 0) p = smoothed_wrist(p);
     frame_out_.time = t;
     frame_out_.network_pose = p;
     if (opt_.ik)
@@ -196,6 +204,49 @@ private:
     return l;
   }
 
+  // The clamped network output of frame f >= frame_ (f - frame_ <= lead_), into ahead_; a failed
+  // pass repeats the frame before.
+  void run_network(std::size_t f) {
+    encode_network_goals(static_cast<int>(f - frame_));
+    Inputs in;
+    in.goals = goals_.data();
+    std::array<float, kFingertipCoords> tips{};
+    if (model_->architecture().baseline()) {
+      // Fingertips at t-1: the previous step's (or start's) FK of previous_.
+      for (int k = 0; k < kFingerCount; ++k)
+        for (int i = 0; i < 3; ++i)
+          tips[k * 3 + i] = static_cast<float>(frame_out_.fingertip[k][i]);
+      in.tips = tips.data();
+      in.wrist = wrist_.data();
+      in.fingers = fingers_.data();
+    }
+    std::array<float, kPoseSize> out{};
+    Pose p = f == frame_ ? previous_ : ahead(f - 1);
+    if (const ForwardStatus status = model_->forward(in, workspace_, out.data()))
+      for (int i = 0; i < kPoseSize; ++i) p[i] = out[i];
+    else
+      frame_out_.network = status;
+    clamp_pose(p, limits_);
+    ahead_[f % ahead_.size()] = p;
+  }
+  const Pose& ahead(std::size_t f) const { return ahead_[f % ahead_.size()]; }
+
+  // `p` (the output of frame_) with its wrist averaged over frames frame_ - lead_ .. frame_ +
+  // lead_ (before frame 0: frame 0's). An average of clamped poses stays within the limits.
+  Pose smoothed_wrist(Pose p) const {
+    std::array<double, kWristDofs> sum{};
+    double total = 0;
+    for (int d = -lead_; d <= lead_; ++d) {
+      const std::ptrdiff_t f = std::max<std::ptrdiff_t>(0, static_cast<std::ptrdiff_t>(frame_) + d);
+      const double w = wrist_kernel_[static_cast<std::size_t>(std::abs(d))];
+      const Pose& q = ahead(static_cast<std::size_t>(f));
+      for (int i = 0; i < kWristDofs; ++i) sum[static_cast<std::size_t>(i)] += w * q[i];
+      total += w;
+    }
+    for (int i = 0; i < kWristDofs; ++i) p[i] = sum[static_cast<std::size_t>(i)] / total;
+    return p;
+  }
+
   void drop_finished() {
     // Notes are sorted by onset; the hand position is that of the latest one begun (goals.hpp).
     for (const ScheduledNote& n : notes_) {
@@ -208,7 +259,7 @@ private:
     if (n) notes_.erase(notes_.begin(), notes_.begin() + static_cast<std::ptrdiff_t>(n));
   }
 
-  // Goal sets of frames t .. t + max(N_g, blend) - 1 and the network's goal features.
+  // Goal sets of frames t .. t + max(lead + N_g, blend + 1) - 1.
   void fill_lookahead() {
     const std::size_t frames = lookahead_.size();
     // Before the first note: the first note's hand position (goals.hpp).
@@ -227,13 +278,18 @@ private:
           add_fingered_goal(lookahead_[k], lookahead_fingers_[k], n.string, n.fret, n.finger);
       }
     }
-    // The model's goal_features per frame (the encoding's count for the shipped models; other
-    // widths, for layer tests, get the encoding's first values or zeros after them).
+  }
+
+  // The network's goal features of frames t + offset .. t + offset + N_g - 1: the model's
+  // goal_features per frame (the encoding's count for the shipped models; other widths, for layer
+  // tests, get the encoding's first values or zeros after them).
+  void encode_network_goals(int offset) {
     const auto width = static_cast<std::size_t>(model_->architecture().goal_features);
     std::array<float, kMaxGoalFeaturesPerFrame> frame{};
     for (int k = 0; k < ng_; ++k) {
-      encode_goals(model_->architecture().goal_encoding, lookahead_[static_cast<std::size_t>(k)],
-                   lookahead_fingers_[static_cast<std::size_t>(k)], board_, frame.data());
+      const auto at = static_cast<std::size_t>(offset + k);
+      encode_goals(model_->architecture().goal_encoding, lookahead_[at], lookahead_fingers_[at],
+                   board_, frame.data());
       float* out = goals_.data() + static_cast<std::size_t>(k) * width;
       for (std::size_t i = 0; i < width; ++i) out[i] = i < frame.size() ? frame[i] : 0.0f;
     }
@@ -262,12 +318,16 @@ private:
   Workspace workspace_;
   IkRefiner refiner_;
   int ng_ = 0, nm_ = 0;
+  int lead_ = 0; // network_lead()
   std::vector<ScheduledNote> notes_;
   std::vector<float> goals_, wrist_, fingers_;
   std::vector<FretSet> lookahead_;
   std::vector<GoalFingers> lookahead_fingers_;
-  int position_ = 0;      // hand position of the latest note begun (fill_lookahead)
-  int live_position_ = 0; // schedule(note) without a plan: the hand position it assumes
+  std::vector<Pose> ahead_;          // clamped network outputs of frames t - lead .. t + lead
+  std::vector<double> wrist_kernel_; // Gaussian weight of a frame d away, d = 0..lead
+  std::size_t computed_ = 0;         // frames 0 .. computed_ - 1 have a network output
+  int position_ = 0;                 // hand position of the latest note begun (fill_lookahead)
+  int live_position_ = 0;            // schedule(note) without a plan: the hand position it assumes
   Pose previous_ = rest_pose();
   SynthFrame frame_out_;
   std::size_t frame_ = 0;

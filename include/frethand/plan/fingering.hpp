@@ -5,7 +5,8 @@
 // one-finger-per-fret placement, finger f naturally over fret p + f - 1) and an assignment of
 // fingers to its notes. Dynamic programming (Viterbi) picks the candidate sequence of least total
 // cost over the whole piece; `plan_fingering_streaming` runs the same DP over a sliding
-// look-ahead window and commits one event at a time, for live input.
+// look-ahead window and commits one event at a time; live_fingering.hpp runs it on notes that
+// arrive one at a time, in fixed storage.
 //
 // Cost of a candidate (unary) and of a step between candidates (binary), weights in
 // FingeringCosts:
@@ -54,11 +55,15 @@ struct EventNote {
   int fret = 0;
   int annotated = -1; // finger from the file, -1 if none
   bool slides_out = false;
+  double end = 0; // when it stops sounding (onset + duration)
 };
+
+// The most notes of one event that get fingers (one per string of an 8-string guitar).
+inline constexpr std::size_t kMaxFingeredNotes = 8;
 
 struct FingeringCandidate {
   int position = 1;
-  std::array<int, 8> finger{}; // per EventNote, same order
+  std::array<int, kMaxFingeredNotes> finger{}; // per EventNote, same order
   double cost = 0;
 };
 
@@ -94,8 +99,34 @@ inline double fret_width(int fret) {
   return std::pow(2.0, -(fret - 1) / 12.0) - std::pow(2.0, -fret / 12.0);
 }
 
-// Fretted notes grouped by onset (1 ms tolerance). Of two notes on one string at one onset only
-// the highest fret can sound; the lower one is kept in the score but gets no finger.
+// A fretted note as an event holds it; `note` names it (the index into Score::notes).
+inline EventNote event_note(const Note& n, int note) {
+  return EventNote{note,
+                   n.string,
+                   n.fret,
+                   n.finger ? *n.finger : -1,
+                   has(n.techniques, Technique::slide_shift) ||
+                       has(n.techniques, Technique::slide_legato),
+                   n.onset + n.duration};
+}
+
+// Adds a note to the event of its onset. Of two notes on one string at one onset only the
+// highest fret can sound; the lower one is kept in the score but gets no finger.
+inline void add_event_note(FingeredEvent& e, const EventNote& en) {
+  auto same = std::find_if(e.notes.begin(), e.notes.end(),
+                           [&](const EventNote& o) { return o.string == en.string; });
+  if (same == e.notes.end()) {
+    if (e.notes.size() < kMaxFingeredNotes)
+      e.notes.push_back(en);
+    else
+      e.unplayable.push_back(en.note); // more than 8 strings at once
+  } else {
+    e.unplayable.push_back(en.fret > same->fret ? same->note : en.note);
+    if (en.fret > same->fret) *same = en;
+  }
+}
+
+// Fretted notes grouped by onset (1 ms tolerance).
 inline std::vector<FingeredEvent> group_events(const Score& score) {
   std::vector<FingeredEvent> events;
   for (int i = 0; i < static_cast<int>(score.notes.size()); ++i) {
@@ -105,21 +136,7 @@ inline std::vector<FingeredEvent> group_events(const Score& score) {
       events.push_back(FingeredEvent{});
       events.back().onset = n.onset;
     }
-    auto& notes = events.back().notes;
-    EventNote en{i, n.string, n.fret, n.finger ? *n.finger : -1,
-                 has(n.techniques, Technique::slide_shift) ||
-                     has(n.techniques, Technique::slide_legato)};
-    auto same = std::find_if(notes.begin(), notes.end(),
-                             [&](const EventNote& o) { return o.string == n.string; });
-    if (same == notes.end()) {
-      if (notes.size() < 8)
-        notes.push_back(en);
-      else
-        events.back().unplayable.push_back(i); // more than 8 strings at once
-    } else {
-      events.back().unplayable.push_back(n.fret > same->fret ? same->note : i);
-      if (n.fret > same->fret) *same = en;
-    }
+    add_event_note(events.back(), event_note(n, i));
   }
   return events;
 }
@@ -160,18 +177,19 @@ inline double candidate_cost(const FingeredEvent& e, const int* finger, int p,
   return cost;
 }
 
-inline std::vector<FingeringCandidate> candidates(const FingeredEvent& e, const FingeringCosts& c) {
-  std::vector<FingeringCandidate> out;
+// Calls emit(candidate) for every feasible candidate of the event, in a fixed order.
+template <class Emit>
+void for_each_candidate(const FingeredEvent& e, const FingeringCosts& c, Emit&& emit) {
   const int k = static_cast<int>(e.notes.size());
   int lowest = 99;
   for (const EventNote& n : e.notes) lowest = std::min(lowest, n.fret);
   // Enumerate finger assignments 1..4 per note (annotated notes fixed), odometer style.
-  std::array<int, 8> f{};
+  std::array<int, kMaxFingeredNotes> f{};
   for (int i = 0; i < k; ++i) f[i] = e.notes[i].annotated >= 0 ? e.notes[i].annotated : 1;
   while (true) {
     for (int p = std::max(1, lowest - 4); p <= std::min(c.max_fret, lowest + 1); ++p) {
       const double cost = candidate_cost(e, f.data(), p, c);
-      if (std::isfinite(cost)) out.push_back(FingeringCandidate{p, f, cost});
+      if (std::isfinite(cost)) emit(FingeringCandidate{p, f, cost});
     }
     int i = 0;
     for (; i < k; ++i) {
@@ -181,6 +199,11 @@ inline std::vector<FingeringCandidate> candidates(const FingeredEvent& e, const 
     }
     if (i == k) break;
   }
+}
+
+inline std::vector<FingeringCandidate> candidates(const FingeredEvent& e, const FingeringCosts& c) {
+  std::vector<FingeringCandidate> out;
+  for_each_candidate(e, c, [&](const FingeringCandidate& f) { out.push_back(f); });
   return out;
 }
 
@@ -266,13 +289,13 @@ inline double viterbi(const std::vector<FingeredEvent>& events,
 // gives a finger that is still holding another goal moves to a free finger within reach (two
 // frets of its natural fret, in order along the neck with the held notes), the cheapest by the
 // unary costs; with none free, the held note is lifted as before. Only past events are read, so
-// the streaming planner gets the same repair.
+// the streaming planners get the same repair. `held` never outgrows one note per string.
 struct HeldNote {
   double end;
   int finger, string, fret;
 };
 
-inline void keep_held_fingers(const Score& score, FingeredEvent& e, std::vector<HeldNote>& held,
+inline void keep_held_fingers(FingeredEvent& e, std::vector<HeldNote>& held,
                               const FingeringCosts& c) {
   held.erase(std::remove_if(held.begin(), held.end(),
                             [&](const HeldNote& h) { return h.end <= e.onset + kSameOnset; }),
@@ -313,9 +336,8 @@ inline void keep_held_fingers(const Score& score, FingeredEvent& e, std::vector<
                held.end());
   }
   for (int i = 0; i < k; ++i) {
-    const Note& n = score.notes[e.notes[i].note];
-    if (e.finger[i] > 0)
-      held.push_back(HeldNote{n.onset + n.duration, e.finger[i], e.notes[i].string, n.fret});
+    const EventNote& n = e.notes[i];
+    if (e.finger[i] > 0) held.push_back(HeldNote{n.end, e.finger[i], n.string, n.fret});
   }
 }
 
@@ -330,7 +352,7 @@ inline Fingering assemble(const Score& score, std::vector<FingeredEvent> events,
     const FingeringCandidate& cand = cands[e][choice[e]];
     events[e].position = cand.position;
     events[e].finger.assign(cand.finger.begin(), cand.finger.begin() + events[e].notes.size());
-    keep_held_fingers(score, events[e], held, c);
+    keep_held_fingers(events[e], held, c);
     for (std::size_t i = 0; i < events[e].notes.size(); ++i) {
       out.finger_of_note[events[e].notes[i].note] = events[e].finger[i];
       out.position_of_note[events[e].notes[i].note] = cand.position;
@@ -343,30 +365,32 @@ inline Fingering assemble(const Score& score, std::vector<FingeredEvent> events,
 }
 
 // Events no hand can span (no feasible candidate): keep only the notes within reach of the
-// lowest fret, so every remaining note still gets a finger.
-inline void make_feasible(FingeredEvent& e, const FingeringCosts& c,
-                          std::vector<FingeringCandidate>& cand) {
-  while (cand.empty() && e.notes.size() > 1) {
+// lowest fret, so every remaining note still gets a finger. `enumerate(e)` produces the
+// candidates of e where the caller keeps them and returns how many.
+template <class Enumerate> void make_feasible(FingeredEvent& e, Enumerate&& enumerate) {
+  std::size_t count = enumerate(e);
+  while (count == 0 && e.notes.size() > 1) {
     auto highest =
         std::max_element(e.notes.begin(), e.notes.end(),
                          [](const EventNote& a, const EventNote& b) { return a.fret < b.fret; });
     e.unplayable.push_back(highest->note);
     e.notes.erase(highest);
-    cand = candidates(e, c);
+    count = enumerate(e);
   }
-  if (cand.empty()) { // a single note with an impossible annotation: drop the annotation
+  if (count == 0) { // a single note with an impossible annotation: drop the annotation
     e.notes[0].annotated = -1;
-    cand = candidates(e, c);
+    enumerate(e);
   }
 }
 
 inline std::vector<std::vector<FingeringCandidate>>
 all_candidates(std::vector<FingeredEvent>& events, const FingeringCosts& c) {
   std::vector<std::vector<FingeringCandidate>> cands(events.size());
-  for (std::size_t e = 0; e < events.size(); ++e) {
-    cands[e] = candidates(events[e], c);
-    make_feasible(events[e], c, cands[e]);
-  }
+  for (std::size_t e = 0; e < events.size(); ++e)
+    make_feasible(events[e], [&](const FingeredEvent& ev) {
+      cands[e] = candidates(ev, c);
+      return cands[e].size();
+    });
   return cands;
 }
 

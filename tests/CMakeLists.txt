@@ -76,6 +76,11 @@ if(TARGET frethand_cli)
       ${FRETHAND_CORPUS_DIR}/guitarpro ${FRETHAND_CORPUS_DIR}/musicxml)
   set_tests_properties(string_assignment_corpus PROPERTIES TIMEOUT 600)
 endif()
+# The tab writers read back by our readers (io/tab_writer.hpp; alphaTab: tests/alphatab).
+if(TARGET frethand_io)
+  frethand_add_test(tab_writer tab_writer_test.cpp LIBS frethand::io)
+  target_include_directories(frethand_test_tab_writer PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
+endif()
 if(TARGET frethand_io)
   # Exporters: glTF read back with nlohmann-json (an independent parser), BVH checks.
   find_package(nlohmann_json 3 REQUIRED)

@@ -473,8 +473,8 @@ TEST_CASE("gap filling") {
 
 // ---- Table 4 scale files (examples/tabs/scales/) ----
 
-#include <frethand/io/musicxml_writer.hpp>
 #include <frethand/io/reader.hpp>
+#include <frethand/io/tab_writer.hpp>
 
 TEST_CASE("Table 4 scale MusicXML files: reproducible, read back, pitches spelled right") {
   constexpr int kStep[7] = {0, 2, 4, 5, 7, 9, 11};
@@ -488,7 +488,7 @@ TEST_CASE("Table 4 scale MusicXML files: reproducible, read back, pitches spelle
     text << in.rdbuf();
     // The committed file is exactly what the writer makes (`frethand scales` at 100 BPM).
     const Score want = table4_scale(key, 100);
-    io::MusicXmlWriteOptions opt;
+    io::TabWriteOptions opt;
     opt.title = std::string(kKeyNames[key]) + " major scale";
     opt.key_fifths = kKeyFifths[key];
     CHECK(io::write_musicxml_tab(want, opt) == text.str());
@@ -523,7 +523,7 @@ TEST_CASE("Table 4 scale MusicXML files: reproducible, read back, pitches spelle
     CHECK(letters.size() == 7); // one octave of a major scale uses every letter once
   }
   Score bad = table4_scale(4, 100);
-  bad.notes[3].duration = 0.1; // not a whole number of 16ths at 100 BPM
+  bad.notes[3].string = 7; // not on the six-string neck
   CHECK_THROWS_AS(io::write_musicxml_tab(bad), std::invalid_argument);
 }
 

@@ -34,52 +34,20 @@ constexpr const char* kUsage =
 
 int run_notes(const frethand::cli::Args& args) {
   using namespace frethand::cli;
-  frethand::io::ReadOptions options;
+  TabInput input;
   std::string file;
-  bool json = false, as_written = false, unplaced = false;
-  PlacementOptions placement;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    double v = 0;
-    int rc = kExitOk;
-    if (a == "--help" || a == "-h") {
-      std::printf("%s%s", kUsage, kPlacementUsage);
-      return kExitOk;
-    } else if (parse_placement_option(args, i, "notes", placement, rc)) {
-      if (rc != kExitOk) return rc;
-    } else if (a == "--unplaced") {
-      unplaced = true;
-    } else if (a == "--json") {
-      json = true;
-    } else if (a == "--as-written") {
-      as_written = true;
-    } else if ((a == "--track" || a == "--tempo") && i + 1 < args.size() &&
-               parse_number(args[i + 1], v)) {
-      ++i;
-      if (a == "--track") {
-        if (v < 0 || v > 100000 || v != static_cast<int>(v)) {
-          std::fputs("frethand notes: --track must be a track index 0, 1, ...\n", stderr);
-          return kExitUsage;
-        }
-        options.track = static_cast<int>(v);
-      } else {
-        if (!(v >= 1 && v <= 2000)) {
-          std::fputs("frethand notes: --tempo must be 1..2000 BPM\n", stderr);
-          return kExitUsage;
-        }
-        options.tempo_bpm = v;
-      }
-    } else if (!a.empty() && a[0] != '-' && file.empty()) {
-      file = a;
-    } else {
-      std::fprintf(stderr, "frethand notes: bad argument '%s'\n%s", a.c_str(), kUsage);
-      return kExitUsage;
-    }
+  bool json = false, unplaced = false, help = false;
+  const auto own = [&](const Args& all, std::size_t& i) {
+    if (all[i] != "--unplaced" && all[i] != "--json") return kNotOwnOption;
+    (all[i] == "--json" ? json : unplaced) = true;
+    return kExitOk;
+  };
+  if (const int rc = parse_tab_command(args, "notes", file, input, own, help);
+      rc != kExitOk || help) {
+    if (help) std::printf("%s%s", kUsage, kPlacementUsage);
+    return rc;
   }
-  if (file.empty()) {
-    std::fputs(kUsage, stderr);
-    return kExitUsage;
-  }
+  const PlacementOptions& placement = input.placement;
   if (unplaced && (placement.reassign || placement.capo > 0 || !placement.tuning.empty())) {
     std::fputs("frethand notes: --unplaced places nothing: drop --tuning, --capo, --reassign\n",
                stderr);
@@ -87,8 +55,8 @@ int run_notes(const frethand::cli::Args& args) {
   }
   frethand::Score score;
   try {
-    score = unplaced ? in_played_order(read_tab(file, options), as_written, file)
-                     : load_tab(file, options, placement, as_written);
+    score = unplaced ? in_played_order(read_tab(file, input.read), input.as_written, file)
+                     : load_tab(file, input);
   } catch (const frethand::io::ParseError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;

@@ -5,7 +5,7 @@
 #include "command.hpp"
 
 #include <frethand/data/repertoire.hpp>
-#include <frethand/io/musicxml_writer.hpp>
+#include <frethand/io/tab_writer.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -47,7 +47,7 @@ int run_scales(const frethand::cli::Args& args) {
   std::filesystem::create_directories(dir);
   for (int key : repertoire::kTable4Keys) {
     const std::string name = std::string(repertoire::kKeyNames[key]) + "_major";
-    io::MusicXmlWriteOptions opt;
+    io::TabWriteOptions opt;
     opt.title = std::string(repertoire::kKeyNames[key]) + " major scale";
     opt.key_fifths = repertoire::kKeyFifths[key];
     const std::string path = (std::filesystem::path(dir) / (name + ".musicxml")).string();

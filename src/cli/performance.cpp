@@ -40,28 +40,43 @@ const char* const kPerformOptionsUsage =
     "  --as-written       each bar once, in written order (default: as played, through\n"
     "                     repeats, alternate endings, D.C./D.S./Coda/Fine)\n";
 
-bool parse_placement_option(const Args& args, std::size_t& i, const char* command,
-                            PlacementOptions& placement, int& rc) {
+bool parse_tab_input_option(const Args& args, std::size_t& i, const char* command, TabInput& input,
+                            int& rc) {
   rc = kExitOk;
   const std::string& a = args[i];
-  if (a == "--reassign") {
-    placement.reassign = true;
+  PlacementOptions& placement = input.placement;
+  if (a == "--reassign" || a == "--as-written") {
+    (a == "--reassign" ? placement.reassign : input.as_written) = true;
     return true;
   }
-  if (a != "--tuning" && a != "--capo") return false;
+  if (a != "--tuning" && a != "--capo" && a != "--track" && a != "--tempo") return false;
   if (i + 1 >= args.size()) {
     std::fprintf(stderr, "frethand %s: %s needs a value\n", command, a.c_str());
     rc = kExitUsage;
     return true;
   }
   const std::string& value = args[++i];
+  double v = 0;
+  const bool number = parse_number(value, v);
+  const bool whole = number && v == static_cast<int>(v);
+  const auto bad = [&](const char* rule) {
+    std::fprintf(stderr, "frethand %s: %s must be %s\n", command, a.c_str(), rule);
+    rc = kExitUsage;
+    return true;
+  };
   if (a == "--capo") {
-    double v = 0;
-    if (!parse_number(value, v) || !(v >= 0 && v <= 20) || v != static_cast<int>(v)) {
-      std::fprintf(stderr, "frethand %s: --capo must be a fret 0..20\n", command);
-      rc = kExitUsage;
-    }
+    if (!whole || !(v >= 0 && v <= 20)) return bad("a fret 0..20");
     placement.capo = static_cast<int>(v);
+    return true;
+  }
+  if (a == "--track") {
+    if (!whole || !(v >= 0 && v <= 100000)) return bad("a track index 0, 1, ...");
+    input.read.track = static_cast<int>(v);
+    return true;
+  }
+  if (a == "--tempo") {
+    if (!number || !(v >= 1 && v <= 2000)) return bad("1..2000 BPM");
+    input.read.tempo_bpm = v;
     return true;
   }
   std::vector<int> lowest_first;
@@ -69,10 +84,11 @@ bool parse_placement_option(const Args& args, std::size_t& i, const char* comman
   while (start <= value.size()) {
     const std::size_t comma = std::min(value.find(',', start), value.size());
     const std::string name = value.substr(start, comma - start);
-    double v = 0;
+    double midi_number = 0;
     int midi = midi_from_pitch_name(name);
-    if (midi < 0 && parse_number(name, v) && v >= 0 && v <= 127 && v == static_cast<int>(v))
-      midi = static_cast<int>(v);
+    if (midi < 0 && parse_number(name, midi_number) && midi_number >= 0 && midi_number <= 127 &&
+        midi_number == static_cast<int>(midi_number))
+      midi = static_cast<int>(midi_number);
     if (midi < 0) {
       std::fprintf(stderr,
                    "frethand %s: --tuning: '%s' is no pitch (names such as E2 or F#3, or MIDI "
@@ -93,53 +109,63 @@ bool parse_placement_option(const Args& args, std::size_t& i, const char* comman
   return true;
 }
 
-int parse_perform_options(const Args& args, const char* command, PerformOptions& opt, bool& help) {
+int parse_tab_command(const Args& args, const char* command, std::string& file, TabInput& input,
+                      const OwnOption& own, bool& help) {
   help = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    const bool has_value = i + 1 < args.size();
-    double v = 0;
     int rc = kExitOk;
     if (a == "--help" || a == "-h") {
       help = true;
       return kExitOk;
-    } else if (parse_placement_option(args, i, command, opt.placement, rc)) {
+    } else if (parse_tab_input_option(args, i, command, input, rc) ||
+               (rc = own(args, i)) != kNotOwnOption) {
       if (rc != kExitOk) return rc;
-    } else if (a == "--json") {
+    } else if (!a.empty() && a[0] != '-' && file.empty()) {
+      file = a;
+    } else {
+      std::fprintf(stderr, "frethand %s: bad argument '%s' (see frethand %s --help)\n", command,
+                   a.c_str(), command);
+      return kExitUsage;
+    }
+  }
+  if (file.empty()) {
+    std::fprintf(stderr, "frethand %s: no tab FILE given (see frethand %s --help)\n", command,
+                 command);
+    return kExitUsage;
+  }
+  return kExitOk;
+}
+
+int parse_perform_options(const Args& args, const char* command, PerformOptions& opt, bool& help) {
+  const auto own = [&](const Args& all, std::size_t& i) {
+    const std::string& a = all[i];
+    const bool has_value = i + 1 < all.size();
+    double v = 0;
+    if (a == "--json") {
       opt.json = true;
     } else if (a == "-o" && has_value) {
-      opt.output = args[++i];
+      opt.output = all[++i];
     } else if (a == "--performer" && has_value) {
-      opt.performer = args[++i];
+      opt.performer = all[++i];
       if (opt.performer != "procedural" && opt.performer != "neural") {
         std::fprintf(stderr, "frethand %s: unknown performer '%s' (neural, procedural)\n", command,
                      opt.performer.c_str());
         return kExitUsage;
       }
     } else if (a == "--model" && has_value) {
-      opt.model = args[++i];
+      opt.model = all[++i];
     } else if (a == "--no-ik") {
       opt.ik = false;
-    } else if (a == "--as-written") {
-      opt.as_written = true;
-    } else if ((a == "--tempo" || a == "--fps" || a == "--track" || a == "--seed" ||
-                a == "--wrist-smoothing") &&
-               has_value && parse_number(args[i + 1], v)) {
+    } else if ((a == "--fps" || a == "--seed" || a == "--wrist-smoothing") && has_value &&
+               parse_number(all[i + 1], v)) {
       ++i;
       if (a == "--wrist-smoothing" && !(v >= 0 && v <= 30)) {
         std::fprintf(stderr, "frethand %s: --wrist-smoothing must be 0..30 frames\n", command);
         return kExitUsage;
       }
-      if (a == "--tempo" && !(v >= 1 && v <= 2000)) {
-        std::fprintf(stderr, "frethand %s: --tempo must be 1..2000 BPM\n", command);
-        return kExitUsage;
-      }
       if (a == "--fps" && !(v >= 1 && v <= 1000)) {
         std::fprintf(stderr, "frethand %s: --fps must be 1..1000\n", command);
-        return kExitUsage;
-      }
-      if (a == "--track" && !(v >= 0 && v <= 100000 && v == static_cast<int>(v))) {
-        std::fprintf(stderr, "frethand %s: --track must be a track index 0, 1, ...\n", command);
         return kExitUsage;
       }
       if (a == "--seed" && !(v >= 0 && v <= 9e15 && v == std::floor(v))) {
@@ -148,23 +174,13 @@ int parse_perform_options(const Args& args, const char* command, PerformOptions&
       }
       if (a == "--seed") opt.seed = static_cast<std::uint64_t>(v);
       if (a == "--wrist-smoothing") opt.wrist_smoothing = v;
-      if (a == "--tempo") opt.tempo_bpm = v;
       if (a == "--fps") opt.fps = v;
-      if (a == "--track") opt.track = static_cast<int>(v);
-    } else if (!a.empty() && a[0] != '-' && opt.file.empty()) {
-      opt.file = a;
     } else {
-      std::fprintf(stderr, "frethand %s: bad argument '%s' (see frethand %s --help)\n", command,
-                   a.c_str(), command);
-      return kExitUsage;
+      return kNotOwnOption;
     }
-  }
-  if (opt.file.empty()) {
-    std::fprintf(stderr, "frethand %s: no tab FILE given (see frethand %s --help)\n", command,
-                 command);
-    return kExitUsage;
-  }
-  return kExitOk;
+    return kExitOk;
+  };
+  return parse_tab_command(args, command, opt.file, opt.input, own, help);
 }
 
 std::string default_model_path() {
@@ -246,9 +262,9 @@ void report_left_out(const std::string& file, const StringAssignmentReport& repo
 }
 } // namespace
 
-Score load_tab(const std::string& file, const io::ReadOptions& read,
-               const PlacementOptions& placement, bool as_written) {
-  Score score = read_tab(file, read);
+Score load_tab(const std::string& file, const TabInput& input) {
+  const PlacementOptions& placement = input.placement;
+  Score score = read_tab(file, input.read);
   if (score.notes_without_tab() > 0 || placement.reassign || placement.capo > 0 ||
       !placement.tuning.empty()) {
     StringAssignmentOptions options;
@@ -261,7 +277,7 @@ Score load_tab(const std::string& file, const io::ReadOptions& read,
       throw io::ParseError(file + ": " + e.what());
     }
   }
-  return in_played_order(std::move(score), as_written, file);
+  return in_played_order(std::move(score), input.as_written, file);
 }
 
 Score in_played_order(Score score, bool as_written, const std::string& file) {
@@ -274,16 +290,13 @@ Score in_played_order(Score score, bool as_written, const std::string& file) {
 }
 
 int perform(const PerformOptions& opt, PerformedTake& take) {
-  io::ReadOptions read;
-  read.track = opt.track;
-  read.tempo_bpm = opt.tempo_bpm;
   try {
-    take.score = load_tab(opt.file, read, opt.placement, opt.as_written);
+    take.score = load_tab(opt.file, opt.input);
   } catch (const io::ParseError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;
   }
-  if (opt.tempo_bpm > 0) take.score.retime_to_bpm(opt.tempo_bpm);
+  if (opt.input.read.tempo_bpm > 0) take.score.retime_to_bpm(opt.input.read.tempo_bpm);
   if (take.score.string_count() < 1 || take.score.string_count() > kMaxStrings) {
     std::fprintf(stderr, "%s: %d strings: frethand plays 1..%d\n", opt.file.c_str(),
                  take.score.string_count(), kMaxStrings);

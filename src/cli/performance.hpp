@@ -11,27 +11,47 @@
 #include <frethand/plan/string_assignment.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 namespace frethand::cli {
 
 // How notes get strings and frets when the file has only pitches (string_assignment.hpp):
-// --tuning, --capo and --reassign, shared by every command that reads a tab.
+// --tuning, --capo and --reassign.
 struct PlacementOptions {
   std::vector<int> tuning; // string 1 first; empty: the file's
   int capo = 0;
   bool reassign = false; // also the notes that have a tab
 };
 
+// How every command that reads a tab reads it: --track, --tempo, --as-written and the
+// placement options.
+struct TabInput {
+  io::ReadOptions read;    // track, tempo_bpm (> 0: the tempo of tempo-less formats)
+  bool as_written = false; // each bar once, in written order (no repeats, endings or jumps)
+  PlacementOptions placement;
+};
+
 // Usage text of --tuning, --capo and --reassign.
 extern const char* const kPlacementUsage;
 
-// When args[i] is --tuning, --capo or --reassign: reads it and its value into `placement`,
-// advances i past them and returns true, with rc = kExitOk, or kExitUsage after printing what is
-// wrong. Otherwise returns false.
-bool parse_placement_option(const Args& args, std::size_t& i, const char* command,
-                            PlacementOptions& placement, int& rc);
+// When args[i] is one of TabInput's options: reads it and its value into `input`, advances i
+// past them and returns true, with rc = kExitOk, or kExitUsage after printing what is wrong.
+// Otherwise returns false.
+bool parse_tab_input_option(const Args& args, std::size_t& i, const char* command, TabInput& input,
+                            int& rc);
+
+// A command's own options beside TabInput's: reads args[i] (advancing i past its value) and
+// returns kExitOk, or kExitUsage after printing what is wrong, or kNotOwnOption.
+inline constexpr int kNotOwnOption = -1;
+using OwnOption = std::function<int(const Args& args, std::size_t& i)>;
+
+// Parses the arguments of a command that reads one tab: FILE, TabInput's options, the command's
+// own options and --help (sets `help`; the caller prints its usage). Returns kExitOk, or the
+// exit code after printing the problem (an unknown argument, no FILE).
+int parse_tab_command(const Args& args, const char* command, std::string& file, TabInput& input,
+                      const OwnOption& own, bool& help);
 
 struct PerformOptions {
   std::string file;
@@ -40,13 +60,10 @@ struct PerformOptions {
   std::string model;            // neural: model file; empty = the shipped Baseline
   bool ik = true;               // neural: IK refinement (paper §5.5)
   double wrist_smoothing = 3.0; // neural: SynthesizerOptions::wrist_smoothing
-  double tempo_bpm = 0;         // > 0: overrides the tempo of tempo-less formats (ASCII tab)
   double fps = 60;
-  int track = -1;
-  std::uint64_t seed = 1;  // procedural: ProceduralOptions::seed
-  bool as_written = false; // each bar once, in written order (no repeats, endings or jumps)
-  bool json = false;       // eval only
-  PlacementOptions placement;
+  std::uint64_t seed = 1; // procedural: ProceduralOptions::seed
+  bool json = false;      // eval only
+  TabInput input;
 };
 
 // Usage text of the shared options, for the subcommands' --help.
@@ -76,8 +93,7 @@ Score in_played_order(Score score, bool as_written, const std::string& file);
 // notes without a tab; with --tuning, --capo or --reassign also tabbed ones, as
 // StringAssignmentOptions says; each dropped note a warning on stderr), then unrolls it
 // (in_played_order). Throws io::ParseError.
-Score load_tab(const std::string& file, const io::ReadOptions& read,
-               const PlacementOptions& placement, bool as_written);
+Score load_tab(const std::string& file, const TabInput& input);
 
 // Reads the tab and performs it. Returns kExitOk or kExitBadInput (message printed).
 int perform(const PerformOptions& opt, PerformedTake& take);

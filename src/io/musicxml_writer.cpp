@@ -1,17 +1,16 @@
-// MusicXML TAB writer; see include/frethand/io/musicxml_writer.hpp.
-#include <frethand/io/musicxml_writer.hpp>
+// MusicXML TAB writer; see include/frethand/io/tab_writer.hpp.
+#include "tab_layout.hpp"
 
-#include <cmath>
+#include <frethand/io/tab_writer.hpp>
+
 #include <cstdio>
-#include <map>
+#include <numeric>
 #include <stdexcept>
 #include <vector>
 
 namespace frethand::io {
 namespace {
 
-constexpr int kDivisions = 4;            // per quarter: a 16th is one division
-constexpr int kMeasure = 4 * kDivisions; // 4/4
 constexpr const char kLetters[] = "CDEFGAB";
 constexpr int kNatural[7] = {0, 2, 4, 5, 7, 9, 11};
 
@@ -48,32 +47,10 @@ Spelling spell(int midi, int fifths) {
   return Spelling{kLetters[letter], alter, octave};
 }
 
-// Note value of a duration in 16ths: type name and dot, or nullptr when none fits.
-const char* note_type(int sixteenths, bool& dotted) {
-  static const std::map<int, const char*> plain = {
-      {1, "16th"}, {2, "eighth"}, {4, "quarter"}, {8, "half"}, {16, "whole"}};
-  dotted = false;
-  if (auto it = plain.find(sixteenths); it != plain.end()) return it->second;
-  if (sixteenths % 3 == 0)
-    if (auto it = plain.find(sixteenths / 3 * 2); it != plain.end()) {
-      dotted = true;
-      return it->second;
-    }
-  return nullptr;
-}
-
-int to_sixteenths(double seconds, double bpm, const char* what) {
-  const double q = seconds * bpm / 60.0 * kDivisions;
-  const double r = std::round(q);
-  if (std::abs(q - r) > 1e-6 || r < 0 || r > 1e7)
-    throw std::invalid_argument(std::string("write_musicxml_tab: ") + what +
-                                " is not a whole number of 16ths");
-  return static_cast<int>(r);
-}
-
 struct Writer {
   std::string out;
   int fifths = 0;
+  long unit = 1; // layout ticks per division
   void line(int indent, const std::string& text) {
     out.append(static_cast<std::size_t>(indent) * 2, ' ');
     out += text;
@@ -85,159 +62,178 @@ struct Writer {
     if (s.alter) x += "<alter>" + std::to_string(s.alter) + "</alter>";
     return x + "<octave>" + std::to_string(s.octave) + "</octave></pitch>";
   }
-  void note(const std::string& body, int length, bool chord) {
-    bool dotted = false;
-    const char* type = note_type(length, dotted);
-    if (!type)
-      throw std::invalid_argument("write_musicxml_tab: a duration of " + std::to_string(length) +
-                                  " 16ths is not one note value");
+  std::string divisions(long ticks) const { return std::to_string(ticks / unit); }
+  // One <note> (a rest when `note` is null) of one written value.
+  void note(const layout::LaidBeat& beat, const layout::LaidNote* note, int voice, bool chord,
+            const std::vector<int>& tuning) {
+    const layout::Value& v = beat.value;
     line(3, "<note>");
     if (chord) line(4, "<chord/>");
-    line(4, body);
-    line(4, "<duration>" + std::to_string(length) + "</duration>");
-    line(4, "<voice>1</voice>");
-    line(4, std::string("<type>") + type + "</type>");
-    if (dotted) line(4, "<dot/>");
-  }
-  void end_note() { line(3, "</note>"); }
-  // Rests filling `length` 16ths, largest values first.
-  void rests(int length) {
-    while (length > 0) {
-      int take = length;
-      bool dotted = false;
-      while (!note_type(take, dotted)) --take;
-      note("<rest/>", take, false);
-      end_note();
-      length -= take;
+    if (note) {
+      const Note& n = *note->note;
+      line(4, pitch_xml(tuning[static_cast<std::size_t>(n.string - 1)] + n.fret));
+    } else {
+      line(4, "<rest/>");
     }
+    line(4, "<duration>" + divisions(v.ticks) + "</duration>");
+    if (note && note->tie_in) line(4, "<tie type=\"stop\"/>");
+    if (note && note->tie_out) line(4, "<tie type=\"start\"/>");
+    line(4, "<voice>" + std::to_string(voice + 1) + "</voice>");
+    line(4, std::string("<type>") + layout::type_name(v.type) + "</type>");
+    for (int d = 0; d < v.dots; ++d) line(4, "<dot/>");
+    if (v.tuplet)
+      line(4, "<time-modification><actual-notes>" + std::to_string(v.tuplet) +
+                  "</actual-notes><normal-notes>" + std::to_string(v.tuplet_normal) +
+                  "</normal-notes></time-modification>");
+    if (note) {
+      const Note& n = *note->note;
+      const bool first = !note->tie_in; // marks stand where the note starts
+      if (has(n.techniques, Technique::dead_note)) line(4, "<notehead>x</notehead>");
+      std::string x = "<notations>";
+      if (note->tie_in) x += "<tied type=\"stop\"/>";
+      if (note->tie_out) x += "<tied type=\"start\"/>";
+      x += "<technical>";
+      if (first && n.finger && *n.finger >= 1 && *n.finger <= 4)
+        x += "<fingering>" + std::to_string(*n.finger) + "</fingering>";
+      if (first && has(n.techniques, Technique::hammer_on))
+        x += "<hammer-on type=\"start\">H</hammer-on>";
+      if (first && has(n.techniques, Technique::pull_off))
+        x += "<pull-off type=\"start\">P</pull-off>";
+      x += "<string>" + std::to_string(n.string) + "</string><fret>" + std::to_string(n.fret) +
+           "</fret>";
+      if (first && has(n.techniques, Technique::harmonic)) x += "<harmonic><natural/></harmonic>";
+      x += "</technical>";
+      if (first && has(n.techniques, Technique::vibrato))
+        x += "<ornaments><wavy-line type=\"start\"/></ornaments>";
+      if (first && has(n.techniques, Technique::slide_legato))
+        x += "<slide type=\"start\"/>";
+      else if (first && has(n.techniques, Technique::slide_shift))
+        x += "<glissando type=\"start\"/>";
+      line(4, x + "</notations>");
+    }
+    line(3, "</note>");
+  }
+  void tempo(double bpm) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", bpm);
+    line(3, std::string("<direction placement=\"above\"><direction-type><metronome>"
+                        "<beat-unit>quarter</beat-unit><per-minute>") +
+                text + "</per-minute></metronome></direction-type><sound tempo=\"" + text +
+                "\"/></direction>");
   }
 };
 
+std::string escaped(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '&')
+      out += "&amp;";
+    else if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
+  }
+  return out;
+}
+
 } // namespace
 
-std::string write_musicxml_tab(const Score& score, const MusicXmlWriteOptions& options) {
+std::string write_musicxml_tab(const Score& score, const TabWriteOptions& options,
+                               TabWriteWarnings* warnings) {
   if (score.tuning.empty() || score.tuning.size() > 16)
     throw std::invalid_argument("write_musicxml_tab: the score needs 1..16 strings");
   if (options.key_fifths < -7 || options.key_fifths > 7)
     throw std::invalid_argument("write_musicxml_tab: key_fifths must be in -7..7");
-  const double bpm = score.initial_bpm();
-  if (!(bpm > 0 && bpm < 1000)) throw std::invalid_argument("write_musicxml_tab: bad tempo");
-  for (const TempoChange& t : score.tempo_map)
-    if (t.bpm != bpm) throw std::invalid_argument("write_musicxml_tab: one tempo only");
-
-  // Events: notes grouped by onset, in 16ths.
-  struct Event {
-    int start = 0, length = 0;
-    std::vector<const Note*> notes;
-  };
-  std::vector<Event> events;
-  for (const Note& n : score.notes) {
-    if (n.string < 1 || n.string > score.string_count() || n.fret < 0 || n.fret > 99)
-      throw std::invalid_argument("write_musicxml_tab: a note's string or fret is out of range");
-    const int start = to_sixteenths(n.onset, bpm, "an onset");
-    const int length = to_sixteenths(n.duration, bpm, "a duration");
-    if (length <= 0) throw std::invalid_argument("write_musicxml_tab: a zero-length note");
-    if (!events.empty() && events.back().start == start) {
-      if (events.back().length != length)
-        throw std::invalid_argument("write_musicxml_tab: chord notes of different lengths");
-      events.back().notes.push_back(&n);
-      continue;
-    }
-    if (!events.empty() && start < events.back().start + events.back().length)
-      throw std::invalid_argument("write_musicxml_tab: overlapping notes (one voice only)");
-    events.push_back(Event{start, length, {&n}});
+  layout::Layout laid;
+  try {
+    laid = layout::lay_out(score);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("write_musicxml_tab: ") + e.what());
   }
+  if (!(laid.bpm > 0 && laid.bpm < 1000))
+    throw std::invalid_argument("write_musicxml_tab: bad tempo");
+  if (warnings && laid.moved)
+    warnings->push_back(std::to_string(laid.moved) +
+                        " onsets or ends moved to the nearest note value that can be written");
 
+  // Divisions: as coarse as every written length allows, at least sixteenths.
   Writer w;
   w.fifths = options.key_fifths;
+  long g = layout::kTicksPerQuarter / 4;
+  for (const layout::LaidTrack& t : laid.tracks)
+    for (const layout::LaidBar& b : t.bars) {
+      g = std::gcd(g, b.length);
+      for (const auto& voice : b.voices)
+        for (const layout::LaidBeat& beat : voice) g = std::gcd(g, beat.value.ticks);
+    }
+  w.unit = g;
+
   w.line(0, "<?xml version=\"1.0\" encoding=\"UTF-8\" standalone=\"no\"?>");
   w.line(0, "<!DOCTYPE score-partwise PUBLIC \"-//Recordare//DTD MusicXML 4.0 Partwise//EN\" "
             "\"http://www.musicxml.org/dtds/partwise.dtd\">");
   w.line(0, "<score-partwise version=\"4.0\">");
-  std::string title;
-  for (char c : options.title) {
-    if (c == '&')
-      title += "&amp;";
-    else if (c == '<')
-      title += "&lt;";
-    else if (c == '>')
-      title += "&gt;";
-    else
-      title += c;
-  }
-  w.line(1, "<work><work-title>" + title + "</work-title></work>");
+  w.line(1, "<work><work-title>" + escaped(options.title) + "</work-title></work>");
   w.line(1, "<identification><encoding><software>frethand</software></encoding></identification>");
-  w.line(1,
-         "<part-list><score-part id=\"P1\"><part-name>Guitar</part-name></score-part></part-list>");
-  w.line(1, "<part id=\"P1\">");
-  int measure = 0, cursor = 0; // cursor: 16ths written so far
-  const auto open_measure = [&]() {
-    ++measure;
-    w.line(2, "<measure number=\"" + std::to_string(measure) + "\">");
-    if (measure > 1) return;
-    w.line(3, "<attributes>");
-    w.line(4, "<divisions>" + std::to_string(kDivisions) + "</divisions>");
-    w.line(4, "<key><fifths>" + std::to_string(options.key_fifths) + "</fifths></key>");
-    w.line(4, "<time><beats>4</beats><beat-type>4</beat-type></time>");
-    w.line(4, "<clef><sign>TAB</sign><line>5</line></clef>");
-    w.line(4, "<staff-details>");
-    w.line(5, "<staff-lines>" + std::to_string(score.string_count()) + "</staff-lines>");
-    // Staff line 1 is the bottom line: the lowest string.
-    for (int line = 1; line <= score.string_count(); ++line) {
-      const Spelling s =
-          spell(score.tuning[static_cast<std::size_t>(score.string_count() - line)], 0);
-      std::string t = "<staff-tuning line=\"" + std::to_string(line) + "\"><tuning-step>" +
-                      std::string(1, s.step) + "</tuning-step>";
-      if (s.alter) t += "<tuning-alter>" + std::to_string(s.alter) + "</tuning-alter>";
-      w.line(5,
-             t + "<tuning-octave>" + std::to_string(s.octave) + "</tuning-octave></staff-tuning>");
-    }
-    w.line(4, "</staff-details>");
-    w.line(3, "</attributes>");
-    char tempo[32];
-    std::snprintf(tempo, sizeof tempo, "%.6g", bpm);
-    w.line(3, std::string("<direction placement=\"above\"><direction-type><metronome>"
-                          "<beat-unit>quarter</beat-unit><per-minute>") +
-                  tempo + "</per-minute></metronome></direction-type><sound tempo=\"" + tempo +
-                  "\"/></direction>");
-  };
-  const auto fill_to = [&](int target) { // rests up to `target`, across barlines
-    while (cursor < target) {
-      if (cursor % kMeasure == 0) {
-        if (cursor > 0) w.line(2, "</measure>");
-        open_measure();
+  std::string parts = "<part-list>";
+  for (std::size_t p = 0; p < laid.tracks.size(); ++p)
+    parts += "<score-part id=\"P" + std::to_string(p + 1) + "\"><part-name>" +
+             escaped(laid.tracks[p].name.empty() ? "Guitar" : laid.tracks[p].name) +
+             "</part-name></score-part>";
+  w.line(1, parts + "</part-list>");
+  for (std::size_t p = 0; p < laid.tracks.size(); ++p) {
+    const layout::LaidTrack& track = laid.tracks[p];
+    const int strings = static_cast<int>(track.tuning.size());
+    w.line(1, "<part id=\"P" + std::to_string(p + 1) + "\">");
+    for (std::size_t m = 0; m < track.bars.size(); ++m) {
+      const layout::LaidBar& bar = track.bars[m];
+      const std::string time = "<time><beats>" + std::to_string(bar.beats) + "</beats><beat-type>" +
+                               std::to_string(bar.beat_type) + "</beat-type></time>";
+      w.line(2, "<measure number=\"" + std::to_string(m + 1) + "\">");
+      if (m == 0) {
+        w.line(3, "<attributes>");
+        w.line(4, "<divisions>" + w.divisions(layout::kTicksPerQuarter) + "</divisions>");
+        w.line(4, "<key><fifths>" + std::to_string(options.key_fifths) + "</fifths></key>");
+        w.line(4, time);
+        w.line(4, "<clef><sign>TAB</sign><line>5</line></clef>");
+        w.line(4, "<staff-details>");
+        w.line(5, "<staff-lines>" + std::to_string(strings) + "</staff-lines>");
+        // Staff line 1 is the bottom line: the lowest string.
+        for (int line = 1; line <= strings; ++line) {
+          const Spelling s = spell(track.tuning[static_cast<std::size_t>(strings - line)], 0);
+          std::string t = "<staff-tuning line=\"" + std::to_string(line) + "\"><tuning-step>" +
+                          std::string(1, s.step) + "</tuning-step>";
+          if (s.alter) t += "<tuning-alter>" + std::to_string(s.alter) + "</tuning-alter>";
+          w.line(5, t + "<tuning-octave>" + std::to_string(s.octave) +
+                        "</tuning-octave></staff-tuning>");
+        }
+        w.line(4, "</staff-details>");
+        w.line(3, "</attributes>");
+        if (p == 0) w.tempo(laid.bpm);
+      } else if (bar.beats != track.bars[m - 1].beats ||
+                 bar.beat_type != track.bars[m - 1].beat_type) {
+        w.line(3, "<attributes>" + time + "</attributes>");
       }
-      const int room = std::min(target - cursor, kMeasure - cursor % kMeasure);
-      w.rests(room);
-      cursor += room;
+      bool first_voice = true;
+      for (std::size_t v = 0; v < bar.voices.size(); ++v) {
+        if (bar.voices[v].empty()) continue;
+        if (!first_voice)
+          w.line(3, "<backup><duration>" + w.divisions(bar.length) + "</duration></backup>");
+        first_voice = false;
+        for (const layout::LaidBeat& beat : bar.voices[v]) {
+          if (p == 0 && beat.tempo > 0) w.tempo(beat.tempo);
+          if (beat.notes.empty()) w.note(beat, nullptr, static_cast<int>(v), false, track.tuning);
+          for (std::size_t i = 0; i < beat.notes.size(); ++i)
+            w.note(beat, &beat.notes[i], static_cast<int>(v), i > 0, track.tuning);
+        }
+      }
+      w.line(2, "</measure>");
     }
-  };
-  for (const Event& e : events) {
-    fill_to(e.start);
-    if (cursor % kMeasure == 0) {
-      if (cursor > 0) w.line(2, "</measure>");
-      open_measure();
-    }
-    if (cursor % kMeasure + e.length > kMeasure)
-      throw std::invalid_argument("write_musicxml_tab: a note crosses a barline");
-    for (std::size_t i = 0; i < e.notes.size(); ++i) {
-      const Note& n = *e.notes[i];
-      w.note(w.pitch_xml(score.tuning[static_cast<std::size_t>(n.string - 1)] + n.fret), e.length,
-             i > 0);
-      std::string tech = "<notations><technical>";
-      if (n.finger && *n.finger >= 1 && *n.finger <= 4)
-        tech += "<fingering>" + std::to_string(*n.finger) + "</fingering>";
-      tech += "<string>" + std::to_string(n.string) + "</string><fret>" + std::to_string(n.fret) +
-              "</fret></technical></notations>";
-      w.line(4, tech);
-      w.end_note();
-    }
-    cursor += e.length;
+    w.line(1, "</part>");
   }
-  if (measure == 0) open_measure();
-  fill_to((cursor + kMeasure - 1) / kMeasure * kMeasure); // complete the last measure
-  w.line(2, "</measure>");
-  w.line(1, "</part>");
   w.line(0, "</score-partwise>");
   return w.out;
 }

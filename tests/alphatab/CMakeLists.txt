@@ -24,6 +24,16 @@ if(TARGET frethand_cli)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_played.py --frethand $<TARGET_FILE:frethand_cli>
       --corpus ${FRETHAND_CORPUS_DIR})
   set_tests_properties(alphatab_played alphatab_played_corpus PROPERTIES TIMEOUT 600)
+  # `frethand tab` written back: MusicXML, alphaTex and ASCII tab read again by our readers and
+  # (not ASCII) by alphaTab with the same notes; our fixtures, then the corpus.
+  frethand_python_test(tab_roundtrip
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tab_roundtrip.py --frethand $<TARGET_FILE:frethand_cli>
+      ${fixtures}/oracle ${fixtures}/played ${fixtures}/guitarpro ${fixtures}/ascii
+      ${fixtures}/midi ${fixtures}/notes_json)
+  frethand_python_test(tab_roundtrip_corpus CORPUS
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tab_roundtrip.py --frethand $<TARGET_FILE:frethand_cli>
+      ${FRETHAND_CORPUS_DIR})
+  set_tests_properties(tab_roundtrip tab_roundtrip_corpus PROPERTIES TIMEOUT 600)
   # The CLI's bad-input contract (exit 2, one FILE:LINE:COL / FILE: offset N line), no alphaTab:
   # our fixtures, then the corpus.
   frethand_python_test(io_cli

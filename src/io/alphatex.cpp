@@ -58,6 +58,7 @@ struct TexBeat {
 struct TexBar {
   std::vector<TexBeat> beats;
   Simile simile = Simile::none;
+  std::size_t simile_at = 0; // offset of its \simile tag, for errors
 };
 
 struct TexStaff {
@@ -94,6 +95,11 @@ struct Value {
 class Parser {
 public:
   Parser(const std::string& path, std::string_view text) : path_(path), s_(text) {}
+
+  [[noreturn]] void fail_at(std::size_t offset, const std::string& msg) const {
+    const LineCol at = line_col(s_, offset);
+    fail_at_line(path_, at.line, at.column, msg);
+  }
 
   void parse() {
     while (true) {
@@ -133,10 +139,6 @@ private:
   bool at_end() const { return pos_ >= s_.size(); }
   bool peek(char c) const { return pos_ < s_.size() && s_[pos_] == c; }
   [[noreturn]] void fail(const std::string& msg) const { fail_at(pos_, msg); }
-  [[noreturn]] void fail_at(std::size_t offset, const std::string& msg) const {
-    const LineCol at = line_col(s_, offset);
-    fail_at_line(path_, at.line, at.column, msg);
-  }
   void skip_space() {
     while (pos_ < s_.size()) {
       const char c = s_[pos_];
@@ -431,6 +433,7 @@ private:
     } else if (name == "simile") {
       const std::vector<Value> args = tag_args(1, true);
       const std::string mark = args.empty() ? "" : ascii_lower(args[0].text);
+      bar().simile_at = at;
       bar().simile = mark == "simple"           ? Simile::simple
                      : mark == "firstofdouble"  ? Simile::first_of_double
                      : mark == "secondofdouble" ? Simile::second_of_double
@@ -938,6 +941,10 @@ Score build_score(Parser& p, const ReadOptions& options) {
               if (n.hopo) hopo_from[n.string] = score.notes.size();
               last_on_string[n.string] = score.notes.size();
               score.notes.push_back(std::move(note));
+              if (score.notes.size() > kMaxScoreNotes)
+                p.fail_at(bi < bars.size() ? bars[bi].simile_at : 0,
+                          "more than " + std::to_string(kMaxScoreNotes) +
+                              " notes (simile bars repeat too much)");
             }
           }
         }

@@ -187,7 +187,14 @@ void for_each_candidate(const FingeredEvent& e, const FingeringCosts& c, Emit&& 
   std::array<int, kMaxFingeredNotes> f{};
   for (int i = 0; i < k; ++i) f[i] = e.notes[i].annotated >= 0 ? e.notes[i].annotated : 1;
   while (true) {
-    for (int p = std::max(1, lowest - 4); p <= std::min(c.max_fret, lowest + 1); ++p) {
+    // Only the positions where each finger reaches its note can pass candidate_cost.
+    int first = std::max(1, lowest - 4), last = std::min(c.max_fret, lowest + 1);
+    for (int i = 0; i < k; ++i)
+      if (f[i] > 0) {
+        first = std::max(first, e.notes[i].fret - f[i] + 1 - kFingerReach);
+        last = std::min(last, e.notes[i].fret - f[i] + 1 + kFingerReach);
+      }
+    for (int p = first; p <= last; ++p) {
       const double cost = candidate_cost(e, f.data(), p, c);
       if (std::isfinite(cost)) emit(FingeringCandidate{p, f, cost});
     }

@@ -96,7 +96,18 @@ constexpr bool hand_reaches(int p, int fret) {
 namespace detail {
 
 inline double fret_width(int fret) {
-  return std::pow(2.0, -(fret - 1) / 12.0) - std::pow(2.0, -fret / 12.0);
+  const auto width = [](int n) {
+    return std::pow(2.0, -(n - 1) / 12.0) - std::pow(2.0, -n / 12.0);
+  };
+  // Every candidate's cost asks for it: the frets of a neck are computed once.
+  static const std::array<double, 37> widths = [&] {
+    std::array<double, 37> w{};
+    for (std::size_t n = 0; n < w.size(); ++n) w[n] = width(static_cast<int>(n));
+    return w;
+  }();
+  return fret >= 0 && fret < static_cast<int>(widths.size())
+             ? widths[static_cast<std::size_t>(fret)]
+             : width(fret);
 }
 
 // A fretted note as an event holds it; `note` names it (the index into Score::notes).

@@ -31,18 +31,18 @@ struct Onset {
 // before the next one on its string (two digits in a row read as one fret) and keeps every note
 // inside its bar.
 bool fits(const std::vector<Onset>& onsets, long columns) {
-  for (const Onset& o : onsets)
+  std::vector<const Onset*> last; // per string: its latest note so far (onsets come by time)
+  for (const Onset& o : onsets) {
     if ((o.tick * columns) % kSixteenth != 0 ||
         (o.bar_end - o.tick) * columns / kSixteenth < static_cast<long>(o.text.size()))
       return false;
-  for (std::size_t i = 0; i < onsets.size(); ++i)
-    for (std::size_t j = i + 1; j < onsets.size(); ++j) {
-      if (onsets[j].string != onsets[i].string) continue;
-      const long from = onsets[i].tick * columns / kSixteenth;
-      const long to = onsets[j].tick * columns / kSixteenth;
-      if (to <= from + static_cast<long>(onsets[i].text.size())) return false;
-      break; // the next note on that string
-    }
+    if (last.size() < static_cast<std::size_t>(o.string)) last.resize(o.string, nullptr);
+    const Onset*& before = last[static_cast<std::size_t>(o.string - 1)];
+    if (before && o.tick * columns / kSixteenth <=
+                      before->tick * columns / kSixteenth + static_cast<long>(before->text.size()))
+      return false;
+    before = &o;
+  }
   return true;
 }
 

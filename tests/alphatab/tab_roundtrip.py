@@ -21,6 +21,7 @@ Exit 0 all agree, 1 a difference or a FILE_OR_DIR that does not exist, 77 skippe
 node_modules missing: run `npm ci` here).
 """
 import argparse
+import bisect
 import pathlib
 import shutil
 import subprocess
@@ -87,10 +88,10 @@ def ascii_notes(ours, back, timed):
     onsets = sorted({round(n["onset"], 6) for n in back})
     block = {round(n["onset"], 6): n["bar"] for n in back}
     for x, y in zip(sorted(mine, key=key), sorted(back, key=key)):
-        later = [t for t in onsets if t > round(y["onset"], 6) + 1e-6]
-        if not later or block[later[0]] != y["bar"]:
+        k = bisect.bisect_right(onsets, round(y["onset"], 6) + 1e-6)
+        if k == len(onsets) or block[onsets[k]] != y["bar"]:
             continue
-        if abs(x["onset"] + x["duration"] - later[0]) <= TOLERANCE_S and \
+        if abs(x["onset"] + x["duration"] - onsets[k]) <= TOLERANCE_S and \
                 abs(y["duration"] - x["duration"]) > TOLERANCE_S:
             diffs.append(f"string {x['string']} fret {x['fret']} at {x['onset']:.4f}s: duration "
                          f"{y['duration']:.6f}, written {x['duration']:.6f}")

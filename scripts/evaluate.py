@@ -47,6 +47,12 @@ def configs(models=MODELS):
         ("Baseline+IK", ["--performer", "neural", "--model", base]),
         ("Notes Only", ["--performer", "neural", "--model", notes, "--no-ik"]),
         ("Notes Only+IK", ["--performer", "neural", "--model", notes]),
+        # Without the synthesizer's centred wrist average (SynthesizerOptions::wrist_smoothing):
+        # the network's own wrist, as the paper's runtime shows it.
+        ("Notes Only, own wrist", ["--performer", "neural", "--model", notes, "--no-ik",
+                                   "--wrist-smoothing", "0"]),
+        ("Notes Only+IK, own wrist", ["--performer", "neural", "--model", notes,
+                                      "--wrist-smoothing", "0"]),
         ("Procedural", ["--performer", "procedural"]),
     ]
 

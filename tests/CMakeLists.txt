@@ -128,14 +128,16 @@ if(TARGET frethand_cli)
         --frethand $<TARGET_FILE:frethand_cli> --root ${PROJECT_SOURCE_DIR})
   endforeach()
   # The MIDI reader against the notes and errors make_midi.py wrote its fixtures with, and tabs of
-  # every format written as MIDI, read back with the same pitches and times.
+  # every format written as MIDI, read back with the same pitches and times; the MIDI files of a
+  # song and of a scale played with IK at F1 >= 0.95.
   set(io_fixtures ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/io)
   frethand_python_test(io_midi
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/midi_test.py --frethand $<TARGET_FILE:frethand_cli>
       --fixtures ${io_fixtures}/midi ${io_fixtures}/oracle/features.musicxml
       ${io_fixtures}/oracle/features.atex ${io_fixtures}/played/dal_segno_al_fine.gp5
       ${io_fixtures}/played/endings.gp4 ${io_fixtures}/notes_json/two_tracks.notes.json
-      ${io_fixtures}/jams/parallel_arrays.jams ${PROJECT_SOURCE_DIR}/examples/tabs/demo.txt)
+      ${io_fixtures}/jams/parallel_arrays.jams --play ${PROJECT_SOURCE_DIR}/examples/tabs/demo.txt
+      --play ${PROJECT_SOURCE_DIR}/examples/tabs/scales/Eb_major.musicxml)
   # `frethand takes --split / --variants / --no-capture` write what they say (index.json, files).
   frethand_python_test(cli_takes_options MODULES numpy
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract_test.py takes_options
@@ -184,6 +186,8 @@ include(${PROJECT_SOURCE_DIR}/web/tests.cmake)
 # sanitizer build of CI leaves it out (`ctest -LE long`), the Release suite runs it.
 frethand_add_test(synthesizer synthesizer_test.cpp)
 set_tests_properties(synthesizer PROPERTIES LABELS long)
+# The live fingering planner and the synthesizer's live notes (plan/live_fingering.hpp).
+frethand_add_test(live_fingering live_fingering_test.cpp)
 # Eight synthesizers on four threads over one shared Model, frames bit-identical to one thread.
 # Labelled `threads`: CI runs it again under ThreadSanitizer (`ctest -L threads`).
 if(TARGET frethand_io)

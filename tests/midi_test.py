@@ -8,9 +8,12 @@
 3. every malformed fixture: exit 2 and the one line "FILE: offset N: message" make_midi.py names;
 4. tabs written as MIDI: `frethand notes TAB --json` written by make_midi.write_midi() (a
    conductor track with tempo changes, one MIDI track per tab track) reads back with the same
-   pitches, onsets and durations within 1 ms, track by track.
+   pitches, onsets and durations within 1 ms, track by track;
+5. tabs given with --play: their MIDI file, its strings and frets placed from the pitches
+   (assign_strings), is performed by the shipped model with IK (`frethand eval MIDI --json`) with
+   F1 >= 0.95, or, for a tab the model itself plays below 0.97, within 0.02 of the tab's F1.
 
-usage: midi_test.py --frethand BIN --fixtures DIR TAB...
+usage: midi_test.py --frethand BIN --fixtures DIR [--play TAB]... TAB...
 """
 import argparse
 import json
@@ -81,7 +84,32 @@ def check_fixtures(frethand, folder, make_midi, failures):
     return len(make_midi.SONGS) + len(make_midi.MALFORMED)
 
 
-def check_tab_as_midi(frethand, tab, make_midi, tmp, failures):
+MIN_PLAYED_F1 = 0.95
+
+
+def played_f1(frethand, path, failures):
+    """F1 of the shipped model with IK (`frethand eval`), None after a failure."""
+    r = subprocess.run([frethand, "eval", str(path), "--json"], capture_output=True, text=True,
+                       timeout=600)
+    if r.returncode != 0:
+        failures.append(f"frethand eval {path.name}: exit {r.returncode}: {r.stderr.strip()}")
+        return None
+    return json.loads(r.stdout.strip().splitlines()[-1])["f1"]
+
+
+def check_midi_played(frethand, tab, midi, failures):
+    """The MIDI file, its strings placed from the pitches, plays as well as the bar asks: F1 >=
+    0.95, and no more than 0.02 below the tab's own F1 where the tab plays below 0.97."""
+    f1_tab, f1_midi = played_f1(frethand, tab, failures), played_f1(frethand, midi, failures)
+    if f1_tab is None or f1_midi is None:
+        return
+    floor = min(MIN_PLAYED_F1, f1_tab - 0.02)
+    print(f"{midi.name}: F1 {f1_midi:.4f} with IK (the shipped model; the tab: {f1_tab:.4f})")
+    if not f1_midi >= floor:
+        failures.append(f"{midi.name}: F1 {f1_midi:.4f} < {floor:.4f}")
+
+
+def check_tab_as_midi(frethand, tab, make_midi, tmp, failures, play=False):
     doc = notes_of(frethand, tab)
     tracks = [[] for _ in range(max(1, len(doc["track_tunings"])))]
     for n in doc["notes"]:
@@ -102,6 +130,8 @@ def check_tab_as_midi(frethand, tab, make_midi, tmp, failures):
         failures += compare(notes_of(frethand, midi, "--track", str(t + 1))["notes"], want,
                             f"{tab.name} as MIDI, track {t}")
         checked += len(want)
+    if play:
+        check_midi_played(frethand, tab, midi, failures)
     return checked
 
 
@@ -109,7 +139,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--frethand", required=True)
     ap.add_argument("--fixtures", required=True, type=pathlib.Path)
-    ap.add_argument("tabs", nargs="+", type=pathlib.Path)
+    ap.add_argument("--play", action="append", default=[], type=pathlib.Path,
+                    help="also perform this tab's MIDI file and check its F1")
+    ap.add_argument("tabs", nargs="*", type=pathlib.Path)
     args = ap.parse_args()
     sys.path.insert(0, str(args.fixtures))
     sys.dont_write_bytecode = True  # no __pycache__ in the source tree
@@ -120,9 +152,11 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         notes = sum(check_tab_as_midi(args.frethand, tab, make_midi, tmp, failures)
                     for tab in args.tabs)
+        notes += sum(check_tab_as_midi(args.frethand, tab, make_midi, tmp, failures, play=True)
+                     for tab in args.play)
     for line in failures[:40]:
         print("FAIL", line)
-    print(f"{files} MIDI fixtures, {len(args.tabs)} tabs as MIDI ({notes} notes), "
+    print(f"{files} MIDI fixtures, {len(args.tabs) + len(args.play)} tabs as MIDI ({notes} notes), "
           f"{len(failures)} failures")
     return 1 if failures else 0
 

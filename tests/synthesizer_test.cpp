@@ -5,6 +5,7 @@
 #include <frethand/perform/synthesizer.hpp>
 
 #include "counting_new.hpp"
+#include "shipped_models.hpp"
 #include "table2.hpp"
 
 #include <doctest/doctest.h>
@@ -17,13 +18,7 @@ using namespace frethand;
 
 namespace {
 
-const std::string models = std::string(FRETHAND_SOURCE_DIR) + "/weights_tool/models/";
-
-Model load(const std::string& name) {
-  nn::Result<Model> m = Model::load(models + name);
-  REQUIRE_MESSAGE(m.ok(), name << ": " << m.error().message);
-  return std::move(m).value();
-}
+using test::shipped_model;
 
 // Exactly ten minutes of mixed test-split material (scales, spider exercises, random notes,
 // chords), so that the first and the last ten minutes of the hour play the same notes and a
@@ -53,7 +48,7 @@ Score ten_minute_tab() {
 } // namespace
 
 TEST_CASE("one hour of continuous synthesis: no NaN, no limit violation, F1 >= 0.98, no drift") {
-  const Model model = load("baseline.fhm");
+  const Model model = shipped_model("baseline.fhm");
   const Fretboard board;
   const HandSkeleton hand = HandSkeleton::from_hand_length();
   const Score tab = ten_minute_tab();
@@ -107,7 +102,7 @@ TEST_CASE("one hour of continuous synthesis: no NaN, no limit violation, F1 >= 0
   CHECK(non_finite == 0);
   CHECK(deepest <= 0.001); // no finger segment more than 1 mm into the board
   CHECK(violations == 0);
-  // Measured 0.9929 and 0.9930 (README). The floor 0.98 is 0.013 below both, more than twice the
+  // Measured 0.9950 and 0.9950 (README). The floor 0.98 is 0.015 below both, more than twice the
   // spread of the Table 4 scales with IK (0.988-0.993): failing it means the synthesis got worse.
   CHECK(first.f1() >= 0.98);
   CHECK(last.f1() >= 0.98);
@@ -122,7 +117,7 @@ TEST_CASE("the synthesizer feeds the network the goal features the models were t
   const Fretboard board;
   const HandSkeleton hand = HandSkeleton::from_hand_length();
   for (const char* name : {"baseline.fhm", "notes_only.fhm"}) {
-    const Model model = load(name);
+    const Model model = shipped_model(name);
     const Architecture& a = model.architecture();
     int takes = 0;
     for (const repertoire::TakeSpec& take : repertoire::build_repertoire(opt)) {
@@ -158,7 +153,7 @@ TEST_CASE("the synthesizer feeds the network the goal features the models were t
 }
 
 TEST_CASE("notes at times far past any take are scheduled without overflowing frame indices") {
-  const Model model = load("notes_only.fhm");
+  const Model model = shipped_model("notes_only.fhm");
   Synthesizer synth(model, Fretboard{}, HandSkeleton::from_hand_length());
   Note far;
   far.string = 2;
@@ -177,7 +172,7 @@ TEST_CASE("a model without pose history shows a centred average of its wrist, wi
   // gives the network's output of every frame; the smoothed one must show, at frame k, those
   // outputs' Gaussian average over k - lead .. k + lead (frame 0's before the start) on the
   // wrist and frame k's own fingers, and allocate nothing while stepping.
-  const Model model = load("notes_only.fhm");
+  const Model model = shipped_model("notes_only.fhm");
   const Fretboard board;
   const HandSkeleton hand = HandSkeleton::from_hand_length();
   repertoire::RepertoireOptions ro;

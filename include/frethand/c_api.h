@@ -156,9 +156,11 @@ FRETHAND_C_EXPORT frethand_status frethand_synth_set_tuning(frethand_synth* synt
  * (live input), a note goes straight into the running hand's buffer of options.note_capacity
  * notes (FRETHAND_ERROR_CAPACITY when full; notes leave it once over) and is not kept for a
  * restart; schedule it at least N_g frames (the model's look-ahead, 30 in the paper) early so
- * the network sees it coming (paper §5.2). Notes scheduled before start are fingered by the
- * planner over the whole piece (fingering.hpp); live notes get the finger over their fret in
- * one-finger-per-fret placement, the hand shifting when a fret is out of reach. */
+ * the network sees it coming (paper §5.2), and about a second more so the fingering planner sees
+ * what follows it (Synthesizer::live_lead()). Notes scheduled before start are fingered by the
+ * planner over the whole piece (fingering.hpp); live notes by its fixed-lag form as they arrive
+ * (live_fingering.hpp: a note's finger may change until the frames a step reads ahead reach
+ * it), without allocating. */
 FRETHAND_C_EXPORT frethand_status frethand_synth_schedule_note(frethand_synth* synth,
                                                                int32_t string, int32_t fret,
                                                                double onset, double duration);

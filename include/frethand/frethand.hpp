@@ -24,4 +24,5 @@
 #include <frethand/perform/synthesizer.hpp>
 #include <frethand/plan/fingering.hpp>
 #include <frethand/plan/goals.hpp>
+#include <frethand/plan/live_fingering.hpp>
 #include <frethand/plan/score.hpp>

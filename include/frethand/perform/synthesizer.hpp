@@ -20,15 +20,23 @@
 // nothing but the notes, so the synthesizer can run it `network_lead()` frames ahead and show a
 // centred (zero-lag) Gaussian average of the wrist over the frames around t
 // (SynthesizerOptions::wrist_smoothing); the fingers are the network's own, which IK refines.
+//
+// Live notes (schedule(note)) are fingered as they arrive by the planner's fixed-lag form
+// (live_fingering.hpp): a note's finger and hand position may change while later notes arrive,
+// until the step whose look-ahead first reaches its frames makes them final. The planner sees
+// what follows a note only if it arrives early: live_lead() frames before its onset, the
+// network's look-ahead plus SynthesizerOptions::live_planning.
 #pragma once
 
 #include <frethand/nn/model.hpp>
 #include <frethand/perform/ik_refine.hpp>
 #include <frethand/plan/goals.hpp>
+#include <frethand/plan/live_fingering.hpp>
 
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 namespace frethand {
@@ -42,6 +50,11 @@ struct SynthesizerOptions {
   double wrist_smoothing = 3.0;
   std::size_t note_capacity = 4096; // notes scheduled and not yet over, at most
   IkRefineOptions refine;
+  // Live notes: the planner's pending events and candidates, and how many seconds beyond the
+  // network's look-ahead a note should arrive early so the planner sees what follows it (on the
+  // test takes 1 s gives 92.6 % of the whole-piece fingerings, 0 s 87.3 %).
+  LiveFingeringOptions live;
+  double live_planning = 1.0;
 };
 
 // One synthesized frame, for engines: the kPoseSize-value pose, joint rotations relative to their
@@ -52,6 +65,9 @@ struct SynthFrame {
   Pose network_pose{}; // the clamped network output (wrist: after the centred average)
   std::array<Quat, kJointCount> local_rotation{};
   std::array<Vec3, kFingerCount> fingertip{};
+  // The frame's goal set and the finger and hand position the planner gave its goals (goals.hpp).
+  FretSet goals;
+  GoalFingers goal_fingers;
   // The network's forward passes of this step (one, for the frame network_lead() ahead, after
   // the first). When one fails (a model whose output is not finite), its frame continues from
   // the previous pose (clamp and IK as usual) and this reports the failure.
@@ -63,7 +79,7 @@ public:
   Synthesizer(const Model& model, const Fretboard& board, const HandSkeleton& hand,
               const SynthesizerOptions& options = {})
       : model_(&model), board_(board), hand_(hand), limits_(limits_from(model)), opt_(options),
-        workspace_(model, 1), refiner_(options.refine) {
+        workspace_(model, 1), refiner_(options.refine), live_(options.live) {
     const Architecture& a = model.architecture();
     ng_ = a.n_goal_frames;
     nm_ = a.n_motion_frames;
@@ -92,42 +108,36 @@ public:
   // The goal input of the latest step's network pass, for frame frame_index() - 1 +
   // network_lead(): [N_g, goal_features] (goals.hpp encodings).
   const std::vector<float>& goal_inputs() const { return goals_; }
+  // How many frames before its onset a live note should be scheduled: the frames each step
+  // reads ahead and live_planning.
+  std::size_t live_lead() const {
+    return lookahead_frames() +
+           static_cast<std::size_t>(std::ceil(std::max(0.0, opt_.live_planning) * opt_.fps));
+  }
+  // The frames each step reads ahead, its own first (N_g + network_lead(), at least the
+  // refinement's blend + 1): a live note's fingering is final once they reach it.
+  std::size_t lookahead_frames() const { return lookahead_.size(); }
 
   // Schedules a note (absolute times in seconds) that the fingering planner (fingering.hpp) gave
   // `finger` (1..4; 0 thumb, played by the index; -1 none) and hand `position` (0 = unknown).
   // False when the note buffer is full or the note is not finite; notes that are over are
   // dropped as time goes on.
   bool schedule(const Note& n, int finger, int position) {
-    if (!(std::isfinite(n.onset) && std::isfinite(n.duration)) || n.duration <= 0) return false;
-    if (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings) return true; // no goal
-    if (notes_.size() >= opt_.note_capacity) return false;
-    ScheduledNote s{n.onset,
-                    first_frame_at(n.onset, opt_.fps),
-                    end_frame_at(n.onset + n.duration, opt_.fps),
-                    n.string,
-                    n.fret,
-                    finger,
-                    position};
-    // Kept sorted by onset; live notes arrive in order, so this is an append.
-    auto at = std::upper_bound(
-        notes_.begin(), notes_.end(), s,
-        [](const ScheduledNote& a, const ScheduledNote& b) { return a.onset < b.onset; });
-    notes_.insert(at, s);
-    return true;
+    return insert(n, finger, position, kPlanned);
   }
-  // A live note without a plan: the file's finger if it has one, else the finger over its fret
-  // in one-finger-per-fret placement, moving the hand (as little as possible) when the fret is out
-  // of its reach. For whole pieces schedule(score) plans the fingering properly.
+  // A live note: fingered by the live planner with the notes before it (the file's finger kept,
+  // as plan_fingering keeps it), revised while later notes arrive until a step needs it. Notes
+  // may come in any order; one at or before a note already final gets the cheapest fingering of
+  // its own. False as schedule(note, finger, position).
   bool schedule(const Note& n) {
-    if (n.is_fretting_goal()) {
-      const int annotated = n.finger ? std::max(1, *n.finger) : 0;
-      if (live_position_ == 0) live_position_ = std::max(1, n.fret - std::max(annotated - 1, 0));
-      if (n.fret < live_position_) live_position_ = n.fret;
-      if (n.fret > live_position_ + 3) live_position_ = n.fret - 3;
-      const int natural = n.fret - live_position_ + 1;
-      return schedule(n, annotated ? annotated : natural, live_position_);
-    }
-    return schedule(n, -1, 0);
+    if (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings) return schedule(n, -1, 0);
+    const int id = next_live_id_;
+    if (!insert(n, -1, 0, id)) return false;
+    next_live_id_ = id == std::numeric_limits<int>::max() ? 0 : id + 1;
+    const auto apply = [this](const LiveDecision& d) { apply_live(d); };
+    live_.add(n, id, apply);
+    live_.for_each_pending(apply);
+    return true;
   }
   // Every note of a score, fingered by the planner over the whole piece (as the procedural
   // performer and the training takes are); returns how many could not be scheduled.
@@ -159,6 +169,8 @@ public:
   // network_lead() + 1 times, every later step once.
   const SynthFrame& step() {
     const double t = static_cast<double>(frame_) / opt_.fps;
+    live_.commit_before_frame(frame_ + lookahead_.size(), opt_.fps,
+                              [this](const LiveDecision& d) { apply_live(d); });
     drop_finished();
     fill_lookahead();
     frame_out_.network = ForwardStatus{};
@@ -168,6 +180,8 @@ public:
     if (lead_ > 0) p = smoothed_wrist(p);
     frame_out_.time = t;
     frame_out_.network_pose = p;
+    frame_out_.goals = lookahead_[0];
+    frame_out_.goal_fingers = lookahead_fingers_[0];
     if (opt_.ik)
       refiner_.refine(p, lookahead_.data(), static_cast<int>(lookahead_.size()), board_, hand_,
                       limits_);
@@ -185,12 +199,48 @@ public:
   }
 
 private:
-  // A note's frames [first, end) (goals.hpp), computed once when it is scheduled.
+  // A note's frames [first, end) (goals.hpp), computed once when it is scheduled; live_id names
+  // a live note for the planner (kPlanned: the caller gave finger and position).
   struct ScheduledNote {
     double onset;
     std::size_t first, end;
-    int string, fret, finger, position;
+    int string, fret, finger, position, live_id;
   };
+  static constexpr int kPlanned = -1;
+
+  // False when the buffer is full or the note is not finite; true without a goal to keep.
+  bool insert(const Note& n, int finger, int position, int live_id) {
+    if (!(std::isfinite(n.onset) && std::isfinite(n.duration)) || n.duration <= 0) return false;
+    if (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings) return true; // no goal
+    if (notes_.size() >= opt_.note_capacity) return false;
+    ScheduledNote s{n.onset,
+                    first_frame_at(n.onset, opt_.fps),
+                    end_frame_at(n.onset + n.duration, opt_.fps),
+                    n.string,
+                    n.fret,
+                    finger,
+                    position,
+                    live_id};
+    // Kept sorted by onset; live notes arrive in order, so this is an append.
+    auto at = std::upper_bound(
+        notes_.begin(), notes_.end(), s,
+        [](const ScheduledNote& a, const ScheduledNote& b) { return a.onset < b.onset; });
+    notes_.insert(at, s);
+    return true;
+  }
+
+  // The planner's decision for a live note, still scheduled (its event's onset lies within
+  // kSameOnset of its own).
+  void apply_live(const LiveDecision& d) {
+    auto it = std::lower_bound(notes_.begin(), notes_.end(), d.onset - 2 * kSameOnset,
+                               [](const ScheduledNote& a, double t) { return a.onset < t; });
+    for (; it != notes_.end() && it->onset <= d.onset + 2 * kSameOnset; ++it)
+      if (it->live_id == d.id) {
+        it->finger = d.finger;
+        it->position = d.position;
+        return;
+      }
+  }
 
   // The model file's clamp limits, within hand.hpp's (the kinematics assume those; a file's
   // float32 copy of them would otherwise poke out by rounding).
@@ -327,7 +377,8 @@ private:
   std::vector<double> wrist_kernel_; // Gaussian weight of a frame d away, d = 0..lead
   std::size_t computed_ = 0;         // frames 0 .. computed_ - 1 have a network output
   int position_ = 0;                 // hand position of the latest note begun (fill_lookahead)
-  int live_position_ = 0;            // schedule(note) without a plan: the hand position it assumes
+  LiveFingering live_;               // fingers the live notes
+  int next_live_id_ = 0;
   Pose previous_ = rest_pose();
   SynthFrame frame_out_;
   std::size_t frame_ = 0;

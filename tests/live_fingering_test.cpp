@@ -1,0 +1,341 @@
+// The live fingering planner (plan/live_fingering.hpp) and the synthesizer's live notes: the
+// whole-piece fingering when nothing is made final early, in any arrival order; agreement with
+// it when the test takes arrive as live input; the time per note; no allocation.
+#include <frethand/data/repertoire.hpp>
+#include <frethand/perform/initial_pose.hpp>
+#include <frethand/perform/synthesizer.hpp>
+#include <frethand/plan/live_fingering.hpp>
+
+#include "counting_new.hpp"
+#include "shipped_models.hpp"
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <string>
+#include <vector>
+
+using namespace frethand;
+
+namespace {
+
+using test::shipped_model;
+
+// The test split `frethand takes --split test --scale 1 --seed 2026` writes.
+std::vector<repertoire::TakeSpec> test_takes() {
+  repertoire::RepertoireOptions opt;
+  opt.scale = 1;
+  opt.seed = 2026;
+  std::vector<repertoire::TakeSpec> out;
+  for (repertoire::TakeSpec& take : repertoire::build_repertoire(opt))
+    if (take.split == repertoire::Split::test) out.push_back(std::move(take));
+  return out;
+}
+
+// The live planner's decision per score note (finger -9 where it gave none: no fretting goal).
+struct LivePlan {
+  std::vector<int> finger, position;
+  std::vector<double> event_onset;
+  explicit LivePlan(std::size_t notes)
+      : finger(notes, -9), position(notes, 0), event_onset(notes) {}
+  void operator()(const LiveDecision& d) {
+    const auto i = static_cast<std::size_t>(d.id);
+    finger[i] = d.finger, position[i] = d.position, event_onset[i] = d.onset;
+  }
+};
+
+// Processor time of this single-threaded test: what a note costs, without the time other
+// programs take the core for.
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+// Feeds a score's notes to `live` as a synthesizer at `fps` meets them: before frame k every
+// note whose first frame is before k + lead arrives, then the events that the frames
+// k .. k + lookahead - 1 reach become final (Synthesizer::step). The worst time of one add or
+// one frame's commits goes to `worst`.
+LivePlan play_live(const Score& score, LiveFingering& live, std::size_t lead, std::size_t lookahead,
+                   double fps, double& worst) {
+  LivePlan plan(score.notes.size());
+  std::size_t next = 0;
+  const std::size_t frames = frame_count(score.end_time(), fps) + lead;
+  for (std::size_t k = 0; k < frames; ++k) {
+    for (; next < score.notes.size() && first_frame_at(score.notes[next].onset, fps) < k + lead;
+         ++next) {
+      const double t0 = cpu_seconds();
+      live.add(score.notes[next], static_cast<int>(next), plan);
+      worst = std::max(worst, cpu_seconds() - t0);
+    }
+    const double t0 = cpu_seconds();
+    live.commit_before_frame(k + lookahead, fps, plan);
+    worst = std::max(worst, cpu_seconds() - t0);
+  }
+  return plan;
+}
+
+struct Agreement {
+  std::size_t notes = 0, finger = 0, both = 0; // fretting goals; same finger; and same position
+  void add(const Score& score, const Fingering& whole, const LivePlan& live) {
+    for (std::size_t i = 0; i < score.notes.size(); ++i) {
+      if (!score.notes[i].is_fretting_goal()) continue;
+      ++notes;
+      const bool same_finger = live.finger[i] == whole.finger_of_note[i];
+      finger += same_finger;
+      both += same_finger && live.position[i] == whole.position_of_note[i];
+    }
+  }
+  double rate() const { return static_cast<double>(both) / static_cast<double>(notes); }
+  double finger_rate() const { return static_cast<double>(finger) / static_cast<double>(notes); }
+};
+
+// A Fingering of the live decisions, as much of one as GoalTrack reads: per note its finger, per
+// event its onset and hand position.
+Fingering as_fingering(const Score& score, const LivePlan& live) {
+  Fingering f;
+  f.finger_of_note = live.finger;
+  for (std::size_t i = 0; i < score.notes.size(); ++i) {
+    if (live.position[i] <= 0) continue;
+    if (f.events.empty() || f.events.back().onset != live.event_onset[i]) {
+      f.events.emplace_back();
+      f.events.back().onset = live.event_onset[i];
+      f.events.back().position = live.position[i];
+    }
+  }
+  return f;
+}
+
+} // namespace
+
+TEST_CASE("with nothing final early, the live planner fingers as plan_fingering, in any order") {
+  // Every note pending until the end, all candidates kept: the fixed-lag DP must be the whole
+  // piece's Viterbi, chords arriving note by note. Fed with the events in reverse order (each
+  // one inserted before the pending ones) it must give the same.
+  std::size_t takes = 0, reversed = 0;
+  for (const repertoire::TakeSpec& take : test_takes()) {
+    const Score& score = take.score;
+    const std::size_t events = detail::group_events(score).size();
+    if (events > 300) continue;
+    const Fingering whole = plan_fingering(score);
+    LiveFingeringOptions opt;
+    opt.window = events;
+    opt.candidates = 1500; // more than any test-take event has (a six-note barre at one fret)
+    LiveFingering live(opt);
+    for (const bool reverse : {false, true}) {
+      if (reverse && events > 150) continue;
+      LivePlan plan(score.notes.size());
+      std::vector<std::size_t> order(score.notes.size());
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+      if (reverse) // events last to first, each event's notes in their order
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+          return score.notes[a].onset > score.notes[b].onset + kSameOnset;
+        });
+      live.reset();
+      for (std::size_t i : order) live.add(score.notes[i], static_cast<int>(i), plan);
+      CHECK(live.pending() <= events);
+      while (live.pending() > 0) live.commit(plan);
+      Agreement a;
+      a.add(score, whole, plan);
+      INFO(take.name << (reverse ? " fed in reverse" : ""));
+      CHECK(a.both == a.notes);
+      reversed += reverse;
+    }
+    ++takes;
+  }
+  MESSAGE(takes << " test takes, " << reversed << " of them also fed in reverse");
+  CHECK(takes >= 20);
+  CHECK(reversed >= 10);
+}
+
+TEST_CASE("live notes: the whole piece's fingering on >= 90 % of the test takes' notes") {
+  // The notes arrive as a live input feeds a synthesizer: live_lead() frames before their onset
+  // (the network's look-ahead and live_planning), and an event is final once a step's look-ahead
+  // reaches it. Agreement: the same finger and hand position as plan_fingering.
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  const std::vector<repertoire::TakeSpec> takes = test_takes();
+  for (const char* name : {"baseline.fhm", "notes_only.fhm"}) {
+    const Model model = shipped_model(name);
+    const SynthesizerOptions options;
+    const Synthesizer synth(model, board, hand, options);
+    const std::size_t lookahead = synth.lookahead_frames();
+    Agreement planned, network_lead_only;
+    double worst = 0;
+    for (const repertoire::TakeSpec& take : takes) {
+      const Fingering whole = plan_fingering(take.score);
+      LiveFingering live(options.live);
+      planned.add(take.score, whole,
+                  play_live(take.score, live, synth.live_lead(), lookahead, options.fps, worst));
+      live.reset();
+      network_lead_only.add(take.score, whole,
+                            play_live(take.score, live, lookahead, lookahead, options.fps, worst));
+    }
+    MESSAGE(std::string(name) << ": notes " << synth.live_lead()
+                              << " frames ahead: finger and position " << planned.rate()
+                              << " (finger " << planned.finger_rate() << "); only the " << lookahead
+                              << " frames the network reads ahead: " << network_lead_only.rate()
+                              << " (finger " << network_lead_only.finger_rate() << "), "
+                              << planned.notes << " notes in " << takes.size()
+                              << " takes; worst add or commit " << worst * 1e3 << " ms");
+    CHECK(planned.notes > 3000);
+#ifdef NDEBUG
+    CHECK(worst < 1.0 / 60.0); // measured 0.2 ms (Release)
+#endif
+    CHECK(planned.rate() >= 0.90);
+    // Seeing later notes is what the planning lead is for.
+    CHECK(planned.rate() > network_lead_only.rate());
+  }
+}
+
+TEST_CASE("the synthesizer plays the live planner's fingering, without allocating") {
+  // A synthesizer fed live must give the network the goal features of a GoalTrack over the
+  // planner's decisions (from the step that makes the first note final: before it, the frames
+  // ahead of the first note carry its provisional hand position), and allocate nothing while
+  // notes arrive and frames are stepped.
+  const Model model = shipped_model("baseline.fhm");
+  const Architecture& a = model.architecture();
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  SynthesizerOptions so;
+  so.ik = false;
+  std::size_t checked = 0;
+  double worst_schedule = 0;
+  for (const repertoire::TakeSpec& take : test_takes()) {
+    if (take.kind != "scale" && take.kind != "chords" && take.kind != "melody") continue;
+    if (take.score.end_time() > 40 || checked >= 6) continue;
+    const Score& score = take.score;
+    Synthesizer synth(model, board, hand, so);
+    LiveFingering live(so.live);
+    LivePlan plan(score.notes.size());
+    synth.start(initial_pose(score, board, hand));
+    const std::size_t lead = synth.live_lead();
+    const std::size_t frames = frame_count(score.end_time(), so.fps) + 30;
+    std::vector<std::vector<float>> inputs(frames);
+    std::vector<GoalFingers> fingers(frames);
+    for (auto& v : inputs) v.resize(synth.goal_inputs().size());
+    std::size_t next = 0, refused = 0;
+    const long before = counting_new::allocations.load();
+    for (std::size_t k = 0; k < frames; ++k) {
+      for (;
+           next < score.notes.size() && first_frame_at(score.notes[next].onset, so.fps) < k + lead;
+           ++next) {
+        const double t0 = cpu_seconds();
+        refused += !synth.schedule(score.notes[next]);
+        worst_schedule = std::max(worst_schedule, cpu_seconds() - t0);
+        live.add(score.notes[next], static_cast<int>(next), plan);
+      }
+      live.commit_before_frame(k + synth.lookahead_frames(), so.fps, plan);
+      const SynthFrame& f = synth.step();
+      std::copy(synth.goal_inputs().begin(), synth.goal_inputs().end(), inputs[k].begin());
+      fingers[k] = f.goal_fingers;
+    }
+    const long during = counting_new::allocations.load() - before;
+    CHECK(during == 0);
+    CHECK(refused == 0);
+    const Fingering fingering = as_fingering(score, plan);
+    const GoalTrack track(score, so.fps, 0.0, &fingering);
+    const std::size_t first_final =
+        std::max(first_frame_at(score.notes.front().onset, so.fps) + 1, synth.lookahead_frames()) -
+        synth.lookahead_frames();
+    std::vector<float> expected(static_cast<std::size_t>(a.goal_features));
+    double worst = 0;
+    int other_fingers = 0;
+    for (std::size_t k = first_final; k < frames; ++k) {
+      const GoalFingers want = track.fingers_at(k);
+      other_fingers += want.finger != fingers[k].finger || want.position != fingers[k].position;
+      for (int j = 0; j < a.n_goal_frames; ++j) {
+        track.frame_features(k + static_cast<std::size_t>(j), board, expected.data(),
+                             a.goal_encoding);
+        for (int i = 0; i < a.goal_features; ++i)
+          worst =
+              std::max(worst, static_cast<double>(std::abs(
+                                  expected[static_cast<std::size_t>(i)] -
+                                  inputs[k][static_cast<std::size_t>(j * a.goal_features + i)])));
+      }
+    }
+    INFO(take.name);
+    CHECK(worst < 1e-6);
+    CHECK(other_fingers == 0);
+    ++checked;
+  }
+  MESSAGE(checked << " takes; worst Synthesizer::schedule(note) " << worst_schedule * 1e3 << " ms");
+  CHECK(checked >= 4);
+}
+
+TEST_CASE("the live planner's worst note: a six-note chord at one fret, note by note") {
+  // Thousands of fingerings, the cheapest `candidates` kept: the time of one note is one
+  // enumeration of its event and candidates^2 transitions, whatever the window holds.
+  LiveFingering live;
+  int sink_calls = 0;
+  const auto sink = [&](const LiveDecision&) { ++sink_calls; };
+  double worst = 0;
+  int refused = 0;
+  const long before = counting_new::allocations.load();
+  for (int chord = 0; chord < 60; ++chord)
+    for (int s = 1; s <= 6; ++s) {
+      Note n;
+      n.string = s;
+      n.fret = 3 + chord % 5;
+      n.onset = 0.5 * chord;
+      n.duration = 0.4;
+      const double t0 = cpu_seconds();
+      refused += !live.add(n, chord * 6 + s, sink);
+      live.for_each_pending(sink);
+      worst = std::max(worst, cpu_seconds() - t0);
+    }
+  CHECK(counting_new::allocations.load() == before);
+  CHECK(refused == 0);
+  CHECK(sink_calls > 60 * 6);
+  MESSAGE("worst note of six-note chords at one fret: " << worst * 1e3 << " ms");
+#ifdef NDEBUG
+  // Measured 1.0 ms of processor time (Release): a note costs less than a 60 fps frame.
+  CHECK(worst < 1.0 / 60.0);
+#endif
+}
+
+TEST_CASE("late, unreachable and annotated live notes") {
+  LiveFingeringOptions opt;
+  opt.window = 2;
+  LiveFingering live(opt);
+  std::vector<LiveDecision> final;
+  const auto sink = [&](const LiveDecision& d) { final.push_back(d); };
+  final.reserve(16);
+  Note n;
+  n.string = 3;
+  n.duration = 0.2;
+  for (int i = 0; i < 3; ++i) { // the third makes the first final: the window holds two
+    n.fret = 5 + 2 * i;
+    n.onset = 1.0 + i;
+    REQUIRE(live.add(n, i, sink));
+  }
+  REQUIRE(final.size() == 1);
+  CHECK(final[0].id == 0);
+  CHECK(live.pending() == 2);
+
+  n.fret = 8; // at the final event's onset: its own cheapest fingering, the index at fret 8
+  n.onset = 1.0;
+  REQUIRE(live.add(n, 10, sink));
+  REQUIRE(final.size() == 2);
+  CHECK(final[1].id == 10);
+  CHECK(final[1].finger == 1);
+  CHECK(final[1].position == 8);
+
+  n.fret = 25; // above the planner's highest fret: no finger
+  n.onset = 5.0;
+  REQUIRE(live.add(n, 11, sink));
+  CHECK(final.back().id == 11);
+  CHECK(final.back().finger == -1);
+  CHECK(live.pending() == 2);
+
+  n.fret = 7; // an annotated finger is kept
+  n.finger = 4;
+  n.onset = 6.0;
+  REQUIRE(live.add(n, 12, sink)); // makes the event at 2 s final
+  int annotated = -9;
+  live.for_each_pending([&](const LiveDecision& d) {
+    if (d.id == 12) annotated = d.finger;
+  });
+  CHECK(annotated == 4);
+
+  n.fret = 0; // an open string is no fretting goal
+  CHECK_FALSE(live.add(n, 13, sink));
+}

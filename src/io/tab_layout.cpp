@@ -170,7 +170,10 @@ Layout lay_out(const Score& score) {
     std::stable_sort(timed.begin(), timed.end(), [](const auto& a, const auto& b) {
       return a.first < b.first || (a.first == b.first && a.second->string < b.second->string);
     });
-    for (const auto& [span, note] : timed) {
+    for (const auto& timed_note : timed) {
+      // Named copies: C++17 lambdas cannot capture structured bindings.
+      const auto& span = timed_note.first;
+      const Note* note = timed_note.second;
       // A beat holds one note per string; a second note on a string starts another beat. The
       // notes come by (start, end), so the beats of this span are the last ones.
       Beat* fits = nullptr;

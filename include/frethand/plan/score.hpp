@@ -85,9 +85,6 @@ struct Note {
   // a TAB staff), whose fret is 0 too until a string assignment gives it a place on the neck.
   int string = 1;
   int fret = 0; // 0 = open string
-  // MIDI note number of the sounding pitch, -1 = unknown. Readers of pitch-only formats set it;
-  // for tabbed notes read_score() fills it from the track's tuning (tab_pitch()).
-  int pitch = -1;
   double onset = 0; // seconds
   double duration = 0;
   std::optional<int> finger; // left-hand finger if the file says so: 0 thumb .. 4 little
@@ -98,6 +95,10 @@ struct Note {
   // The written bar (index into Score::bars) the note stands in, so that a viewer can follow the
   // tab through repeats (ASCII tab: its staff block); -1 for formats without bars (JAMS).
   int bar = -1;
+  // MIDI note number of the sounding pitch, -1 = unknown. Readers of pitch-only formats set it;
+  // for tabbed notes read_score() fills it from the track's tuning (tab_pitch()). Last, so that
+  // aggregate initialisers written before it existed keep their meaning.
+  int pitch = -1;
 
   bool has_tab() const { return string > 0; }
 

@@ -15,7 +15,12 @@ played_length    a song with repeated sections (tests/fixtures/io/played/repeats
 takes_options    `frethand takes --split S --variants LIST` writes only that split's takes and
                  only those augmentations (index.json and the folders agree), and --no-capture
                  writes no capture_* arrays (header: capture_fps 0, capture and cleanup null),
-                 poses equal to truth_poses.
+                 poses equal to truth_poses;
+live             `frethand live`: a scale's notes as lines on standard input give the CSV of
+                 `--from` the same file (each note fed the synthesizer's lead before its onset),
+                 with the goals of `frethand play -o OUT.csv` frame for frame and its fingers on
+                 most frames; a pitch-only or bad line stops it with exit 2 and `stdin: line N:`;
+                 --realtime paces the frames to the clock; -o OUT.bvh writes a BVH.
 
 usage: cli_contract_test.py CHECK --frethand BIN --root SOURCE_DIR
 """
@@ -24,9 +29,12 @@ import json
 import pathlib
 import re
 import struct
+import csv
+import io
 import subprocess
 import sys
 import tempfile
+import time
 import zlib
 
 
@@ -151,7 +159,51 @@ def check_takes_options(frethand, root, failures):
         failures.append(f"--variants with an unknown name: exit {r.returncode}")
 
 
-CHECKS = {"constants": check_constants, "network_failure": check_network_failure,
+def check_live(frethand, root, failures):
+    tab = root / "examples" / "tabs" / "scales" / "G_major.musicxml"
+    notes = json.loads(subprocess.run([frethand, "notes", str(tab), "--json"], check=True,
+                                      capture_output=True, text=True).stdout)["notes"]
+    lines = "".join(f"{n['onset']!r} {n['string']} {n['fret']} {n['duration']!r}\n" for n in notes)
+    live = lambda args, stdin="": subprocess.run([frethand, "live", *args], input=stdin,
+                                                 capture_output=True, text=True, timeout=300)
+    from_file, from_stdin = live(["--from", str(tab)]), live([], lines)
+    if from_file.returncode or from_stdin.returncode or from_file.stdout != from_stdin.stdout:
+        failures.append(f"live --from and standard input differ: exit {from_file.returncode}, "
+                        f"{from_stdin.returncode}, {from_stdin.stderr[:300]!r}")
+    with tempfile.TemporaryDirectory() as tmp:
+        played = pathlib.Path(tmp) / "play.csv"
+        subprocess.run([frethand, "play", str(tab), "-o", str(played)], check=True,
+                       capture_output=True, timeout=300)
+        whole = list(csv.DictReader(played.open()))
+        bvh = pathlib.Path(tmp) / "live.bvh"
+        r = live(["-o", str(bvh)], lines)
+        if r.returncode or not bvh.read_text().startswith("HIERARCHY"):
+            failures.append(f"live -o OUT.bvh: exit {r.returncode}, {r.stderr[:300]!r}")
+    rows = list(csv.DictReader(io.StringIO(from_file.stdout)))
+    goals = [f"goal_s{s}" for s in range(1, 7)]
+    fingers = [f"goal_finger_s{s}" for s in range(1, 7)] + ["hand_position"]
+    if len(rows) != len(whole) or any(a[g] != b[g] for a, b in zip(rows, whole) for g in goals):
+        failures.append(f"live: {len(rows)} frames, play {len(whole)}, or other goals")
+    fingered = [(a, b) for a, b in zip(rows, whole) if any(b[g] != "0" for g in goals)]
+    same = sum(all(a[c] == b[c] for c in fingers) for a, b in fingered)
+    if not fingered or same < 0.9 * len(fingered):  # measured: every frame
+        failures.append(f"live: the fingers of play on {same} of {len(fingered)} frames")
+    for text, line, what in (("0.5 2 5 0.4\n1.0 p64 0.4\n", 2, "only a pitch"),
+                             ("0.5 7 5 0.4\n", 1, "STRING '7'"), ("0.5 2 5\n", 1, "3 fields")):
+        r = live([], text)
+        err = r.stderr.splitlines()
+        if r.returncode != 2 or len(err) != 1 or not err[0].startswith(f"stdin: line {line}: ") \
+                or what not in err[0]:
+            failures.append(f"live with {text!r}: exit {r.returncode}, stderr {r.stderr[:300]!r}")
+    start = time.monotonic()
+    r = live(["--realtime"], "0.1 2 5 0.2\n")  # frames to 0.3 s + the 0.5 s tail: 49
+    seconds = time.monotonic() - start
+    frames = len(r.stdout.splitlines()) - 1
+    if r.returncode or frames != 49 or seconds < 0.75:
+        failures.append(f"live --realtime: exit {r.returncode}, {frames} frames in {seconds:.2f} s")
+
+
+CHECKS = {"live": check_live, "constants": check_constants, "network_failure": check_network_failure,
           "played_length": check_played_length, "takes_options": check_takes_options}
 
 

@@ -193,19 +193,28 @@ std::string default_model_path() {
   return FRETHAND_INSTALLED_MODELS "/baseline.fhm";
 }
 
-namespace {
-// tail: seconds after the last note, as the procedural performer renders them.
-int perform_neural(const PerformOptions& opt, double tail, PerformedTake& take) {
-  const std::string path = opt.model.empty() ? default_model_path() : opt.model;
-  nn::Result<Model> model = Model::load(path);
-  if (!model) {
-    std::fprintf(stderr, "%s: %s\n", path.c_str(), model.error().message.c_str());
-    return kExitBadInput;
-  }
+SynthesizerOptions synthesizer_options(const PerformOptions& opt) {
   SynthesizerOptions so;
   so.fps = opt.fps;
   so.ik = opt.ik;
   so.wrist_smoothing = opt.wrist_smoothing;
+  return so;
+}
+
+nn::Result<Model> load_model(std::string& path) {
+  if (path.empty()) path = default_model_path();
+  nn::Result<Model> model = Model::load(path);
+  if (!model) std::fprintf(stderr, "%s: %s\n", path.c_str(), model.error().message.c_str());
+  return model;
+}
+
+namespace {
+// tail: seconds after the last note, as the procedural performer renders them.
+int perform_neural(const PerformOptions& opt, double tail, PerformedTake& take) {
+  std::string path = opt.model;
+  nn::Result<Model> model = load_model(path);
+  if (!model) return kExitBadInput;
+  SynthesizerOptions so = synthesizer_options(opt);
   so.note_capacity = take.score.notes.size() + 1;
   Synthesizer synth(model.value(), take.board, take.hand, so);
   if (const std::size_t rejected = synth.schedule(take.score))

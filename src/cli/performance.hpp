@@ -7,6 +7,8 @@
 #include <frethand/core/fretboard.hpp>
 #include <frethand/core/hand.hpp>
 #include <frethand/io/reader.hpp>
+#include <frethand/nn/model.hpp>
+#include <frethand/perform/synthesizer.hpp>
 #include <frethand/plan/score.hpp>
 #include <frethand/plan/string_assignment.hpp>
 
@@ -97,5 +99,12 @@ Score load_tab(const std::string& file, const TabInput& input);
 
 // Reads the tab and performs it. Returns kExitOk or kExitBadInput (message printed).
 int perform(const PerformOptions& opt, PerformedTake& take);
+
+// The synthesizer's options from --fps, --no-ik and --wrist-smoothing.
+SynthesizerOptions synthesizer_options(const PerformOptions& opt);
+
+// The model file of --model, the shipped Baseline where `path` is empty (then set to its path);
+// an error after printing "PATH: reason" on stderr.
+nn::Result<Model> load_model(std::string& path);
 
 } // namespace frethand::cli

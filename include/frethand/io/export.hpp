@@ -4,6 +4,7 @@
 #include <frethand/core/engine_skeleton.hpp>
 #include <frethand/core/fretboard.hpp>
 #include <frethand/core/hand.hpp>
+#include <frethand/plan/goals.hpp>
 #include <frethand/plan/score.hpp>
 
 #include <ostream>
@@ -19,6 +20,12 @@ namespace frethand::io {
 //   hand position (goals.hpp GoalFingers: the fret under the index finger)
 void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, const Score& score,
                const Fretboard& board, const HandSkeleton& hand);
+// The same CSV a frame at a time, for streams (`frethand live`): the header row, then one row per
+// frame from its pose, goal set and the planner's fingers for it (SynthFrame::goals and
+// goal_fingers).
+void write_csv_header(std::ostream& out);
+void write_csv_row(std::ostream& out, double time, const Pose& pose, const FretSet& goals,
+                   const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand);
 
 // Options of the animation exporters (BVH, glTF). Both write the engine frame of
 // engine_skeleton.hpp (the fretboard frame mirrored to a right-handed one) with a root joint

@@ -1,0 +1,401 @@
+// `frethand live [options]`: the streaming runtime on live input. Notes arrive one per line on
+// standard input, or from a tab played in time (--from FILE); the Synthesizer fingers each one
+// as it arrives (plan/live_fingering.hpp) and every frame goes out as soon as it is computed: a
+// CSV row on standard output (the columns of `frethand play -o OUT.csv`), or into -o OUT.
+#include "performance.hpp"
+
+#include <frethand/io/export.hpp>
+#include <frethand/perform/initial_pose.hpp>
+#include <frethand/perform/procedural.hpp>
+#include <frethand/perform/synthesizer.hpp>
+
+#include <poll.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using namespace frethand;
+using namespace frethand::cli;
+
+const char* const kUsage =
+    "usage: frethand live [options]          notes on standard input, frames on standard output\n"
+    "       frethand live --from FILE [options]\n"
+    "  Standard input: one note per line, seconds from the first frame ('#' starts a comment):\n"
+    "    TIME STRING FRET DURATION   string 1 = the highest-pitched, fret 0 = an open string\n"
+    "  in onset order, each at least the synthesizer's lead (--planning plus the network's\n"
+    "  look-ahead) before TIME. Lines with only a pitch (TIME pPITCH DURATION) are refused:\n"
+    "  string assignment places whole tracks, not single notes.\n"
+    "  --from FILE        play a tab in any format `frethand notes` reads in time: each note is\n"
+    "                     fed the synthesizer's lead before its onset (notes with only a pitch\n"
+    "                     are placed on strings first, as `frethand notes` places them)\n"
+    "  --realtime         pace the frames to the clock (frame k at k / fps s after the start);\n"
+    "                     default: as fast as the input allows\n"
+    "  -o OUT             the frames into OUT instead of standard output: .csv row by row,\n"
+    "                     .bvh, .gltf or .glb at the end\n"
+    "  --planning SECONDS how much earlier than the network's look-ahead notes come, so the\n"
+    "                     fingering planner sees what follows them (default 1)\n"
+    "  --tail SECONDS     frames after the last note ends (default 0.5, as play)\n"
+    "  --model PATH       a model file (default: the shipped Baseline)\n"
+    "  --no-ik            no IK refinement\n"
+    "  --wrist-smoothing SIGMA, --fps N   as in frethand play\n"
+    "  --track N, --tempo BPM, --as-written   with --from, as in frethand play\n";
+
+// play's options (model, fps, IK, wrist smoothing, the tab's reading) and live's own.
+struct LiveOptions {
+  PerformOptions perform;
+  std::string from;
+  bool realtime = false;
+  double planning = 1.0;
+  double tail = ProceduralOptions{}.tail; // as play
+};
+
+bool ends_with(const std::string& s, const char* ext) {
+  const std::string e(ext);
+  return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
+}
+
+// Parses the arguments; kExitOk, or the exit code after printing the problem.
+int parse_live_options(const Args& args, LiveOptions& opt, bool& help) {
+  help = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const bool has_value = i + 1 < args.size();
+    int rc = kExitOk;
+    double v = 0;
+    const auto range = [&](const char* name, double lo, double hi, double& out) {
+      if (!(parse_number(args[i + 1], v) && v >= lo && v <= hi)) {
+        std::fprintf(stderr, "frethand live: %s must be %g..%g\n", name, lo, hi);
+        return kExitUsage;
+      }
+      out = v;
+      ++i;
+      return kExitOk;
+    };
+    if (a == "--help" || a == "-h") {
+      help = true;
+      return kExitOk;
+    } else if (parse_tab_input_option(args, i, "live", opt.perform.input, rc)) {
+      if (rc != kExitOk) return rc;
+    } else if (a == "--realtime") {
+      opt.realtime = true;
+    } else if (a == "--no-ik") {
+      opt.perform.ik = false;
+    } else if ((a == "--from" || a == "-o" || a == "--model") && has_value) {
+      (a == "--from" ? opt.from : a == "-o" ? opt.perform.output : opt.perform.model) = args[++i];
+    } else if (a == "--planning" && has_value) {
+      rc = range("--planning", 0, 60, opt.planning);
+    } else if (a == "--tail" && has_value) {
+      rc = range("--tail", 0, 600, opt.tail);
+    } else if (a == "--fps" && has_value) {
+      rc = range("--fps", 1, 1000, opt.perform.fps);
+    } else if (a == "--wrist-smoothing" && has_value) {
+      rc = range("--wrist-smoothing", 0, 30, opt.perform.wrist_smoothing);
+    } else {
+      std::fprintf(stderr, "frethand live: bad argument '%s' (see frethand live --help)\n",
+                   a.c_str());
+      return kExitUsage;
+    }
+    if (rc != kExitOk) return rc;
+  }
+  if (!opt.perform.output.empty() &&
+      !(ends_with(opt.perform.output, ".csv") || ends_with(opt.perform.output, ".bvh") ||
+        ends_with(opt.perform.output, ".gltf") || ends_with(opt.perform.output, ".glb"))) {
+    std::fputs("frethand live: -o OUT must end in .csv, .bvh, .gltf or .glb\n", stderr);
+    return kExitUsage;
+  }
+  return kExitOk;
+}
+
+// Lines of standard input, read without blocking past a deadline (for --realtime).
+class LineReader {
+public:
+  // The next line (without its newline) within timeout_ms (-1: as long as it takes); false when
+  // none came in time or the input has ended (ended()).
+  bool next(std::string& line, int timeout_ms) {
+    for (;;) {
+      const std::size_t newline = buffer_.find('\n');
+      if (newline != std::string::npos || (closed_ && !buffer_.empty())) {
+        const std::size_t end = std::min(newline, buffer_.size());
+        line.assign(buffer_, 0, end);
+        buffer_.erase(0, std::min(end + 1, buffer_.size()));
+        return true;
+      }
+      if (closed_) return false;
+      pollfd in{STDIN_FILENO, POLLIN, 0};
+      const int ready = ::poll(&in, 1, timeout_ms);
+      if (ready < 0 && errno == EINTR) continue;
+      if (ready <= 0) return false;
+      char chunk[4096];
+      const ssize_t got = ::read(STDIN_FILENO, chunk, sizeof chunk);
+      if (got < 0 && errno == EINTR) continue;
+      if (got <= 0)
+        closed_ = true;
+      else
+        buffer_.append(chunk, static_cast<std::size_t>(got));
+    }
+  }
+  bool ended() const { return closed_ && buffer_.empty(); }
+
+private:
+  std::string buffer_;
+  bool closed_ = false;
+};
+
+// A note line: TIME STRING FRET DURATION. nullopt for a blank or comment line; throws
+// std::invalid_argument with the problem.
+std::optional<Note> parse_note_line(const std::string& text, const Fretboard& board) {
+  std::istringstream words(text.substr(0, text.find('#')));
+  std::vector<std::string> w;
+  for (std::string word; words >> word;) w.push_back(word);
+  if (w.empty()) return std::nullopt;
+  if (w.size() == 3 && !w[1].empty() && (w[1][0] == 'p' || w[1][0] == 'P'))
+    throw std::invalid_argument(
+        "a note with only a pitch: string assignment places whole tracks, not single notes; "
+        "give TIME STRING FRET DURATION");
+  if (w.size() != 4)
+    throw std::invalid_argument("expected TIME STRING FRET DURATION, got " +
+                                std::to_string(w.size()) + " fields");
+  double time = 0, string = 0, fret = 0, duration = 0;
+  if (!parse_number(w[0], time) || !(time >= 0 && time < 1e7))
+    throw std::invalid_argument("TIME '" + w[0] + "' is no time in seconds >= 0");
+  if (!parse_number(w[1], string) || string != static_cast<int>(string) || string < 1 ||
+      string > board.string_count())
+    throw std::invalid_argument("STRING '" + w[1] + "': this guitar has strings 1.." +
+                                std::to_string(board.string_count()));
+  if (!parse_number(w[2], fret) || fret != static_cast<int>(fret) || fret < 0 ||
+      fret > board.fret_count)
+    throw std::invalid_argument("FRET '" + w[2] + "': frets are 0.." +
+                                std::to_string(board.fret_count));
+  if (!parse_number(w[3], duration) || !(duration > 0 && duration < 1e7))
+    throw std::invalid_argument("DURATION '" + w[3] + "' is no duration in seconds > 0");
+  Note n;
+  n.onset = time;
+  n.string = static_cast<int>(string);
+  n.fret = static_cast<int>(fret);
+  n.duration = duration;
+  n.pitch = board.tuning[static_cast<std::size_t>(n.string - 1)] + n.fret;
+  return n;
+}
+
+// Where the frames go: CSV rows as they come (standard output or a .csv), or the poses for a
+// .bvh/.gltf/.glb written at the end.
+class FrameSink {
+public:
+  FrameSink(const std::string& output, bool flush_rows) : path_(output), flush_rows_(flush_rows) {
+    rows_ = output.empty() || ends_with(output, ".csv");
+    if (!output.empty() && rows_) file_.open(output);
+    if (rows_) io::write_csv_header(stream());
+  }
+  bool ok() { return !rows_ || static_cast<bool>(stream()); }
+  void add(const SynthFrame& f, const Fretboard& board, const HandSkeleton& hand) {
+    if (!rows_) {
+      poses_.push_back(f.pose);
+      return;
+    }
+    io::write_csv_row(stream(), f.time, f.pose, f.goals, f.goal_fingers, board, hand);
+    if (flush_rows_) stream().flush();
+  }
+  void flush() { stream().flush(); }
+  // The end: the animation files, or the last rows out. False with a message printed.
+  bool finish(double fps, const Score& notes, const Fretboard& board, const HandSkeleton& hand) {
+    try {
+      if (ends_with(path_, ".bvh")) {
+        file_.open(path_);
+        io::write_bvh(file_, poses_, fps, hand);
+      } else if (!rows_) {
+        io::write_gltf(path_, poses_, fps, notes, board, hand);
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "frethand live: %s\n", e.what());
+      return false;
+    }
+    stream().flush();
+    if (file_.is_open()) file_.close();
+    if (!path_.empty() && !file_) {
+      std::fprintf(stderr, "frethand live: cannot write %s\n", path_.c_str());
+      return false;
+    }
+    return true;
+  }
+
+private:
+  std::ostream& stream() { return path_.empty() ? std::cout : file_; }
+  std::string path_;
+  bool flush_rows_, rows_;
+  std::ofstream file_;
+  std::vector<Pose> poses_;
+};
+
+int run_live(const Args& args) {
+  LiveOptions opt;
+  bool help = false;
+  if (const int rc = parse_live_options(args, opt, help); rc != kExitOk || help) {
+    if (help) std::printf("%s%s", kUsage, kPlacementUsage);
+    return rc;
+  }
+  // The tab for --from, read whole (its notes are then fed in time); the guitar it is for.
+  Score tab;
+  Fretboard board;
+  if (!opt.from.empty()) {
+    try {
+      tab = load_tab(opt.from, opt.perform.input);
+    } catch (const io::ParseError& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return kExitBadInput;
+    }
+    if (opt.perform.input.read.tempo_bpm > 0) tab.retime_to_bpm(opt.perform.input.read.tempo_bpm);
+    if (tab.string_count() < 1 || tab.string_count() > kMaxStrings) {
+      std::fprintf(stderr, "%s: %d strings: frethand plays 1..%d\n", opt.from.c_str(),
+                   tab.string_count(), kMaxStrings);
+      return kExitBadInput;
+    }
+    tab.sort_notes();
+    board.tuning = tab.tuning;
+  } else if (!opt.perform.input.placement.tuning.empty()) {
+    board.tuning = opt.perform.input.placement.tuning;
+  }
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  std::string model_path = opt.perform.model;
+  nn::Result<Model> model = load_model(model_path);
+  if (!model) return kExitBadInput;
+  SynthesizerOptions so = synthesizer_options(opt.perform);
+  so.live_planning = opt.planning;
+  Synthesizer synth(model.value(), board, hand, so);
+  const std::size_t lead = synth.live_lead();
+
+  FrameSink sink(opt.perform.output, opt.realtime);
+  if (!sink.ok()) {
+    std::fprintf(stderr, "frethand live: cannot write %s\n", opt.perform.output.c_str());
+    return kExitBadInput;
+  }
+  Score received; // every note scheduled, for the first pose and the glTF's markers
+  received.tuning = board.tuning;
+  std::size_t end_frame = 0, unready = 0, refused = 0;
+  bool started = false;
+  const auto schedule = [&](const Note& n) {
+    // Within the frames a step reads ahead, the hand may not be ready for it.
+    if (started &&
+        first_frame_at(n.onset, opt.perform.fps) < synth.frame_index() + synth.lookahead_frames())
+      ++unready;
+    if (!synth.schedule(n)) ++refused;
+    received.notes.push_back(n);
+    end_frame = std::max(end_frame, frame_count(n.onset + n.duration + opt.tail, opt.perform.fps));
+  };
+
+  LineReader reader;
+  std::size_t line_number = 0, next_note = 0;
+  std::size_t horizon = 0; // standard input: the first frame of the latest note read
+  // Standard input without --realtime: notes read ahead wait until the lead reaches them, so
+  // they are fed as --from feeds a file's.
+  std::vector<Note> waiting;
+  bool input_done = false, input_ended = false;
+  // One line of standard input; false after printing a bad line's error.
+  const auto take_line = [&](const std::string& line) {
+    ++line_number;
+    try {
+      if (const std::optional<Note> n = parse_note_line(line, board)) {
+        if (opt.realtime)
+          schedule(*n);
+        else
+          waiting.push_back(*n);
+        horizon = std::max(horizon, first_frame_at(n->onset, opt.perform.fps));
+      }
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "stdin: line %zu: %s\n", line_number, e.what());
+      return false;
+    }
+    return true;
+  };
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t0 = Clock::now();
+  for (std::size_t k = 0;; ++k) {
+    const Clock::time_point due =
+        t0 + std::chrono::duration_cast<Clock::duration>(
+                 std::chrono::duration<double>(static_cast<double>(k) / opt.perform.fps));
+    // The notes frame k needs to have seen.
+    if (!opt.from.empty()) {
+      for (; next_note < tab.notes.size() &&
+             first_frame_at(tab.notes[next_note].onset, opt.perform.fps) < k + lead;
+           ++next_note)
+        schedule(tab.notes[next_note]);
+      input_done = next_note == tab.notes.size();
+      end_frame = std::max(end_frame, frame_count(tab.end_time() + opt.tail, opt.perform.fps));
+      if (opt.realtime) std::this_thread::sleep_until(due);
+    } else if (opt.realtime) {
+      std::string line;
+      for (Clock::time_point now = Clock::now(); !input_done && now < due; now = Clock::now()) {
+        const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(due - now);
+        if (reader.next(line, static_cast<int>(wait.count()) + 1)) {
+          if (!take_line(line)) return kExitBadInput;
+        }
+        input_done = reader.ended();
+      }
+      std::this_thread::sleep_until(due);
+    } else {
+      std::string line;
+      while (!input_ended && horizon < k + lead) {
+        sink.flush(); // the rows so far are out before waiting for more input
+        if (!reader.next(line, -1))
+          input_ended = true;
+        else if (!take_line(line))
+          return kExitBadInput;
+      }
+      const auto due_now = [&](const Note& n) {
+        return first_frame_at(n.onset, opt.perform.fps) < k + lead;
+      };
+      for (const Note& n : waiting)
+        if (due_now(n)) schedule(n);
+      waiting.erase(std::remove_if(waiting.begin(), waiting.end(), due_now), waiting.end());
+      input_done = input_ended && waiting.empty();
+    }
+    if (input_done && k >= end_frame) break;
+    if (!started) {
+      received.sort_notes();
+      synth.start(initial_pose(received, board, hand));
+      started = true;
+    }
+    const SynthFrame& f = synth.step();
+    if (!f.network) {
+      std::fprintf(stderr, "%s: the network failed at frame %zu (%.3f s): %s\n", model_path.c_str(),
+                   k, f.time, f.network.message());
+      return kExitBadInput;
+    }
+    sink.add(f, board, hand);
+  }
+  if (unready > 0)
+    std::fprintf(stderr,
+                 "frethand live: warning: %zu notes came less than %zu frames (%.3f s) before "
+                 "their onset, inside the frames the synthesizer had already begun on: their "
+                 "fingering was final at once\n",
+                 unready, synth.lookahead_frames(),
+                 static_cast<double>(synth.lookahead_frames()) / opt.perform.fps);
+  if (refused > 0)
+    std::fprintf(stderr,
+                 "frethand live: warning: %zu notes were not scheduled: more than %zu notes "
+                 "sounding or waiting at once\n",
+                 refused, so.note_capacity);
+  received.sort_notes();
+  if (!sink.finish(opt.perform.fps, received, board, hand)) return kExitBadInput;
+  if (!opt.perform.output.empty())
+    std::fprintf(stderr, "wrote %s: %zu frames at %g fps\n", opt.perform.output.c_str(),
+                 synth.frame_index(), opt.perform.fps);
+  return kExitOk;
+}
+
+} // namespace
+
+FRETHAND_COMMAND(live, "perform notes as they arrive (standard input or --from FILE in time)",
+                 run_live);

@@ -1,10 +1,13 @@
-// Euler <-> quaternion <-> matrix against scipy (tests/fixtures/make_rotation_fixture.py).
+// Euler <-> quaternion <-> matrix against scipy (tests/fixtures/make_rotation_fixture.py), and
+// the portable sin / cos / atan2 they are built on against the C library's.
 #include <frethand/core/rotation.hpp>
 
 #include <doctest/doctest.h>
 
+#include <cfloat>
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -107,4 +110,47 @@ TEST_CASE("exact gimbal lock folds the rotation into the first angle like scipy"
   const Vec3 n = quat_to_euler(euler_to_quat(Vec3(0.3, -kPi / 2, 0.2)));
   CHECK(n.x == doctest::Approx(0.1).epsilon(1e-9));
   CHECK(n.z == doctest::Approx(0.0));
+}
+
+namespace {
+// |a - b| in units in the last place of b.
+double ulps(double a, double b) {
+  if (a == b) return 0.0;
+  const double unit = b == 0.0 ? DBL_TRUE_MIN : std::nextafter(std::abs(b), INFINITY) - std::abs(b);
+  return std::abs(a - b) / unit;
+}
+} // namespace
+
+TEST_CASE("portable sin, cos and atan2 stay within a few ulps of the C library's") {
+  // The C library is itself within about an ulp of the exact value, so this bounds the portable
+  // functions' error; the measured worst cases are 1, 1 and 5 ulps.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-4 * kPi, 4 * kPi), coordinate(-2.0, 2.0);
+  double sin_ulps = 0, cos_ulps = 0, atan2_ulps = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const double x = angle(rng), y = coordinate(rng), z = coordinate(rng);
+    sin_ulps = std::max(sin_ulps, ulps(portable::sin(x), std::sin(x)));
+    cos_ulps = std::max(cos_ulps, ulps(portable::cos(x), std::cos(x)));
+    atan2_ulps = std::max(atan2_ulps, ulps(portable::atan2(y, z), std::atan2(y, z)));
+  }
+  MESSAGE("worst ulps: sin " << sin_ulps << ", cos " << cos_ulps << ", atan2 " << atan2_ulps);
+  CHECK(sin_ulps <= 2);
+  CHECK(cos_ulps <= 2);
+  CHECK(atan2_ulps <= 8);
+  // The C library's results, signs included, on the axes (0, +-pi/2, +-pi), and the diagonals.
+  for (const double y : {0.0, -0.0, 1.0, -1.0})
+    for (const double x : {0.0, -0.0, 1.0, -1.0}) {
+      INFO("atan2(" << y << ", " << x << ")");
+      if (x == 0.0 || y == 0.0) {
+        CHECK(portable::atan2(y, x) == std::atan2(y, x));
+        CHECK(std::signbit(portable::atan2(y, x)) == std::signbit(std::atan2(y, x)));
+      } else {
+        CHECK(ulps(portable::atan2(y, x), std::atan2(y, x)) <= 2);
+      }
+    }
+  CHECK(portable::sin(0.0) == 0.0);
+  CHECK(portable::cos(0.0) == 1.0);
+  CHECK(std::isnan(portable::sin(NAN)));
+  CHECK(std::isnan(portable::atan2(NAN, 1.0)));
+  CHECK(portable::sin(1e6) == std::sin(1e6)); // beyond kLibraryFallback: the C library's
 }

@@ -1,12 +1,11 @@
 // CTest `wasm_native`: the WebAssembly module (build-wasm/npm) against the native CLI on the same
 // tabs, every frame against `frethand play -o OUT.csv` and the F1 against `frethand eval --json`
 // (to its 6 decimals), for the neural performer (shipped Baseline, IK) and the procedural one.
-// The two builds round differently (clang's WebAssembly SIMD and musl's libm against GCC and
-// glibc), and the recurrent network carries that rounding from frame to frame: the neural pose
-// must stay within 1e-4 (rad, m; short takes stay near 1e-6, a 22 s take reached 1.8e-5, a
-// 7.8 min one 3.7e-5). The procedural wrist must stay within 1e-5; its fingers take discrete
-// decisions (the IK tolerance, millimetre steps out of the strings and the neck) that rounding
-// can flip, so their difference is printed, not checked.
+// Every pose value of every frame must be within 1e-5 (rad, m). Both builds compute the same
+// bits: IEEE arithmetic without contraction, and the trigonometry of core/portable_math.hpp
+// instead of the C library's (glibc and musl differ in last bits, which the Baseline's history
+// and the IK's discrete choices once grew to 4e-5 and 0.16 rad); what remains is the module's
+// float32 output (about 6e-7).
 // Usage: node wasm_vs_native.mjs --frethand CLI --module frethand.mjs --model baseline.fhm
 //   --workdir DIR TAB...  (a TAB whose corpus folder is absent is skipped with a message)
 import { execFileSync } from 'node:child_process';
@@ -36,7 +35,7 @@ const model = frethand.loadModel(readFileSync(modelPath));
 
 const POSE = 31;
 const WRIST = 6; // pose[0..5]: wrist position and rotation
-const NEURAL_TOLERANCE = 1e-4, WRIST_TOLERANCE = 1e-5;
+const TOLERANCE = 1e-5;
 let failures = 0, passed = 0;
 
 // Poses (frames x 31) from `frethand play` CSV: time, then the 31 pose values.
@@ -74,8 +73,7 @@ function compare(tab, performer) {
   const f1 = score.evaluate(poses, synth.fps).f1;
   synth.free();
   score.free();
-  const within = performer === 'procedural' ? worst.wrist <= WRIST_TOLERANCE
-    : Math.max(worst.wrist, worst.fingers) <= NEURAL_TOLERANCE;
+  const within = Math.max(worst.wrist, worst.fingers) <= TOLERANCE;
   const ok = frames === native.length && within &&
     Number(f1.toFixed(6)) === nativeEval.f1;
   console.log(`${ok ? 'ok' : 'FAIL'}   ${label}: ${frames} frames, largest difference: wrist ` +

@@ -11,7 +11,11 @@
 //
 // Gimbal lock (|b| = pi/2): only a + c (b > 0) or a - c (b < 0) is defined; like scipy we return
 // c = 0 and fold the whole rotation into a.
+//
+// The trigonometry is portable_math.hpp's, which computes the same bits on every platform.
 #pragma once
+
+#include <frethand/core/portable_math.hpp>
 
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat3x3.hpp>
@@ -29,7 +33,8 @@ using Quat = glm::dquat; // glm stores (w, x, y, z); constructor order is Quat(w
 using Mat3 = glm::dmat3; // column-major: m[col][row]
 
 inline Quat quat_from_axis_angle(const Vec3& unit_axis, double angle) {
-  return glm::angleAxis(angle, unit_axis);
+  const double s = portable::sin(0.5 * angle);
+  return Quat(portable::cos(0.5 * angle), unit_axis.x * s, unit_axis.y * s, unit_axis.z * s);
 }
 
 inline Quat euler_to_quat(const Vec3& euler) {
@@ -40,9 +45,9 @@ inline Quat euler_to_quat(const Vec3& euler) {
 }
 
 inline Mat3 euler_to_matrix(const Vec3& euler) {
-  const double ca = std::cos(euler.x), sa = std::sin(euler.x);
-  const double cb = std::cos(euler.y), sb = std::sin(euler.y);
-  const double cc = std::cos(euler.z), sc = std::sin(euler.z);
+  const double ca = portable::cos(euler.x), sa = portable::sin(euler.x);
+  const double cb = portable::cos(euler.y), sb = portable::sin(euler.y);
+  const double cc = portable::cos(euler.z), sc = portable::sin(euler.z);
   Mat3 m;
   // Rows of Rx*Ry*Rz written out; m[col][row].
   m[0][0] = cb * cc;
@@ -64,16 +69,19 @@ inline Quat matrix_to_quat(const Mat3& m) { return glm::normalize(glm::quat_cast
 // Inverse of euler_to_matrix for a proper rotation matrix. Angles: a, c in (-pi, pi],
 // b in [-pi/2, pi/2].
 inline Vec3 matrix_to_euler(const Mat3& m) {
-  const double r02 = std::clamp(m[2][0], -1.0, 1.0);
-  const double b = std::asin(r02);
+  // b from its sine (row 0, column 2) and its cosine (the length of the rest of row 0): unlike
+  // asin of the sine alone, exact to rounding also next to +-pi/2, where asin's slope is
+  // unbounded.
+  const double cos_b = std::sqrt(m[1][0] * m[1][0] + m[0][0] * m[0][0]);
+  const double b = portable::atan2(std::clamp(m[2][0], -1.0, 1.0), cos_b);
   // Below this |cos b| the (a, c) split is numerically meaningless; scipy uses a similar cut.
   constexpr double gimbal_epsilon = 1e-7;
-  if (std::sqrt(m[1][0] * m[1][0] + m[0][0] * m[0][0]) < gimbal_epsilon) {
+  if (cos_b < gimbal_epsilon) {
     // c := 0, then row 1 = (sa sb, ca, -sa cb) and row 2 = (-ca sb, sa, ca cb).
-    return Vec3(std::atan2(m[1][2], m[1][1]), b, 0.0);
+    return Vec3(portable::atan2(m[1][2], m[1][1]), b, 0.0);
   }
-  const double a = std::atan2(-m[2][1], m[2][2]);
-  const double c = std::atan2(-m[1][0], m[0][0]);
+  const double a = portable::atan2(-m[2][1], m[2][2]);
+  const double c = portable::atan2(-m[1][0], m[0][0]);
   return Vec3(a, b, c);
 }
 
@@ -85,7 +93,7 @@ inline Vec3 rotate_euler(const Vec3& euler, const Vec3& v) { return euler_to_mat
 // Rotation about one principal axis (0 = x, 1 = y, 2 = z), as used by the 1-DOF finger joints.
 inline Mat3 axis_rotation(int axis, double angle) {
   // Equal to euler_to_matrix with the other two angles 0, with one sin/cos instead of three.
-  const double c = std::cos(angle), s = std::sin(angle);
+  const double c = portable::cos(angle), s = portable::sin(angle);
   const int i = (axis + 1) % 3, j = (axis + 2) % 3; // R e_i = c e_i + s e_j, R e_j = c e_j - s e_i
   Mat3 m(1.0);
   m[i][i] = c;

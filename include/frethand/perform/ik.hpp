@@ -33,8 +33,8 @@ namespace detail {
 inline Vec3 planar_tip(const HandSkeleton& s, int finger, double pip, Vec3* d_pip = nullptr) {
   const auto& len = s.bone[finger];
   const double k = 1.0 + s.dip_per_pip;
-  const double c1 = std::cos(pip), s1 = std::sin(pip), c2 = std::cos(k * pip),
-               s2 = std::sin(k * pip);
+  const double c1 = portable::cos(pip), s1 = portable::sin(pip), c2 = portable::cos(k * pip),
+               s2 = portable::sin(k * pip);
   if (d_pip) *d_pip = Vec3(-len[1] * s1 - len[2] * k * s2, len[1] * c1 + len[2] * k * c2, 0.0);
   return Vec3(len[0] + len[1] * c1 + len[2] * c2, len[1] * s1 + len[2] * s2, 0.0);
 }
@@ -125,7 +125,7 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
   //    same point (ab, theta) and (ab + pi, pi - theta), theta = fl + phi; keep the one that
   //    breaks no limit (or breaks them least).
   const Vec3 planar = detail::planar_tip(s, finger, pip);
-  const double phi = std::atan2(planar.y, planar.x);
+  const double phi = portable::atan2(planar.y, planar.x);
   const double horizontal = std::sqrt(u.x * u.x + u.z * u.z);
   const Mat3 twist_rotation = axis_rotation(0, twist);
   const auto residual = [&](const double a[3], Mat3* jac = nullptr) {
@@ -192,8 +192,8 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
   for (int branch = 0; branch < 2; ++branch) {
     const double sign = branch == 0 ? 1.0 : -1.0;
     double* c = seed[seeds];
-    c[0] = std::remainder(std::atan2(-sign * u.z, sign * u.x), 2.0 * kPi);
-    c[1] = std::remainder(std::atan2(u.y, sign * horizontal) - phi, 2.0 * kPi);
+    c[0] = std::remainder(portable::atan2(-sign * u.z, sign * u.x), 2.0 * kPi);
+    c[1] = std::remainder(portable::atan2(u.y, sign * horizontal) - phi, 2.0 * kPi);
     c[2] = pip;
     for (int i = 0; i < 3; ++i) c[i] = std::clamp(c[i], box.lo[i], box.hi[i]);
     const Vec3 rc = residual(c);

@@ -147,7 +147,7 @@ struct WristDrift {
     for (int axis = 0; axis < 3; ++axis)
       for (int j = 0; j < 3; ++j) {
         const std::size_t i = static_cast<std::size_t>(3 * axis + j);
-        d[axis] += amplitude / 1.7 * std::sin(2.0 * kPi * frequency[i] * t + phase[i]);
+        d[axis] += amplitude / 1.7 * portable::sin(2.0 * kPi * frequency[i] * t + phase[i]);
       }
     return d;
   }

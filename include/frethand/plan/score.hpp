@@ -84,7 +84,7 @@ struct Note {
   // 1 = highest-pitched string; 0 = not assigned yet (a pitch-only note: MIDI, MusicXML without
   // a TAB staff), whose fret is 0 too until a string assignment gives it a place on the neck.
   int string = 1;
-  int fret = 0; // 0 = open string
+  int fret = 0;     // 0 = open string
   double onset = 0; // seconds
   double duration = 0;
   std::optional<int> finger; // left-hand finger if the file says so: 0 thumb .. 4 little

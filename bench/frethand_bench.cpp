@@ -1,13 +1,17 @@
-// Google Benchmark suite of the neural runtime. One run measures: the FMA peak of one
-// core, each layer of the reference network (random weights of the shipped sizes), one frame of
-// the shipped models (weights_tool/models) at batch 1, 8, 64 and 256 (Baseline and Notes Only),
-// and the same shipped network in libtorch with the same weights. Every network benchmark
-// reports `macs` (multiply-adds per hand per frame) and `gflops` (achieved, 2 flops per MAC);
-// the summary at the end prints the ratios. Stable names (tracked across commits):
+// Google Benchmark suite of the neural runtime. One run measures: the FMA peak of one core
+// with the process's kernels (nn/kernels.hpp; FRETHAND_KERNELS forces a set), layers of the
+// reference network (random weights of the shipped sizes) beside the same goal layer and block
+// as plain Eigen mat-vecs, one frame of the shipped models (weights_tool/models) at batch 1, 8,
+// 64 and 256 (Baseline, also with fp16 weights, and Notes Only), and the same shipped network in
+// libtorch with the same weights. Every network benchmark reports `macs` (multiply-adds per hand
+// per frame), `gflops` (achieved, 2 flops per MAC) and `peak_pct` (its share of peak/fma); the
+// summary at the end prints the ratios. --benchmark_format=json writes JSON on stdout (the
+// summary then goes to stderr). Stable names (tracked across commits):
 //   frame/baseline/batch:1   frame/baseline/batch:256   libtorch/baseline/batch:1   peak/fma
 #include "frethand/core/hand.hpp"
 #include "frethand/nn/model.hpp"
 
+#include <Eigen/Core>
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -15,8 +19,10 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #ifdef FRETHAND_HAVE_TORCH
@@ -40,22 +46,23 @@ std::string shipped_path(bool baseline) {
          (baseline ? "baseline.fhm" : "notes_only.fhm");
 }
 
-const Model& load(const std::string& path, bool fast = false) {
-  static std::map<std::pair<std::string, bool>, Model> cache;
-  auto it = cache.find({path, fast});
+const Model& load(const std::string& path, frethand::ModelOptions options = {}) {
+  static std::map<std::tuple<std::string, bool, nn::WeightStorage>, Model> cache;
+  const auto key = std::make_tuple(path, options.fast_activations, options.weights);
+  auto it = cache.find(key);
   if (it == cache.end()) {
-    auto m = Model::load(path, frethand::ModelOptions{fast});
+    auto m = Model::load(path, options);
     if (!m) {
       std::fprintf(stderr, "cannot load %s: %s\n", path.c_str(), m.error().message.c_str());
       std::exit(1);
     }
-    it = cache.emplace(std::make_pair(path, fast), std::move(m).value()).first;
+    it = cache.emplace(key, std::move(m).value()).first;
   }
   return it->second;
 }
 const Model& reference(bool baseline) { return load(reference_path(baseline)); }
-const Model& shipped(bool baseline, bool fast = false) {
-  return load(shipped_path(baseline), fast);
+const Model& shipped(bool baseline, frethand::ModelOptions options = {}) {
+  return load(shipped_path(baseline), options);
 }
 
 // Inputs like the real ones: one fretted note per goal frame in the model's goal encoding
@@ -108,9 +115,9 @@ void set_counters(benchmark::State& state, std::size_t macs, int batch) {
 }
 
 // One iteration = one frame for `batch` hands.
-void frame(benchmark::State& state, bool baseline, bool fast) {
+void frame(benchmark::State& state, bool baseline, frethand::ModelOptions options) {
   const int batch = static_cast<int>(state.range(0));
-  const Model& m = shipped(baseline, fast);
+  const Model& m = shipped(baseline, options);
   const Frame f(m.architecture(), batch);
   Workspace ws(m, batch);
   std::vector<float> out(static_cast<std::size_t>(batch) * m.output_size());
@@ -124,6 +131,7 @@ void frame(benchmark::State& state, bool baseline, bool fast) {
     benchmark::ClobberMemory();
   }
   set_counters(state, m.multiply_adds(), batch);
+  state.counters["weight_kb"] = static_cast<double>(m.weight_bytes()) / 1024.0;
 }
 
 // Layers of the reference Baseline, built from its file like Model builds them.
@@ -133,6 +141,22 @@ struct Layers {
   nn::Gru finger, wrist;
   nn::ResidualDenseBlock rdb;
   std::vector<std::vector<float>> keep;
+  // The goal layer and the first block again as plain Eigen matrices (column-major, Eigen's own
+  // default), for the eigen/* comparison rows.
+  Eigen::MatrixXf goal_w, fuse_w;
+  Eigen::VectorXf goal_b, fuse_b;
+  std::vector<Eigen::MatrixXf> inner_w;
+  std::vector<Eigen::VectorXf> inner_b;
+
+  static Eigen::MatrixXf matrix(const nn::Tensor& t) {
+    const std::vector<float> v = t.to_vector();
+    return Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        v.data(), t.shape[0], t.shape[1]);
+  }
+  static Eigen::VectorXf vector(const nn::Tensor& t) {
+    const std::vector<float> v = t.to_vector();
+    return Eigen::Map<const Eigen::VectorXf>(v.data(), static_cast<Eigen::Index>(v.size()));
+  }
 
   const float* t(const std::string& name) {
     keep.push_back(file.find(name)->to_vector());
@@ -160,6 +184,14 @@ struct Layers {
     }
     rdb = nn::ResidualDenseBlock(nn::Layout::dense(a.concat_width()), a.rdb_growth, w, b,
                                  t("rdb.0.fuse.weight"), t("rdb.0.fuse.bias"));
+    goal_w = matrix(*file.find("goal.0.weight"));
+    goal_b = vector(*file.find("goal.0.bias"));
+    for (int c = 0; c < a.rdb_layers; ++c) {
+      inner_w.push_back(matrix(*file.find("rdb.0.layers." + std::to_string(c) + ".weight")));
+      inner_b.push_back(vector(*file.find("rdb.0.layers." + std::to_string(c) + ".bias")));
+    }
+    fuse_w = matrix(*file.find("rdb.0.fuse.weight"));
+    fuse_b = vector(*file.find("rdb.0.fuse.bias"));
   }
   static Layers& get() {
     static Layers l;
@@ -190,13 +222,31 @@ void layer_rnn(benchmark::State& state, bool finger) {
   set_counters(state, g.multiply_adds(), 1);
 }
 
+void eigen_goal_dense(benchmark::State& state) {
+  Layers& l = Layers::get();
+  const Frame f(reference(true).architecture(), 1);
+  const Eigen::Map<const Eigen::VectorXf> x(f.goals.data(), l.goal_w.cols());
+  Eigen::VectorXf y(l.goal_w.rows());
+  for (auto _ : state) {
+    y.noalias() = l.goal_w * x;
+    y = (y + l.goal_b).cwiseMax(0.f);
+    benchmark::DoNotOptimize(y.data());
+  }
+  set_counters(state, l.goal0.multiply_adds(), 1);
+}
+
+// The block's input: every feature 0.1, none zero (so the sparse batch-1 path skips nothing),
+// restored each iteration because the block works in place.
+constexpr float kRdbInput = 0.1f;
+
 void layer_rdb(benchmark::State& state) {
   Layers& l = Layers::get();
   nn::AlignedFloats buf(static_cast<std::size_t>(l.rdb.rows()));
   nn::AlignedFloats scratch(static_cast<std::size_t>(l.rdb.features().rows));
   std::vector<int> nz(static_cast<std::size_t>(l.rdb.rows()));
-  std::fill(buf.data(), buf.data() + l.rdb.features().rows, 0.1f);
+  const int g0 = l.rdb.features().size();
   for (auto _ : state) {
+    std::fill(buf.data(), buf.data() + g0, kRdbInput);
     l.rdb.forward(buf.data(), l.rdb.rows(), 1, nn::Activation::relu, false, scratch.data(),
                   nz.data());
     benchmark::DoNotOptimize(buf.data());
@@ -204,21 +254,36 @@ void layer_rdb(benchmark::State& state) {
   set_counters(state, l.rdb.multiply_adds(), 1);
 }
 
-// Independent FMA chains on full SIMD registers: the core's fp32 FMA throughput.
-void peak_fma(benchmark::State& state) {
-  using nn::simd::Packet;
-  constexpr int chains = nn::simd::kLanes >= 16 ? 24 : 12;
-  constexpr int reps = 256;
-  Packet acc[chains];
-  for (int i = 0; i < chains; ++i) acc[i] = nn::simd::pset1<Packet>(0.001f * i);
-  const Packet a = nn::simd::pset1<Packet>(0.999f), b = nn::simd::pset1<Packet>(0.0001f);
+void eigen_rdb(benchmark::State& state) {
+  Layers& l = Layers::get();
+  const Eigen::Index g0 = l.fuse_w.rows(), g = l.inner_w.front().rows();
+  Eigen::VectorXf buf(l.fuse_w.cols()), fused(g0);
   for (auto _ : state) {
-    for (int r = 0; r < reps; ++r)
-      for (int i = 0; i < chains; ++i) acc[i] = nn::simd::pmadd(acc[i], a, b);
-    for (int i = 0; i < chains; ++i) benchmark::DoNotOptimize(acc[i]);
+    buf.head(g0).setConstant(kRdbInput);
+    for (std::size_t c = 0; c < l.inner_w.size(); ++c) {
+      const Eigen::Index in = g0 + static_cast<Eigen::Index>(c) * g;
+      auto h = buf.segment(in, g);
+      h.noalias() = l.inner_w[c] * buf.head(in);
+      h = (h + l.inner_b[c]).cwiseMax(0.f);
+    }
+    fused.noalias() = l.fuse_w * buf;
+    buf.head(g0) += fused + l.fuse_b;
+    benchmark::DoNotOptimize(buf.data());
   }
-  state.counters["gflops"] = benchmark::Counter(2.0 * nn::simd::kLanes * chains * reps * 1e-9,
-                                                benchmark::Counter::kIsIterationInvariantRate);
+  set_counters(state, l.rdb.multiply_adds(), 1);
+}
+
+// Independent FMA chains on full registers of the process's kernels: one core's fp32 FMA peak.
+void peak_fma(benchmark::State& state) {
+  constexpr int reps = 256;
+  double flops = 0;
+  float sink = 0;
+  for (auto _ : state) {
+    flops = nn::kernels().fma_peak_loop(reps, &sink);
+    benchmark::DoNotOptimize(sink);
+  }
+  state.counters["gflops"] =
+      benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 #ifdef FRETHAND_HAVE_TORCH
@@ -273,69 +338,72 @@ void libtorch(benchmark::State& state, bool baseline) {
 }
 #endif
 
-// Records every run so that the summary can print ratios after the console table.
-class Summary : public benchmark::ConsoleReporter {
+// Between the runs and the reporter that --benchmark_format names (console, json, csv): adds
+// `peak_pct` (achieved GFLOP/s as a percentage of peak/fma's, the first benchmark) to every run
+// with a `gflops` counter, and records the runs for the summary after the table. The summary goes
+// to stdout beside the console table, to stderr beside json or csv (stdout stays one document).
+class Summary : public benchmark::BenchmarkReporter {
 public:
+  explicit Summary(std::unique_ptr<benchmark::BenchmarkReporter> out, bool console)
+      : out_(std::move(out)), console_(console) {}
+  bool ReportContext(const Context& context) override {
+    out_->SetOutputStream(&GetOutputStream());
+    out_->SetErrorStream(&GetErrorStream());
+    return out_->ReportContext(context);
+  }
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs) {
-      if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median") continue;
-      Entry& e = entries_[r.run_name.str()];
-      if (r.run_type == Run::RT_Aggregate)
-        e.median = true;
-      else if (e.median)
-        continue;
-      e.ns = r.GetAdjustedCPUTime();
-      e.real_ns = r.GetAdjustedRealTime();
-      for (const auto& [k, c] : r.counters) e.counters[k] = c.value;
+    std::vector<Run> shown = runs;
+    for (const Run& r : runs) remember(r);
+    const double peak = counter("peak/fma", "gflops");
+    for (Run& r : shown) {
+      auto g = r.counters.find("gflops");
+      if (peak > 0 && g != r.counters.end() && r.run_name.str() != "peak/fma")
+        r.counters["peak_pct"] = benchmark::Counter(100.0 * g->second.value / peak);
     }
-    ConsoleReporter::ReportRuns(runs);
+    out_->ReportRuns(shown);
   }
   void Finalize() override {
-    ConsoleReporter::Finalize();
-    auto ns = [&](const std::string& n) {
-      auto it = entries_.find(n);
-      return it == entries_.end() ? -1.0 : it->second.ns;
-    };
-    auto real = [&](const std::string& n) {
-      auto it = entries_.find(n);
-      return it == entries_.end() ? -1.0 : it->second.real_ns;
-    };
-    auto counter = [&](const std::string& n, const std::string& c) {
-      auto it = entries_.find(n);
-      return it == entries_.end() ? -1.0 : it->second.counters[c];
-    };
+    out_->Finalize();
+    std::FILE* to = console_ ? stdout : stderr;
+    std::fflush(stdout);
     const double peak = counter("peak/fma", "gflops");
-    std::printf("\nsummary (%s CPU times, as the counters; wall-clock in brackets)\n",
-                entries_.count("frame/baseline/batch:1") &&
-                        entries_["frame/baseline/batch:1"].median
-                    ? "median"
-                    : "mean");
-    std::printf("  FMA peak of one core            %8.1f GFLOP/s\n", peak);
-    for (const char* name :
-         {"frame/baseline/batch:1", "frame/baseline/batch:8", "frame/baseline/batch:64",
-          "frame/baseline/batch:256", "frame/notes_only/batch:1", "frame/baseline_fast/batch:1"}) {
-      if (ns(name) < 0) continue;
+    std::fprintf(to, "\nsummary (%s CPU times, as the counters; wall-clock in brackets)\n",
+                 entries_.count("frame/baseline/batch:1") &&
+                         entries_["frame/baseline/batch:1"].median
+                     ? "median"
+                     : "mean");
+    std::fprintf(to, "  kernels %s; FMA peak of one core %.1f GFLOP/s\n",
+                 nn::isa_name(nn::kernels().isa), peak);
+    for (const auto& [name, e] : entries_) {
+      if (name == "peak/fma" || name.rfind("libtorch/", 0) == 0) continue;
       const double g = counter(name, "gflops");
-      const double batch = std::stod(std::string(name).substr(std::string(name).find(':') + 1));
-      std::printf(
-          "  %-28s %9.2f us/frame [%9.2f]  %8.3f us/hand  %6.1f GFLOP/s = %4.1f %% of peak\n", name,
-          ns(name) * 1e-3, real(name) * 1e-3, ns(name) * 1e-3 / batch, g,
-          peak > 0 ? 100 * g / peak : 0);
+      const std::size_t colon = name.find("batch:");
+      const double batch = colon == std::string::npos ? 1 : std::stod(name.substr(colon + 6));
+      std::fprintf(to, "  %-34s %9.2f us [%9.2f] %8.3f us/hand %6.1f GFLOP/s = %5.1f %% of peak\n",
+                   name.c_str(), e.ns * 1e-3, e.real_ns * 1e-3, e.ns * 1e-3 / batch, g,
+                   peak > 0 ? 100 * g / peak : 0);
     }
     const double macs = counter("frame/baseline/batch:1", "macs");
     if (macs > 0 && peak > 0)
-      std::printf("  Baseline: %.0f multiply-adds per frame; compute floor at peak %.2f us\n", macs,
-                  2 * macs / peak * 1e-3);
+      std::fprintf(to, "  Baseline: %.0f multiply-adds per frame; compute floor at peak %.2f us\n",
+                   macs, 2 * macs / peak * 1e-3);
+    for (const char* pair : {"goal_fc_360x128/batch:1", "rdb/batch:1"}) {
+      const double ours = ns(std::string("layer/") + pair),
+                   eigen = ns(std::string("eigen/") + pair);
+      if (ours > 0 && eigen > 0)
+        std::fprintf(to, "  Eigen / frethand, %-24s %6.2f x\n", pair, eigen / ours);
+    }
     for (const char* b : {"1", "64"}) {
       const double t = ns(std::string("libtorch/baseline/batch:") + b);
       const double o = ns(std::string("frame/baseline/batch:") + b);
       if (t > 0 && o > 0)
-        std::printf("  libtorch / frethand at batch %-3s %8.1f x  (libtorch %.1f us [%.1f])\n", b,
-                    t / o, t * 1e-3, real(std::string("libtorch/baseline/batch:") + b) * 1e-3);
+        std::fprintf(to, "  libtorch / frethand at batch %-3s %8.1f x  (libtorch %.1f us [%.1f])\n",
+                     b, t / o, t * 1e-3, real(std::string("libtorch/baseline/batch:") + b) * 1e-3);
     }
 #ifdef FRETHAND_HAVE_TORCH
     if (torch_max_diff >= 0)
-      std::printf("  max |frethand - libtorch| on the benchmark inputs: %.2e\n", torch_max_diff);
+      std::fprintf(to, "  max |frethand - libtorch| on the benchmark inputs: %.2e\n",
+                   torch_max_diff);
 #endif
   }
 
@@ -345,29 +413,82 @@ private:
     bool median = false;
     std::map<std::string, double> counters;
   };
+  // With repetitions the median aggregate, otherwise the last run.
+  void remember(const Run& r) {
+    if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median") return;
+    Entry& e = entries_[r.run_name.str()];
+    if (r.run_type == Run::RT_Aggregate)
+      e.median = true;
+    else if (e.median)
+      return;
+    e.ns = r.GetAdjustedCPUTime();
+    e.real_ns = r.GetAdjustedRealTime();
+    for (const auto& [k, c] : r.counters) e.counters[k] = c.value;
+  }
+  double ns(const std::string& n) const {
+    auto it = entries_.find(n);
+    return it == entries_.end() ? -1.0 : it->second.ns;
+  }
+  double real(const std::string& n) const {
+    auto it = entries_.find(n);
+    return it == entries_.end() ? -1.0 : it->second.real_ns;
+  }
+  double counter(const std::string& n, const std::string& c) const {
+    auto it = entries_.find(n);
+    if (it == entries_.end()) return -1.0;
+    auto v = it->second.counters.find(c);
+    return v == it->second.counters.end() ? -1.0 : v->second;
+  }
+
+  std::unique_ptr<benchmark::BenchmarkReporter> out_;
+  bool console_;
   std::map<std::string, Entry> entries_;
 };
+
+// The reporter of --benchmark_format, console (default) or json (Google Benchmark ignores the
+// flag once a reporter is passed to it); null for another format, after saying so.
+std::unique_ptr<benchmark::BenchmarkReporter> format_reporter(int argc, char** argv,
+                                                              bool& console) {
+  std::string format = "console";
+  const std::string flag = "--benchmark_format=";
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]).rfind(flag, 0) == 0) format = std::string(argv[i]).substr(flag.size());
+  console = format == "console";
+  if (console) return std::make_unique<benchmark::ConsoleReporter>();
+  if (format == "json") return std::make_unique<benchmark::JSONReporter>();
+  std::fprintf(stderr, "frethand_bench: --benchmark_format=%s: console or json\n", format.c_str());
+  return nullptr;
+}
 
 } // namespace
 
 int main(int argc, char** argv) {
+  using frethand::ModelOptions;
+  const ModelOptions exact{}, fast{true}, half{false, nn::WeightStorage::f16};
   benchmark::RegisterBenchmark("peak/fma", peak_fma);
   for (int b : {1, 8, 64, 256})
-    benchmark::RegisterBenchmark("frame/baseline", frame, true, false)->ArgName("batch")->Arg(b);
-  benchmark::RegisterBenchmark("frame/baseline_fast", frame, true, true)->ArgName("batch")->Arg(1);
+    benchmark::RegisterBenchmark("frame/baseline", frame, true, exact)->ArgName("batch")->Arg(b);
+  benchmark::RegisterBenchmark("frame/baseline_fast", frame, true, fast)->ArgName("batch")->Arg(1);
+  for (int b : {1, 256})
+    benchmark::RegisterBenchmark("frame/baseline_f16", frame, true, half)->ArgName("batch")->Arg(b);
   for (int b : {1, 64})
-    benchmark::RegisterBenchmark("frame/notes_only", frame, false, false)->ArgName("batch")->Arg(b);
+    benchmark::RegisterBenchmark("frame/notes_only", frame, false, exact)->ArgName("batch")->Arg(b);
   benchmark::RegisterBenchmark("layer/goal_fc_360x128/batch:1", layer_goal_dense);
+  benchmark::RegisterBenchmark("eigen/goal_fc_360x128/batch:1", eigen_goal_dense);
   benchmark::RegisterBenchmark("layer/finger_gru_3x25x30/batch:1", layer_rnn, true);
   benchmark::RegisterBenchmark("layer/wrist_gru_3x6x30/batch:1", layer_rnn, false);
   benchmark::RegisterBenchmark("layer/rdb/batch:1", layer_rdb);
+  benchmark::RegisterBenchmark("eigen/rdb/batch:1", eigen_rdb);
 #ifdef FRETHAND_HAVE_TORCH
   for (int b : {1, 64})
     benchmark::RegisterBenchmark("libtorch/baseline", libtorch, true)->ArgName("batch")->Arg(b);
 #endif
+  bool console = true;
+  std::unique_ptr<benchmark::BenchmarkReporter> out = format_reporter(argc, argv, console);
+  if (!out) return 2;
+  Summary summary(std::move(out), console);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  Summary summary;
   benchmark::RunSpecifiedBenchmarks(&summary);
   benchmark::Shutdown();
   return 0;

@@ -33,6 +33,12 @@ frethand_add_test(kinematics rotation_test.cpp fretboard_test.cpp hand_test.cpp 
 frethand_add_test(umbrella umbrella_test.cpp)
 target_compile_definitions(frethand_test_umbrella PRIVATE FRETHAND_EXPECTED_VERSION="${PROJECT_VERSION}")
 frethand_add_test(nn nn_layers_test.cpp nn_model_test.cpp nn_alloc_test.cpp)
+# The same suite on the portable and AVX2 kernels (nn/kernels.hpp; `nn` runs the best set of the
+# CPU): each set keeps PyTorch parity on its own. A set the CPU lacks falls back with a warning.
+foreach(isa portable avx2)
+  add_test(NAME nn_${isa} COMMAND frethand_test_nn)
+  set_tests_properties(nn_${isa} PROPERTIES ENVIRONMENT FRETHAND_KERNELS=${isa})
+endforeach()
 # Training data: repertoire, capture noise, clean-up, take files, scale MusicXML.
 if(TARGET frethand_io)
   frethand_add_test(performer_data performer_data_test.cpp LIBS frethand::io)

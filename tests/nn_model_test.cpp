@@ -140,6 +140,43 @@ TEST_CASE("fp16 and bf16 weights: exact conversion, documented storage error") {
   }
 }
 
+TEST_CASE("half-precision weights in memory: PyTorch's rounding, the storage error") {
+  // The fp16 fixture holds the fp32 fixture's tensors as PyTorch rounds them to half precision:
+  // float_to_half must give the same bits for every weight.
+  const ModelFile f32 = nn_test::open("network_gru.fhm"),
+                  f16 = nn_test::open("network_gru_fp16.fhm");
+  std::size_t weights = 0;
+  for (const frethand::nn::Tensor& t : f32.tensors()) {
+    const frethand::nn::Tensor* h = f16.find(t.name);
+    REQUIRE(h);
+    if (h->dtype != frethand::nn::DType::f16) continue;
+    CAPTURE(t.name);
+    for (std::size_t i = 0; i < t.count; ++i, ++weights) {
+      std::uint16_t bits;
+      std::memcpy(&bits, h->data + 2 * i, 2);
+      REQUIRE(frethand::nn::float_to_half(t.value(i)) == bits);
+    }
+  }
+  CHECK(weights > 1000);
+  // Kept as fp16 in memory (on every kernel set: the nn_* tests), the fp32 file's network stays
+  // within the fp16 file's storage bound of the fp32 PyTorch network; the weights take about
+  // half the bytes where the kernels convert half precision.
+  auto m = Model::load(nn_test::fixture("network_gru.fhm"),
+                       Model::Options{false, frethand::nn::WeightStorage::f16});
+  REQUIRE(m.ok());
+  const Io data = io("network_gru_io.fhm");
+  const float storage =
+      max_abs_diff(run(m.value(), data, data.batch), tensor(data.file, "expected"));
+  MESSAGE("fp16 in memory: storage error " << storage);
+  CHECK(storage < 1e-3f);
+  CHECK(storage > 0.f);
+  const Model full = load("network_gru.fhm");
+  if (frethand::nn::kernels().half_weights)
+    CHECK(m.value().weight_bytes() < full.weight_bytes() * 6 / 10);
+  else
+    CHECK(m.value().weight_bytes() == full.weight_bytes());
+}
+
 TEST_CASE("fast activations stay close to the exact network") {
   const Model m = load("network_gru.fhm", true);
   const Io data = io("network_gru_io.fhm");

@@ -37,7 +37,10 @@ if(FRETHAND_NATIVE_ROUNDS_AS_WASM)
     ${FRETHAND_CORPUS_DIR}/guitarpro/gp5/fingering.gp5 ${FRETHAND_CORPUS_DIR}/musicxml/71e-TabStaves.xml
     ${FRETHAND_CORPUS_DIR}/alphatex/notation-legend-formatted.atex
     ${PROJECT_SOURCE_DIR}/examples/tabs/demo.txt)
-  set_tests_properties(wasm_native PROPERTIES LABELS wasm TIMEOUT 900)
+  # The native side runs the portable kernels: at run time the CLI would pick AVX2 or AVX-512
+  # ones (nn/kernels.hpp), which sum in wider packets and fuse.
+  set_tests_properties(wasm_native PROPERTIES LABELS wasm TIMEOUT 900
+    ENVIRONMENT FRETHAND_KERNELS=portable)
 else()
   frethand_skipped_test(wasm_native "the native build uses AVX or FMA (CMAKE_CXX_FLAGS), which rounds differently from the WebAssembly module; a default build is compared")
 endif()

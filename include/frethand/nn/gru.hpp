@@ -15,73 +15,21 @@ struct GruCell {
   static constexpr bool fusable = true;
 
   // gi = W_ih x + b_ih, gh = W_hh h + b_hh, each 3 gate blocks of hp rows.
-  template <bool Fast>
-  FRETHAND_FLATTEN static void step(int hp, const float* gi, const float* gh, const float* h_prev,
-                                    float*, float* h) noexcept {
-    using namespace simd;
-    for (int p = 0; p < hp; p += kLanes) {
-      const Packet r = sigmoid<Fast>(padd(pload<Packet>(gi + p), pload<Packet>(gh + p)));
-      const Packet z = sigmoid<Fast>(padd(pload<Packet>(gi + hp + p), pload<Packet>(gh + hp + p)));
-      const Packet n =
-          tanh<Fast>(pmadd(r, pload<Packet>(gh + 2 * hp + p), pload<Packet>(gi + 2 * hp + p)));
-      pstore(h + p, pmadd(z, psub(pload<Packet>(h_prev + p), n), n));
-    }
+  static void step(bool fast, int hp, const float* gi, const float* gh, const float* h_prev, float*,
+                   float* h) noexcept {
+    kernels().gru_step[fast](hp, gi, gh, h_prev, h);
   }
 
-  // One hand, PG packets per gate: both products and the gates stay in registers (no round
-  // trip of W x and U h through memory). gi: layer 0's hoisted W_ih x + b_ih, or null to
+  // One hand, pg packets per gate (1..4): both products and the gates stay in registers (no
+  // round trip of W x and U h through memory). gi: layer 0's hoisted W_ih x + b_ih, or null to
   // compute W_ih x from x here. h_prev null: the first frame (h = 0).
-  template <int PG, bool Fast>
-  FRETHAND_FLATTEN static void fused(const PackedMatrix& ih, const float* x, const float* gi,
-                                     const PackedMatrix& hh, const float* h_prev,
-                                     float* h) noexcept {
-    using namespace simd;
-    constexpr int S = kLanes >= 16 && 6 * PG <= 18 ? 2 : 1; // k split where registers allow
-    constexpr int ld = 3 * PG * kLanes;
-    Packet rz[S][2 * PG], nx[S][PG], nh[S][PG];
-    const float* bi = gi ? gi : ih.b.data();
-    for (int i = 0; i < 2 * PG; ++i)
-      rz[0][i] = padd(pload<Packet>(bi + i * kLanes), pload<Packet>(hh.b.data() + i * kLanes));
-    for (int i = 0; i < PG; ++i) {
-      nx[0][i] = pload<Packet>(bi + (2 * PG + i) * kLanes);
-      nh[0][i] = pload<Packet>(hh.b.data() + (2 * PG + i) * kLanes);
-    }
-    for (int s = 1; s < S; ++s) {
-      for (Packet& a : rz[s]) a = pset1<Packet>(0.f);
-      for (int i = 0; i < PG; ++i) nx[s][i] = nh[s][i] = pset1<Packet>(0.f);
-    }
-    // acc_rz += W[:, k] v (first 2 PG packets), acc_n += W[:, k] v (last PG packets)
-    auto product = [](const float* w, int k, const float* v, Packet(&arz)[S][2 * PG],
-                      Packet(&an)[S][PG]) {
-      auto one = [&](int kk, int s) {
-        const Packet vv = pset1<Packet>(v[kk]);
-        const float* wk = w + kk * ld;
-        for (int i = 0; i < 2 * PG; ++i)
-          arz[s][i] = pmadd(pload<Packet>(wk + i * kLanes), vv, arz[s][i]);
-        for (int i = 0; i < PG; ++i)
-          an[s][i] = pmadd(pload<Packet>(wk + (2 * PG + i) * kLanes), vv, an[s][i]);
-      };
-      int kk = 0;
-      for (; kk + S <= k; kk += S)
-        for (int s = 0; s < S; ++s) one(kk + s, s);
-      for (; kk < k; ++kk) one(kk, 0);
-    };
-    if (!gi) product(ih.w.data(), ih.k, x, rz, nx);
-    if (h_prev) product(hh.w.data(), hh.k, h_prev, rz, nh);
-    for (int s = 1; s < S; ++s) {
-      for (int i = 0; i < 2 * PG; ++i) rz[0][i] = padd(rz[0][i], rz[s][i]);
-      for (int i = 0; i < PG; ++i) {
-        nx[0][i] = padd(nx[0][i], nx[s][i]);
-        nh[0][i] = padd(nh[0][i], nh[s][i]);
-      }
-    }
-    for (int p = 0; p < PG; ++p) {
-      const Packet r = sigmoid<Fast>(rz[0][p]);
-      const Packet z = sigmoid<Fast>(rz[0][PG + p]);
-      const Packet n = tanh<Fast>(pmadd(r, nh[0][p], nx[0][p]));
-      const Packet prev = h_prev ? pload<Packet>(h_prev + p * kLanes) : pset1<Packet>(0.f);
-      pstore(h + p * kLanes, pmadd(z, psub(prev, n), n));
-    }
+  static void fused(int pg, bool fast, const PackedMatrix& ih, const float* x, const float* gi,
+                    const PackedMatrix& hh, const float* h_prev, float* h) noexcept {
+    if (ih.half.size())
+      kernels().f16.gru_fused[pg - 1][fast](ih.view<std::uint16_t>(), x, gi,
+                                            hh.view<std::uint16_t>(), h_prev, h);
+    else
+      kernels().f32.gru_fused[pg - 1][fast](ih.view<float>(), x, gi, hh.view<float>(), h_prev, h);
   }
 };
 

@@ -11,22 +11,9 @@ struct LstmCell {
   static constexpr bool has_cell_state = true;
   static constexpr bool fusable = false;
 
-  template <bool Fast>
-  FRETHAND_FLATTEN static void step(int hp, const float* gi, const float* gh, const float*,
-                                    float* c, float* h) noexcept {
-    using namespace simd;
-    auto pre = [&](int gate, int p) {
-      return padd(pload<Packet>(gi + gate * hp + p), pload<Packet>(gh + gate * hp + p));
-    };
-    for (int p = 0; p < hp; p += kLanes) {
-      const Packet i = sigmoid<Fast>(pre(0, p));
-      const Packet f = sigmoid<Fast>(pre(1, p));
-      const Packet g = tanh<Fast>(pre(2, p));
-      const Packet o = sigmoid<Fast>(pre(3, p));
-      const Packet cn = pmadd(f, pload<Packet>(c + p), pmul(i, g));
-      pstore(c + p, cn);
-      pstore(h + p, pmul(o, tanh<Fast>(cn)));
-    }
+  static void step(bool fast, int hp, const float* gi, const float* gh, const float*, float* c,
+                   float* h) noexcept {
+    kernels().lstm_step[fast](hp, gi, gh, c, h);
   }
 };
 

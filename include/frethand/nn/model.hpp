@@ -198,6 +198,9 @@ class Model;
 
 struct ModelOptions {
   bool fast_activations = false; // approximations of nn/activations.hpp (documented errors)
+  // Weights kept as fp32, or as IEEE half precision (half the bytes streamed per frame, summed in
+  // fp32; docs/architecture.md §5 gives its accuracy cost). Biases and statistics stay fp32.
+  nn::WeightStorage weights = nn::WeightStorage::f32;
 };
 
 // Preallocated buffers for up to `capacity` hands of one model. It is tied to that Model
@@ -247,6 +250,9 @@ public:
   int output_size() const { return arch_.output_size; }
   // Multiply-adds of the dense and recurrent products per frame of one hand.
   std::size_t multiply_adds() const { return macs_; }
+  // Bytes of the packed weights and biases that one frame reads (padding included).
+  std::size_t weight_bytes() const { return weight_bytes_; }
+  const Options& options() const { return options_; }
 
   // out: [batch, output_size]. Misuse (a workspace of another model, batch outside 1..capacity,
   // a null pointer) computes nothing; an output that is not finite is written and reported.
@@ -412,8 +418,8 @@ private:
   static std::uint32_t u(int v) { return static_cast<std::uint32_t>(v); }
 
   template <class Stack>
-  static Stack recurrent(Tensors& t, const std::string& prefix, int features, int hidden,
-                         int layers, int steps) {
+  Stack recurrent(Tensors& t, const std::string& prefix, int features, int hidden, int layers,
+                  int steps) const {
     const std::uint32_t g = Stack::gates * u(hidden);
     std::vector<std::vector<float>> keep;
     for (int l = 0; l < layers; ++l) {
@@ -428,14 +434,14 @@ private:
     for (int l = 0; l < layers; ++l)
       w.push_back({keep[4 * l].data(), keep[4 * l + 1].data(), keep[4 * l + 2].data(),
                    keep[4 * l + 3].data()});
-    return Stack(features, hidden, steps, w);
+    return Stack(features, hidden, steps, w, options_.weights);
   }
 
-  static nn::Dense dense(Tensors& t, const std::string& prefix, int out, const nn::Layout& in) {
+  nn::Dense dense(Tensors& t, const std::string& prefix, int out, const nn::Layout& in) const {
     const std::vector<float> w = t.get(prefix + "weight", {u(out), u(in.size())});
     const std::vector<float> b = t.get(prefix + "bias", {u(out)});
     if (!t.ok()) return nn::Dense();
-    return nn::Dense(w.data(), b.data(), out, in);
+    return nn::Dense(w.data(), b.data(), out, in, options_.weights);
   }
 
   // The first goal layer with the goal normalisation folded in (exact algebra, in double):
@@ -462,7 +468,8 @@ private:
       }
       b[static_cast<std::size_t>(r)] = static_cast<float>(bias);
     }
-    return nn::Dense(w.data(), b.data(), a.goal_width1, nn::Layout::dense(n, false));
+    return nn::Dense(w.data(), b.data(), a.goal_width1, nn::Layout::dense(n, false),
+                     options_.weights);
   }
 
   // norm.<part>_mean and norm.<part>_std, n values each.
@@ -530,7 +537,7 @@ private:
         w.push_back(keep[2 * c].data());
         b.push_back(keep[2 * c + 1].data());
       }
-      rdb_.emplace_back(f_, G, w, b, keep[2 * C].data(), keep[2 * C + 1].data());
+      rdb_.emplace_back(f_, G, w, b, keep[2 * C].data(), keep[2 * C + 1].data(), options_.weights);
       block_rows_ = rdb_.back().rows();
     }
     decoder_ = dense(t, "decoder.", a.output_size, f_);
@@ -554,6 +561,10 @@ private:
                    : wrist_lstm_.multiply_adds() + finger_lstm_.multiply_adds();
     }
     for (const nn::ResidualDenseBlock& r : rdb_) macs_ += r.multiply_adds();
+    weight_bytes_ = goal0_.bytes() + goal1_.bytes() + decoder_.bytes() + tip0_.bytes() +
+                    tip1_.bytes() + wrist_fc_.bytes() + finger_fc_.bytes() + wrist_gru_.bytes() +
+                    finger_gru_.bytes() + wrist_lstm_.bytes() + finger_lstm_.bytes();
+    for (const nn::ResidualDenseBlock& r : rdb_) weight_bytes_ += r.bytes();
     return {};
   }
 
@@ -576,7 +587,7 @@ private:
   nn::Layout f_;
   int seg_[4] = {0, 0, 0, 0};
   int hidden_rows_ = 0, block_rows_ = 0;
-  std::size_t macs_ = 0;
+  std::size_t macs_ = 0, weight_bytes_ = 0;
 };
 
 inline Workspace::Workspace(const Model& model, int capacity)

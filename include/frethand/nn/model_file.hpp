@@ -105,6 +105,26 @@ inline float half_to_float(std::uint16_t h) {
   return f;
 }
 
+// IEEE binary32 -> binary16, rounded to nearest even (as F16C's vcvtps2ph in its default mode);
+// beyond the largest half (65504) infinity, below 2^-14 a subnormal half.
+inline std::uint16_t float_to_half(float f) {
+  std::uint32_t x;
+  std::memcpy(&x, &f, 4);
+  const std::uint32_t sign = (x >> 16) & 0x8000u, ax = x & 0x7fffffffu;
+  if (ax > 0x7f800000u) return static_cast<std::uint16_t>(sign | 0x7e00u);  // NaN
+  if (ax >= 0x477ff000u) return static_cast<std::uint16_t>(sign | 0x7c00u); // rounds past 65504
+  if (ax < 0x38800000u) {                                                   // subnormal half
+    float v;
+    std::memcpy(&v, &ax, 4);
+    return static_cast<std::uint16_t>(sign |
+                                      static_cast<std::uint32_t>(std::nearbyint(v * 16777216.f)));
+  }
+  std::uint32_t h = (ax >> 13) - (112u << 10); // exponent rebiased 127 -> 15, 10 mantissa bits
+  const std::uint32_t rest = ax & 0x1fffu;
+  if (rest > 0x1000u || (rest == 0x1000u && (h & 1u))) ++h; // a carry moves into the exponent
+  return static_cast<std::uint16_t>(sign | h);
+}
+
 inline float bf16_to_float(std::uint16_t h) {
   const std::uint32_t bits = static_cast<std::uint32_t>(h) << 16;
   float f;

@@ -18,15 +18,15 @@ public:
   // weights[c] [G, G0 + c G] and biases[c] [G] for c < C; fuse [G0, G0 + C G], PyTorch layout.
   ResidualDenseBlock(const Layout& f, int growth, const std::vector<const float*>& weights,
                      const std::vector<const float*>& biases, const float* fuse_weight,
-                     const float* fuse_bias)
+                     const float* fuse_bias, WeightStorage storage = WeightStorage::f32)
       : f_(f) {
     Layout in = f;
     for (std::size_t c = 0; c < weights.size(); ++c) {
-      layers_.emplace_back(weights[c], biases[c], growth, in);
+      layers_.emplace_back(weights[c], biases[c], growth, in, storage);
       offsets_.push_back(simd::padded(in.rows));
       in = in.then(Layout::dense(growth));
     }
-    fuse_ = Dense(fuse_weight, fuse_bias, f, in);
+    fuse_ = Dense(fuse_weight, fuse_bias, f, in, storage);
     rows_ = in.rows;
   }
 
@@ -37,6 +37,11 @@ public:
     std::size_t m = fuse_.multiply_adds();
     for (const Dense& d : layers_) m += d.multiply_adds();
     return m;
+  }
+  std::size_t bytes() const {
+    std::size_t n = fuse_.bytes();
+    for (const Dense& d : layers_) n += d.bytes();
+    return n;
   }
 
   // In place on buf (rows() x batch, ld, top f rows = the input features); scratch holds
@@ -54,12 +59,11 @@ public:
         layers_[c].forward(buf, ld, batch, buf + offsets_[c], ld, &act, fast);
       fuse_.forward(buf, ld, batch, scratch, fr, nullptr, fast);
     }
-    using namespace simd;
-    for (int b = 0; b < batch; ++b)
-      for (int p = 0; p < fr; p += kLanes) {
-        float* dst = buf + static_cast<std::size_t>(b) * ld + p;
-        pstore(dst, padd(pload<Packet>(dst), pload<Packet>(scratch + b * fr + p)));
-      }
+    for (int b = 0; b < batch; ++b) {
+      float* dst = buf + static_cast<std::size_t>(b) * ld;
+      const float* add = scratch + static_cast<std::size_t>(b) * fr;
+      for (int p = 0; p < fr; ++p) dst[p] += add[p];
+    }
   }
 
 private:

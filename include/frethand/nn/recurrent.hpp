@@ -32,15 +32,16 @@ public:
   static constexpr int gates = Cell::gates;
 
   RecurrentStack() = default;
-  RecurrentStack(int input, int hidden, int steps, const std::vector<RecurrentLayerWeights>& w)
+  RecurrentStack(int input, int hidden, int steps, const std::vector<RecurrentLayerWeights>& w,
+                 WeightStorage storage = WeightStorage::f32)
       : input_(input), hidden_(hidden), steps_(steps), hp_(simd::padded(hidden)),
         zeros_(static_cast<std::size_t>(hp_)) {
     Layout gate_rows = Layout::dense(hidden);
     for (int g = 1; g < gates; ++g) gate_rows = gate_rows.then(Layout::dense(hidden));
     for (std::size_t l = 0; l < w.size(); ++l) {
       const Layout in = l == 0 ? Layout::dense(input, false) : Layout::dense(hidden);
-      ih_.emplace_back(w[l].weight_ih, w[l].bias_ih, gate_rows, in);
-      hh_.emplace_back(w[l].weight_hh, w[l].bias_hh, gate_rows, Layout::dense(hidden));
+      ih_.emplace_back(w[l].weight_ih, w[l].bias_ih, gate_rows, in, storage);
+      hh_.emplace_back(w[l].weight_hh, w[l].bias_hh, gate_rows, Layout::dense(hidden), storage);
     }
   }
 
@@ -53,6 +54,11 @@ public:
     const std::size_t g = gates * static_cast<std::size_t>(hidden_);
     return steps_ * (g * input_ + g * hidden_ + (layers() - 1) * g * 2 * hidden_);
   }
+  std::size_t bytes() const {
+    std::size_t n = 0;
+    for (std::size_t l = 0; l < ih_.size(); ++l) n += ih_[l].bytes() + hh_[l].bytes();
+    return n;
+  }
 
   // Floats of workspace that forward needs for `batch` hands.
   std::size_t workspace_floats(int batch) const {
@@ -63,15 +69,20 @@ public:
   // x: [batch, steps, input] row-major. Returns the top layer's output sequence; hand b's frame
   // t is at result + (b * steps + t) * hidden_rows() (PyTorch's flatten order t * H + j).
   const float* forward(const float* x, int batch, float* ws, bool fast) const noexcept {
-    return fast ? run<true>(x, batch, ws) : run<false>(x, batch, ws);
+    return run(x, batch, ws, fast);
   }
   // Two independent stacks (the wrist and finger branches) in lockstep: the out-of-order core
   // overlaps one stack's dependent steps with the other's. Returns both output sequences.
   static std::pair<const float*, const float*>
   forward_pair(const RecurrentStack& a, const float* xa, float* wa, const RecurrentStack& b,
                const float* xb, float* wb, int batch, bool fast) noexcept {
-    return fast ? run_pair<true>(a, xa, wa, b, xb, wb, batch)
-                : run_pair<false>(a, xa, wa, b, xb, wb, batch);
+    a.start(xa, batch, wa);
+    b.start(xb, batch, wb);
+    for (int s = 0; s < std::max(a.wavefronts(), b.wavefronts()); ++s) {
+      if (s < a.wavefronts()) a.wavefront(s, batch, wa, fast);
+      if (s < b.wavefronts()) b.wavefront(s, batch, wb, fast);
+    }
+    return {a.output(batch, wa), b.output(batch, wb)};
   }
   // After forward: layer l's last hidden state / cell state (LSTM) of hand b (PyTorch h_n, c_n).
   const float* last_hidden(const float* ws, int batch, int l, int b) const noexcept {
@@ -111,7 +122,7 @@ private:
   }
 
   // Wavefront step s: layer l processes frame s - l, for every layer that has one.
-  template <bool Fast> void wavefront(int s, int batch, float* ws) const noexcept {
+  void wavefront(int s, int batch, float* ws, bool fast) const noexcept {
     const Offsets o = offsets(batch);
     const int ghp = gates * hp_, n = steps_;
     const int ld_seq = n * hp_; // between hands at a fixed frame
@@ -121,8 +132,9 @@ private:
       float* seq = ws + o.seq + l * o.seq_size;
       const float* gi = ws + o.gi0 + static_cast<std::size_t>(t) * ghp;
       if constexpr (Cell::fusable) {
-        if (batch == 1 && hp_ <= 4 * kernel::kLanes) {
-          fused<Fast>(l, l > 0 ? seq - o.seq_size + t * hp_ : nullptr, l == 0 ? gi : nullptr,
+        if (batch == 1 && hp_ <= 4 * kernels().lanes) {
+          Cell::fused(hp_ / kernels().lanes, fast, ih_[l],
+                      l > 0 ? seq - o.seq_size + t * hp_ : nullptr, l == 0 ? gi : nullptr, hh_[l],
                       t > 0 ? seq + (t - 1) * hp_ : nullptr, seq + t * hp_);
           continue;
         }
@@ -148,19 +160,8 @@ private:
       }
       float* cell = ws + o.cell + static_cast<std::size_t>(l) * hp_ * batch;
       for (int b = 0; b < batch; ++b)
-        Cell::template step<Fast>(hp_, gi + b * ld_gi, gh + b * ld_gh, h_prev + b * ld_h,
-                                  cell + b * hp_, seq + t * hp_ + b * ld_seq);
-    }
-  }
-
-  // Batch 1 with at most 4 packets per gate: the cell's register-resident step.
-  template <bool Fast>
-  void fused(int l, const float* x, const float* gi, const float* h_prev, float* h) const noexcept {
-    switch (hp_ / kernel::kLanes) {
-    case 1: return Cell::template fused<1, Fast>(ih_[l], x, gi, hh_[l], h_prev, h);
-    case 2: return Cell::template fused<2, Fast>(ih_[l], x, gi, hh_[l], h_prev, h);
-    case 3: return Cell::template fused<3, Fast>(ih_[l], x, gi, hh_[l], h_prev, h);
-    default: return Cell::template fused<4, Fast>(ih_[l], x, gi, hh_[l], h_prev, h);
+        Cell::step(fast, hp_, gi + b * ld_gi, gh + b * ld_gh, h_prev + b * ld_h, cell + b * hp_,
+                   seq + t * hp_ + b * ld_seq);
     }
   }
 
@@ -170,23 +171,10 @@ private:
   }
   int wavefronts() const { return steps_ + layers() - 1; }
 
-  template <bool Fast> const float* run(const float* x, int batch, float* ws) const noexcept {
+  const float* run(const float* x, int batch, float* ws, bool fast) const noexcept {
     start(x, batch, ws);
-    for (int s = 0; s < wavefronts(); ++s) wavefront<Fast>(s, batch, ws);
+    for (int s = 0; s < wavefronts(); ++s) wavefront(s, batch, ws, fast);
     return output(batch, ws);
-  }
-
-  template <bool Fast>
-  static std::pair<const float*, const float*>
-  run_pair(const RecurrentStack& a, const float* xa, float* wa, const RecurrentStack& b,
-           const float* xb, float* wb, int batch) noexcept {
-    a.start(xa, batch, wa);
-    b.start(xb, batch, wb);
-    for (int s = 0; s < std::max(a.wavefronts(), b.wavefronts()); ++s) {
-      if (s < a.wavefronts()) a.template wavefront<Fast>(s, batch, wa);
-      if (s < b.wavefronts()) b.template wavefront<Fast>(s, batch, wb);
-    }
-    return {a.output(batch, wa), b.output(batch, wb)};
   }
 
   int input_ = 0, hidden_ = 0, steps_ = 0, hp_ = 0;

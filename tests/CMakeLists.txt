@@ -192,8 +192,14 @@ include(${PROJECT_SOURCE_DIR}/web/tests.cmake)
 # sanitizer build of CI leaves it out (`ctest -LE long`), the Release suite runs it.
 frethand_add_test(synthesizer synthesizer_test.cpp)
 set_tests_properties(synthesizer PROPERTIES LABELS long)
-# The live fingering planner and the synthesizer's live notes (plan/live_fingering.hpp).
-frethand_add_test(live_fingering live_fingering_test.cpp)
+# The live fingering planner and the synthesizer's live notes (plan/live_fingering.hpp); with
+# the readers, pitch-only live notes also on the example tabs.
+if(TARGET frethand_io)
+  frethand_add_test(live_fingering live_fingering_test.cpp LIBS frethand::io)
+  target_compile_definitions(frethand_test_live_fingering PRIVATE FRETHAND_TEST_HAS_IO)
+else()
+  frethand_add_test(live_fingering live_fingering_test.cpp)
+endif()
 # Eight synthesizers on four threads over one shared Model, frames bit-identical to one thread.
 # Labelled `threads`: CI runs it again under ThreadSanitizer (`ctest -L threads`).
 if(TARGET frethand_io)

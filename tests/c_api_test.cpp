@@ -264,6 +264,52 @@ TEST_CASE("notes scheduled one by one, before start or live, play as the C++ API
   }
 }
 
+TEST_CASE("pitch-only live notes play as the C++ API's Synthesizer::schedule(note) plays them") {
+  const std::string tab = FRETHAND_FIXTURE_DIR "/io/ascii/labels_drop_d.tab"; // drop D: a tuning
+  const Score score = io::read_score(tab);
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  Handles h;
+  const std::vector<int32_t> tuning(score.tuning.begin(), score.tuning.end());
+  REQUIRE(frethand_synth_set_tuning(h.synth, tuning.data(), tuning.size()) == FRETHAND_OK);
+  CHECK(frethand_synth_schedule_pitch(h.synth, 60, 0, 1) == FRETHAND_ERROR_STATE); // not running
+  Fretboard board;
+  board.tuning = score.tuning;
+  const Pose initial = initial_pose(score, board, hand);
+  std::vector<float> first(kPoseSize);
+  Pose from_float;
+  for (int i = 0; i < kPoseSize; ++i)
+    first[i] = static_cast<float>(initial[i]), from_float[i] = first[i];
+  nn::Result<Model> model = Model::load(kModel);
+  REQUIRE(model);
+  Synthesizer synth(model.value(), board, hand);
+  synth.start(from_float);
+  REQUIRE(frethand_synth_start_from_pose(h.synth, first.data(), first.size()) == FRETHAND_OK);
+  CHECK(frethand_synth_schedule_pitch(h.synth, 128, 0, 1) == FRETHAND_ERROR_INVALID_ARGUMENT);
+  CHECK(frethand_synth_schedule_pitch(h.synth, 60, 0, 0) == FRETHAND_ERROR_INVALID_ARGUMENT);
+  std::size_t scheduled = 0;
+  for (const Note& n : score.notes) {
+    if (n.pitch < 0 || has(n.techniques, Technique::dead_note)) continue;
+    Note pitch_only;
+    pitch_only.string = 0;
+    pitch_only.pitch = n.pitch;
+    pitch_only.onset = n.onset;
+    pitch_only.duration = n.duration;
+    synth.schedule(pitch_only);
+    REQUIRE(frethand_synth_schedule_pitch(h.synth, n.pitch, n.onset, n.duration) == FRETHAND_OK);
+    ++scheduled;
+  }
+  CHECK(scheduled > 4);
+  float pose[FRETHAND_POSE_SIZE], rot[FRETHAND_ROTATION_FLOATS], tips[FRETHAND_FINGERTIP_FLOATS];
+  std::size_t pressing = 0;
+  for (std::size_t k = 0; k < frame_count(score.end_time() + kTail, 60); ++k) {
+    REQUIRE(step(h.synth, pose, rot, tips) == FRETHAND_OK);
+    const SynthFrame& f = synth.step();
+    pressing += !f.goals.empty();
+    check_frame(f, pose, rot, tips, hand);
+  }
+  CHECK(pressing > 0);
+}
+
 TEST_CASE("the shared library loads with dlopen and plays like the C++ API") {
   void* lib = dlopen(FRETHAND_C_SHARED_LIB, RTLD_NOW | RTLD_LOCAL);
   REQUIRE_MESSAGE(lib, dlerror());

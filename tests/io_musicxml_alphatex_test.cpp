@@ -278,3 +278,25 @@ TEST_CASE("alphatex: errors carry the line and column") {
   CHECK(error_of("a.atex", "3.3*99999") == "a.atex:1:1: beat repeat count out of range");
   CHECK(error_of("a.atex", "3.3 @") == "a.atex:1:5: unexpected '@'");
 }
+
+TEST_CASE(
+    "a capo: frets written from it, pitches sounding above it (GP5, GPIF, MusicXML, alphaTex)") {
+  // The capo fixtures (alphaTab reads the same pitches: tests/alphatab) with their capo fret and
+  // the pitch of their first note, the lowest string's first fret written.
+  const struct {
+    const char* file;
+    int capo, first_pitch;
+  } cases[] = {{"/io/played/capo.gp5", 3, 43},
+               {"/io/oracle/capo.musicxml", 2, 42},
+               {"/io/oracle/capo.atex", 3, 43}};
+  for (const auto& c : cases) {
+    INFO(c.file);
+    const Score s = io::read_score(std::string(FRETHAND_FIXTURE_DIR) + c.file);
+    REQUIRE(s.track_capos.size() == 1);
+    CHECK(s.track_capos[0] == c.capo);
+    REQUIRE(!s.notes.empty());
+    CHECK(s.notes.front().pitch == c.first_pitch);
+    for (const Note& n : s.notes)
+      CHECK(n.pitch == s.tuning[static_cast<std::size_t>(n.string - 1)] + c.capo + n.fret);
+  }
+}

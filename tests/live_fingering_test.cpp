@@ -1,10 +1,15 @@
 // The live fingering planner (plan/live_fingering.hpp) and the synthesizer's live notes: the
 // whole-piece fingering when nothing is made final early, in any arrival order; agreement with
-// it when the test takes arrive as live input; the time per note; no allocation.
+// it when the test takes arrive as live input; the time per note; no allocation. Pitch-only live
+// notes: the places whole-piece string assignment gives, playable, without allocating.
 #include <frethand/data/repertoire.hpp>
 #include <frethand/perform/initial_pose.hpp>
 #include <frethand/perform/synthesizer.hpp>
 #include <frethand/plan/live_fingering.hpp>
+#include <frethand/plan/string_assignment.hpp>
+#ifdef FRETHAND_TEST_HAS_IO
+#include <frethand/io/reader.hpp>
+#endif
 
 #include "counting_new.hpp"
 #include "shipped_models.hpp"
@@ -36,13 +41,15 @@ std::vector<repertoire::TakeSpec> test_takes() {
 
 // The live planner's decision per score note (finger -9 where it gave none: no fretting goal).
 struct LivePlan {
-  std::vector<int> finger, position;
+  std::vector<int> finger, position, string, fret;
   std::vector<double> event_onset;
   explicit LivePlan(std::size_t notes)
-      : finger(notes, -9), position(notes, 0), event_onset(notes) {}
+      : finger(notes, -9), position(notes, 0), string(notes, 0), fret(notes, 0),
+        event_onset(notes) {}
   void operator()(const LiveDecision& d) {
     const auto i = static_cast<std::size_t>(d.id);
     finger[i] = d.finger, position[i] = d.position, event_onset[i] = d.onset;
+    string[i] = d.string, fret[i] = d.fret;
   }
 };
 
@@ -71,6 +78,30 @@ LivePlan play_live(const Score& score, LiveFingering& live, std::size_t lead, st
     worst = std::max(worst, cpu_seconds() - t0);
   }
   return plan;
+}
+
+// Steps `synth` `frames` times, scheduling each note of `score` (Synthesizer::schedule(note))
+// live_lead() frames before its onset, and feeds `live` the same notes, its events made final
+// as the synthesizer's steps make them; on_frame(k, frame) sees every frame. The worst time of
+// one schedule goes to `worst`; returns how many notes the synthesizer refused.
+template <class OnFrame>
+std::size_t run_live_synthesizer(Synthesizer& synth, const Score& score, LiveFingering& live,
+                                 LivePlan& plan, std::size_t frames, double& worst,
+                                 OnFrame&& on_frame) {
+  std::size_t next = 0, refused = 0;
+  for (std::size_t k = 0; k < frames; ++k) {
+    for (; next < score.notes.size() &&
+           first_frame_at(score.notes[next].onset, synth.fps()) < k + synth.live_lead();
+         ++next) {
+      const double t0 = cpu_seconds();
+      refused += !synth.schedule(score.notes[next]);
+      worst = std::max(worst, cpu_seconds() - t0);
+      live.add(score.notes[next], static_cast<int>(next), plan);
+    }
+    live.commit_before_frame(k + synth.lookahead_frames(), synth.fps(), plan);
+    on_frame(k, synth.step());
+  }
+  return refused;
 }
 
 struct Agreement {
@@ -207,27 +238,17 @@ TEST_CASE("the synthesizer plays the live planner's fingering, without allocatin
     LiveFingering live(so.live);
     LivePlan plan(score.notes.size());
     synth.start(initial_pose(score, board, hand));
-    const std::size_t lead = synth.live_lead();
     const std::size_t frames = frame_count(score.end_time(), so.fps) + 30;
     std::vector<std::vector<float>> inputs(frames);
     std::vector<GoalFingers> fingers(frames);
     for (auto& v : inputs) v.resize(synth.goal_inputs().size());
-    std::size_t next = 0, refused = 0;
     const long before = counting_new::allocations.load();
-    for (std::size_t k = 0; k < frames; ++k) {
-      for (;
-           next < score.notes.size() && first_frame_at(score.notes[next].onset, so.fps) < k + lead;
-           ++next) {
-        const double t0 = cpu_seconds();
-        refused += !synth.schedule(score.notes[next]);
-        worst_schedule = std::max(worst_schedule, cpu_seconds() - t0);
-        live.add(score.notes[next], static_cast<int>(next), plan);
-      }
-      live.commit_before_frame(k + synth.lookahead_frames(), so.fps, plan);
-      const SynthFrame& f = synth.step();
-      std::copy(synth.goal_inputs().begin(), synth.goal_inputs().end(), inputs[k].begin());
-      fingers[k] = f.goal_fingers;
-    }
+    const std::size_t refused = run_live_synthesizer(
+        synth, score, live, plan, frames, worst_schedule,
+        [&](std::size_t k, const SynthFrame& f) {
+          std::copy(synth.goal_inputs().begin(), synth.goal_inputs().end(), inputs[k].begin());
+          fingers[k] = f.goal_fingers;
+        });
     const long during = counting_new::allocations.load() - before;
     CHECK(during == 0);
     CHECK(refused == 0);
@@ -282,13 +303,30 @@ TEST_CASE("the live planner's worst note: a six-note chord at one fret, note by 
       live.for_each_pending(sink);
       worst = std::max(worst, cpu_seconds() - t0);
     }
+  // The same chords with their pitches only: every joint place of the six pitches is tried too.
+  double worst_pitched = 0;
+  live.reset();
+  for (int chord = 0; chord < 60; ++chord)
+    for (int s = 1; s <= 6; ++s) {
+      Note n;
+      n.string = 0;
+      n.pitch = kStandardTuning[static_cast<std::size_t>(s - 1)] + 3 + chord % 5;
+      n.onset = 0.5 * chord;
+      n.duration = 0.4;
+      const double t0 = cpu_seconds();
+      refused += !live.add(n, chord * 6 + s, sink);
+      live.for_each_pending(sink);
+      worst_pitched = std::max(worst_pitched, cpu_seconds() - t0);
+    }
   CHECK(counting_new::allocations.load() == before);
   CHECK(refused == 0);
-  CHECK(sink_calls > 60 * 6);
-  MESSAGE("worst note of six-note chords at one fret: " << worst * 1e3 << " ms");
+  CHECK(sink_calls > 2 * 60 * 6);
+  MESSAGE("worst note of six-note chords at one fret: " << worst * 1e3 << " ms; pitch only "
+                                                        << worst_pitched * 1e3 << " ms");
 #ifdef NDEBUG
   // Measured 1.0 ms of processor time (Release): a note costs less than a 60 fps frame.
   CHECK(worst < 1.0 / 60.0);
+  CHECK(worst_pitched < 1.0 / 60.0);
 #endif
 }
 
@@ -338,4 +376,197 @@ TEST_CASE("late, unreachable and annotated live notes") {
 
   n.fret = 0; // an open string is no fretting goal
   CHECK_FALSE(live.add(n, 13, sink));
+}
+
+namespace {
+
+// The score with only its pitches: strings, frets and fingers removed, as a MIDI file gives it;
+// Note::bar names the note's index, so that it can be found after assign_strings sorts.
+Score pitches_only(const Score& tab) {
+  Score out = tab;
+  out.bars.clear();
+  out.played_bars.clear();
+  for (std::size_t i = 0; i < out.notes.size(); ++i) {
+    Note& n = out.notes[i];
+    if (n.pitch < 0) n.pitch = tab_pitch(tab, n);
+    n.string = 0, n.fret = 0;
+    n.finger.reset();
+    n.bar = static_cast<int>(i);
+  }
+  return out;
+}
+
+// The test material: the test takes and, with the readers, the example tabs.
+std::vector<std::pair<std::string, Score>> placement_material() {
+  std::vector<std::pair<std::string, Score>> out;
+  for (repertoire::TakeSpec& take : test_takes()) out.emplace_back(take.name, take.score);
+#ifdef FRETHAND_TEST_HAS_IO
+  for (const char* file : {"demo.txt", "scales/B_major.musicxml", "scales/Bb_major.musicxml",
+                           "scales/E_major.musicxml", "scales/Eb_major.musicxml",
+                           "scales/G_major.musicxml", "scales/Gb_major.musicxml"}) {
+    Score s = io::read_score(std::string(FRETHAND_SOURCE_DIR "/examples/tabs/") + file);
+    s.sort_notes();
+    out.emplace_back(file, std::move(s));
+  }
+#endif
+  return out;
+}
+
+} // namespace
+
+TEST_CASE("pitch-only live notes: placed as whole-piece string assignment places them") {
+  // Every note of the material arrives with its pitch only, live_lead() frames before its onset,
+  // as a MIDI keyboard or file feeds the synthesizer. Its (string, fret) must be where
+  // assign_strings over the whole piece puts it on most notes, each a place that sounds the
+  // pitch, no two notes of one event on one string, and about as many notes placed.
+  const Model model = shipped_model("baseline.fhm");
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  const SynthesizerOptions options;
+  const Synthesizer synth(model, board, hand, options); // for its leads
+  std::size_t notes = 0, same = 0, live_unplaced = 0, whole_dropped = 0, pieces = 0;
+  std::size_t wrong_pitch = 0, shared_string = 0, example_notes = 0, example_same = 0;
+  double worst = 0;
+  for (const auto& [name, tab] : placement_material()) {
+    const Score pitched = pitches_only(tab);
+    Score whole = pitched;
+    const StringAssignmentReport report = assign_strings(whole);
+    whole_dropped += report.dropped.size();
+    std::vector<const Note*> placed(pitched.notes.size(), nullptr);
+    for (const Note& n : whole.notes) placed[static_cast<std::size_t>(n.bar)] = &n;
+    LiveFingeringOptions lo = options.live;
+    lo.tuning = tab.tuning;
+    LiveFingering live(lo);
+    const LivePlan plan =
+        play_live(pitched, live, synth.live_lead(), synth.lookahead_frames(), options.fps, worst);
+    const bool example = name.find('.') != std::string::npos;
+    for (std::size_t i = 0; i < pitched.notes.size(); ++i) {
+      const Note& n = pitched.notes[i];
+      if (plan.string[i] <= 0) {
+        ++live_unplaced;
+        continue;
+      }
+      wrong_pitch +=
+          tab.tuning[static_cast<std::size_t>(plan.string[i] - 1)] + plan.fret[i] != n.pitch;
+      for (std::size_t j = i + 1;
+           j < pitched.notes.size() && pitched.notes[j].onset - n.onset <= kSameOnset; ++j)
+        shared_string += plan.string[j] == plan.string[i];
+      if (!placed[i]) continue;
+      ++notes;
+      const bool agrees = placed[i]->string == plan.string[i] && placed[i]->fret == plan.fret[i];
+      same += agrees;
+      example_notes += example;
+      example_same += example && agrees;
+    }
+    ++pieces;
+  }
+  const double rate = static_cast<double>(same) / static_cast<double>(notes);
+  MESSAGE(pieces << " pieces, " << notes << " notes placed by both: the whole piece's string "
+                 << "and fret on " << rate * 100 << " % (examples " << example_same << " of "
+                 << example_notes << "); live left " << live_unplaced
+                 << " unplaced, assign_strings dropped " << whole_dropped
+                 << "; worst add or commit " << worst * 1e3 << " ms");
+  CHECK(pieces >= 20);
+  CHECK(notes > 3000);
+  CHECK(wrong_pitch == 0);
+  CHECK(shared_string == 0);
+  CHECK(live_unplaced <= whole_dropped + notes / 200);
+  CHECK(rate >= 0.94); // measured 96.6 %
+#ifdef NDEBUG
+  CHECK(worst < 1.0 / 60.0); // measured 0.33 ms (Release)
+#endif
+}
+
+TEST_CASE("the synthesizer places pitch-only live notes without allocating") {
+  // Pitch-only notes through Synthesizer::schedule(note): the frames press where the live planner
+  // places them (the goal sets of the tab those places make, from the first final note on), and
+  // nothing allocates while notes arrive and frames are stepped.
+  const Model model = shipped_model("baseline.fhm");
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  SynthesizerOptions so;
+  so.ik = false;
+  std::size_t checked = 0, frames_checked = 0, other_goals = 0, pressed_frames = 0;
+  double worst_schedule = 0;
+  for (const repertoire::TakeSpec& take : test_takes()) {
+    if (take.score.end_time() > 40 || checked >= 6) continue;
+    const Score pitched = pitches_only(take.score);
+    Synthesizer synth(model, board, hand, so);
+    LiveFingering live(so.live);
+    LivePlan plan(pitched.notes.size());
+    synth.start(initial_pose(take.score, board, hand));
+    const std::size_t frames = frame_count(pitched.end_time(), so.fps) + 30;
+    std::vector<FretSet> goals(frames);
+    const long before = counting_new::allocations.load();
+    const std::size_t refused =
+        run_live_synthesizer(synth, pitched, live, plan, frames, worst_schedule,
+                             [&](std::size_t k, const SynthFrame& f) { goals[k] = f.goals; });
+    CHECK(counting_new::allocations.load() - before == 0);
+    CHECK(refused == 0);
+    Score placed = take.score;
+    for (std::size_t i = 0; i < placed.notes.size(); ++i)
+      placed.notes[i].string = plan.string[i], placed.notes[i].fret = plan.fret[i];
+    const GoalTrack track(placed, so.fps);
+    const std::size_t first = first_frame_at(pitched.notes.front().onset, so.fps);
+    for (std::size_t k = first; k < frames && k < track.frame_count(); ++k) {
+      ++frames_checked;
+      other_goals += goals[k].fret != track.at(k).fret;
+      pressed_frames += !goals[k].empty();
+    }
+    ++checked;
+  }
+  MESSAGE(checked << " takes, " << frames_checked << " frames (" << pressed_frames
+                  << " pressing); worst Synthesizer::schedule(pitch-only note) "
+                  << worst_schedule * 1e3 << " ms");
+  CHECK(checked >= 4);
+  CHECK(other_goals == 0);
+  CHECK(pressed_frames > frames_checked / 2);
+}
+
+TEST_CASE("pitch-only live notes: chords on distinct strings, unplaceable pitches, the capo") {
+  LiveFingeringOptions opt;
+  opt.capo = 2;
+  LiveFingering live(opt);
+  std::vector<LiveDecision> final;
+  final.reserve(32);
+  const auto sink = [&](const LiveDecision& d) { final.push_back(d); };
+  Note n;
+  n.string = 0;
+  n.duration = 0.5;
+  n.onset = 1.0;
+  for (int pitch : {42, 49, 54, 58}) { // F#2 C#3 F#3 A#3, F# major, one note at a time
+    n.pitch = pitch;
+    REQUIRE(live.add(n, pitch, sink));
+  }
+  n.pitch = 41; // F2: below the capo's lowest string (E2 + 2)
+  REQUIRE(live.add(n, 41, sink));
+  REQUIRE(final.size() == 1);
+  CHECK(final[0].id == 41);
+  CHECK(final[0].string == 0);
+  CHECK(final[0].finger == -1);
+  while (live.pending() > 0) live.commit(sink);
+  REQUIRE(final.size() == 5);
+  unsigned strings = 0;
+  for (std::size_t i = 1; i < final.size(); ++i) {
+    const LiveDecision& d = final[i];
+    REQUIRE(d.string >= 1);
+    CHECK(kStandardTuning[static_cast<std::size_t>(d.string - 1)] + d.fret == d.id);
+    CHECK(d.fret >= opt.capo);
+    CHECK((d.fret > opt.capo) == (d.finger >= 1)); // the capo's fret is open
+    CHECK((strings & (1u << d.string)) == 0u);
+    strings |= 1u << d.string;
+  }
+  n.string = 3; // a tabbed note still counts as before
+  n.fret = 5;
+  n.pitch = -1;
+  n.onset = 3.0;
+  REQUIRE(live.add(n, 7, sink));
+  live.commit(sink);
+  CHECK(final.back().id == 7);
+  CHECK(final.back().string == 3);
+  CHECK(final.back().fret == 5);
+  n.string = 0; // a pitch-only dead note is no goal
+  n.pitch = 60;
+  n.techniques = Technique::dead_note;
+  CHECK_FALSE(live.add(n, 8, sink));
 }

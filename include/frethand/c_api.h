@@ -165,6 +165,17 @@ FRETHAND_C_EXPORT frethand_status frethand_synth_schedule_note(frethand_synth* s
                                                                int32_t string, int32_t fret,
                                                                double onset, double duration);
 
+/* Schedules a live note given by its pitch only (MIDI 0..127, as a keyboard or a MIDI stream
+ * gives it), onset and duration as frethand_synth_schedule_note, while the neural synthesizer
+ * runs: the live planner chooses its string and fret (within the tuning, frets 0..24) with the
+ * finger and hand position as the notes arrive, by the costs of the whole-piece string
+ * assignment, without allocating; a pitch no string reaches is not played.
+ * FRETHAND_ERROR_STATE before start or with the procedural performer (load a MIDI file with
+ * frethand_synth_load_tab instead). */
+FRETHAND_C_EXPORT frethand_status frethand_synth_schedule_pitch(frethand_synth* synth,
+                                                                int32_t pitch, double onset,
+                                                                double duration);
+
 /* Reads a tab file in any format `frethand notes` reads (ASCII tab, MusicXML/.mxl, GP3-5, GPX,
  * GP7/8, JAMS, alphaTex, MIDI, notes JSON) and replaces the synthesizer's notes and tuning with
  * it, as the CLI does: notes with only a pitch (MIDI, MusicXML without TAB) placed on strings

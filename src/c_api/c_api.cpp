@@ -425,6 +425,29 @@ frethand_status frethand_synth_schedule_note(frethand_synth* synth, int32_t stri
   });
 }
 
+frethand_status frethand_synth_schedule_pitch(frethand_synth* synth, int32_t pitch, double onset,
+                                              double duration) {
+  constexpr const char* where = "frethand_synth_schedule_pitch";
+  if (!synth) return null_argument(where, "synth");
+  if (pitch < 0 || pitch > 127)
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT, "%s: pitch %d, MIDI is 0..127", where,
+                static_cast<int>(pitch));
+  if (!(std::isfinite(onset) && std::isfinite(duration) && duration > 0))
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT,
+                "%s: onset and duration must be finite and the duration > 0", where);
+  if (!synth->running)
+    return fail(FRETHAND_ERROR_STATE, "%s: pitch-only notes are live input: start first", where);
+  Note n;
+  n.string = 0;
+  n.pitch = pitch;
+  n.onset = onset;
+  n.duration = duration;
+  return synth->running->schedule(n)
+             ? FRETHAND_OK
+             : fail(FRETHAND_ERROR_CAPACITY, "%s: %u notes are already scheduled", where,
+                    static_cast<unsigned>(synth->options.note_capacity));
+}
+
 namespace {
 frethand_status load_tab(const char* where, frethand_synth* synth, const char* path,
                          double tempo_bpm, int32_t track, uint32_t flags, double* end_time) {

@@ -63,6 +63,7 @@ struct TexBar {
 
 struct TexStaff {
   std::vector<int> tuning = {kStandardTuning.begin(), kStandardTuning.end()};
+  int capo = 0; // \capo: the fret its frets are written from
   bool stringed = true;
   std::vector<std::vector<TexBar>> voices = {{}};
   int voice_tags = 0; // \voice tags seen in this staff
@@ -379,6 +380,13 @@ private:
       }
     } else if (name == "tuning") {
       tuning(at);
+    } else if (name == "capo") {
+      const std::vector<Value> args = tag_args(1, true);
+      const auto fret = args.size() == 1 && args[0].kind == Value::number
+                            ? parse_int(args[0].text, 0, 36)
+                            : std::nullopt;
+      if (!fret) fail_at(at, "\\capo expects the fret it sits at, 0..36");
+      staff().capo = *fret;
     } else if (name == "instrument") {
       const std::vector<Value> args = tag_args(1, true);
       if (!args.empty() && ascii_lower(args[0].text) == "percussion") staff().stringed = false;
@@ -898,6 +906,7 @@ Score build_score(Parser& p, const ReadOptions& options) {
     TexTrack& t = p.tracks[ti];
     score.track_names.push_back(t.name.empty() ? "Track " + std::to_string(ti + 1) : t.name);
     score.track_tunings.push_back(t.staves[0].stringed ? t.staves[0].tuning : std::vector<int>{});
+    score.track_capos.push_back(t.staves[0].stringed ? t.staves[0].capo : 0);
     for (std::size_t si = 0; si < t.staves.size(); ++si) {
       TexStaff& st = t.staves[si];
       if (!st.stringed || st.tuning.empty()) continue;

@@ -382,10 +382,14 @@ Score build_score(GpSong song) {
     GpTrack& track = song.tracks[t];
     score.track_names.push_back(track.name);
     score.track_tunings.emplace_back();
+    score.track_capos.emplace_back(0);
     for (std::size_t s = 0; s < track.staves.size(); ++s) {
       const GpStaff& staff = track.staves[s];
       if (staff.percussion || staff.tuning.empty()) continue;
-      if (score.track_tunings.back().empty()) score.track_tunings.back() = staff.tuning;
+      if (score.track_tunings.back().empty()) {
+        score.track_tunings.back() = staff.tuning;
+        score.track_capos.back() = staff.capo;
+      }
       if (!have_tuning) score.tuning = staff.tuning;
       have_tuning = true;
       const StaffTiming& tm = passes[t][s].timing();

@@ -78,6 +78,7 @@ struct GpBar {
 
 struct GpStaff {
   std::vector<int> tuning; // MIDI per string, string 1 (highest) first; empty: not stringed
+  int capo = 0;            // the fret the capo sits at (frets are written from it)
   bool percussion = false;
   std::vector<GpBar> bars; // one per master bar (build_score pads missing ones)
 };

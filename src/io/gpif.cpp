@@ -127,6 +127,13 @@ public:
   }
 
 private:
+  // <Property name="CapoFret"><Fret>N</Fret>: the fret the capo sits at, 0..36.
+  int capo_of(const pugi::xml_node& property) const {
+    const long fret = int_or(property.child_value("Fret"), 0);
+    if (fret < 0 || fret > 36)
+      fail(property, "score.gpif: capo at fret " + std::to_string(fret) + ", frets are 0..36");
+    return static_cast<int>(fret);
+  }
   [[noreturn]] void fail(const pugi::xml_node& at, const std::string& message) const {
     fail_at_offset(path_, static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, at.offset_debug())),
                    message);
@@ -154,7 +161,7 @@ private:
       song_.tracks.push_back(read_track(lookup(tracks, id, master, "track")));
   }
 
-  static gp::GpTrack read_track(const pugi::xml_node& node) {
+  gp::GpTrack read_track(const pugi::xml_node& node) const {
     gp::GpTrack track;
     track.staves.resize(1);
     for (const pugi::xml_node& c : node.children()) {
@@ -170,16 +177,22 @@ private:
           std::strcmp(c.attribute("table").value(), "Percussion") == 0)
         for (gp::GpStaff& s : track.staves) s.percussion = true;
       if (name == "Properties")
-        for (const pugi::xml_node& p : c.children("Property"))
+        for (const pugi::xml_node& p : c.children("Property")) {
           if (std::strcmp(p.attribute("name").value(), "Tuning") == 0)
             for (gp::GpStaff& s : track.staves) s.tuning = tuning_of(p);
+          else if (std::strcmp(p.attribute("name").value(), "CapoFret") == 0)
+            for (gp::GpStaff& s : track.staves) s.capo = capo_of(p);
+        }
       if (name == "Staves") {
         std::size_t i = 0;
         for (const pugi::xml_node& staff : c.children("Staff")) {
           if (track.staves.size() <= i) track.staves.resize(i + 1);
-          for (const pugi::xml_node& p : staff.child("Properties").children("Property"))
+          for (const pugi::xml_node& p : staff.child("Properties").children("Property")) {
             if (std::strcmp(p.attribute("name").value(), "Tuning") == 0 && p.child("Pitches"))
               track.staves[i].tuning = tuning_of(p);
+            else if (std::strcmp(p.attribute("name").value(), "CapoFret") == 0)
+              track.staves[i].capo = capo_of(p);
+          }
           ++i;
         }
       }

@@ -186,7 +186,11 @@ private:
       if (i < strings) staff.tuning.push_back(pitch);
     }
     in_.skip(4 * 4, "MIDI port and channels");
-    in_.skip(4 + 4, "capo and colour");
+    const std::int32_t capo = in_.i32("capo");
+    if (capo < 0 || capo > 36)
+      in_.fail("capo at fret " + std::to_string(capo) + ", frets are 0..36");
+    staff.capo = capo;
+    in_.skip(4, "colour");
     if (version_ >= 500) {
       in_.skip(5 + 4 * 3 + 10 + 2 + 16, "track settings");
       if (version_ >= 510) {

@@ -214,6 +214,12 @@ public:
     if (pitched_) return {kStandardTuning.begin(), kStandardTuning.end()};
     return staff_tuning_.empty() ? std::vector<int>{} : staff_tuning_.begin()->second;
   }
+  // The capo of that staff, 0 for none.
+  int first_capo() const {
+    if (staff_tuning_.empty()) return 0;
+    const auto it = staff_capo_.find(staff_tuning_.begin()->first);
+    return it == staff_capo_.end() ? 0 : it->second;
+  }
 
 private:
   Bar& bar() { return table_.bars[bar_]; }
@@ -446,8 +452,11 @@ private:
     return static_cast<int>(value);
   }
 
-  // <staff-tuning line="1"> is the lowest line = the lowest string = our string N.
+  // <staff-tuning line="1"> is the lowest line = the lowest string = our string N; <capo> the
+  // fret its frets are written from.
   void read_tuning(const pugi::xml_node& details, int staff) {
+    if (const pugi::xml_node capo = details.child("capo"))
+      staff_capo_[staff] = static_cast<int>(doc_.integer(capo, 0, kMaxFret, "<capo>"));
     if (!details.child("staff-tuning")) return;
     std::map<long, int> by_line;
     for (const pugi::xml_node& t : details.children("staff-tuning")) {
@@ -716,6 +725,7 @@ private:
   std::vector<Simile> simile_all_;                  // per bar: the sign on all staves
   std::map<int, std::vector<Simile>> simile_staff_; // staff number → per bar: its own sign
   std::map<int, std::vector<int>> staff_tuning_;
+  std::map<int, int> staff_capo_; // staff → the fret of its capo (<capo>)
   std::map<std::tuple<int, int, int, int>, std::size_t> open_ties_; // string, fret, pitch, voice
   std::map<int, int> transpose_; // staff → semitones its notes sound from the written pitch
   int transpose_all_ = 0;        // for the staves without their own
@@ -786,6 +796,7 @@ Score read_document(const Doc& doc, const ReadOptions& options) {
     parts[i].expand_simile_bars();
     score.track_names.push_back(names.count(ids[i]) ? names[ids[i]] : ids[i]);
     score.track_tunings.push_back(parts[i].first_tuning());
+    score.track_capos.push_back(parts[i].first_capo());
   }
   for (const std::vector<int>& t : score.track_tunings) {
     if (!t.empty()) {

@@ -79,7 +79,7 @@ public:
   Synthesizer(const Model& model, const Fretboard& board, const HandSkeleton& hand,
               const SynthesizerOptions& options = {})
       : model_(&model), board_(board), hand_(hand), limits_(limits_from(model)), opt_(options),
-        workspace_(model, 1), refiner_(options.refine), live_(options.live) {
+        workspace_(model, 1), refiner_(options.refine), live_(live_options(options.live, board)) {
     const Architecture& a = model.architecture();
     ng_ = a.n_goal_frames;
     nm_ = a.n_motion_frames;
@@ -126,11 +126,13 @@ public:
     return insert(n, finger, position, kPlanned);
   }
   // A live note: fingered by the live planner with the notes before it (the file's finger kept,
-  // as plan_fingering keeps it), revised while later notes arrive until a step needs it. Notes
-  // may come in any order; one at or before a note already final gets the cheapest fingering of
-  // its own. False as schedule(note, finger, position).
+  // as plan_fingering keeps it), revised while later notes arrive until a step needs it; a
+  // pitch-only note (no string, Note::pitch set) gets its string and fret from it too, on the
+  // board's tuning. Notes may come in any order; one at or before a note already final gets the
+  // cheapest fingering of its own. False as schedule(note, finger, position).
   bool schedule(const Note& n) {
-    if (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings) return schedule(n, -1, 0);
+    if (!pitch_only(n) && (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings))
+      return schedule(n, -1, 0);
     const int id = next_live_id_;
     if (!insert(n, -1, 0, id)) return false;
     next_live_id_ = id == std::numeric_limits<int>::max() ? 0 : id + 1;
@@ -205,13 +207,26 @@ private:
     double onset;
     std::size_t first, end;
     int string, fret, finger, position, live_id;
+    bool placed_live; // a pitch-only note: string and fret are the live planner's (0: none yet)
   };
   static constexpr int kPlanned = -1;
+
+  static bool pitch_only(const Note& n) {
+    return !n.has_tab() && n.pitch >= 0 && !has(n.techniques, Technique::dead_note) &&
+           !has(n.techniques, Technique::tapped);
+  }
+  // The live planner places pitch-only notes on this board's strings unless told otherwise.
+  static LiveFingeringOptions live_options(LiveFingeringOptions o, const Fretboard& board) {
+    if (o.tuning.empty()) o.tuning = board.tuning;
+    return o;
+  }
 
   // False when the buffer is full or the note is not finite; true without a goal to keep.
   bool insert(const Note& n, int finger, int position, int live_id) {
     if (!(std::isfinite(n.onset) && std::isfinite(n.duration)) || n.duration <= 0) return false;
-    if (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings) return true; // no goal
+    const bool placed_live = live_id != kPlanned && pitch_only(n);
+    if (!placed_live && (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings))
+      return true; // no goal
     if (notes_.size() >= opt_.note_capacity) return false;
     ScheduledNote s{n.onset,
                     first_frame_at(n.onset, opt_.fps),
@@ -220,7 +235,8 @@ private:
                     n.fret,
                     finger,
                     position,
-                    live_id};
+                    live_id,
+                    placed_live};
     // Kept sorted by onset; live notes arrive in order, so this is an append.
     auto at = std::upper_bound(
         notes_.begin(), notes_.end(), s,
@@ -238,6 +254,7 @@ private:
       if (it->live_id == d.id) {
         it->finger = d.finger;
         it->position = d.position;
+        if (it->placed_live) it->string = d.string, it->fret = d.fret;
         return;
       }
   }
@@ -324,7 +341,7 @@ private:
       if (n.first >= frame_ + frames) break;
       for (std::size_t k = n.first > frame_ ? n.first - frame_ : 0; k < frames; ++k) {
         if (n.position > 0) lookahead_fingers_[k].position = n.position;
-        if (frame_ + k < n.end)
+        if (frame_ + k < n.end && n.fret > 0) // not a pitch-only note unplaced or open
           add_fingered_goal(lookahead_[k], lookahead_fingers_[k], n.string, n.fret, n.finger);
       }
     }

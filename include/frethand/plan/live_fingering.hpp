@@ -17,10 +17,22 @@
 // event on. Every array is sized at construction: nothing allocates after it, nothing throws.
 // A note older than the final events cannot join the plan: it gets the cheapest fingering of its
 // own, at once and final.
+//
+// Pitch-only notes (Note::has_tab() false, a pitch: MIDI, a keyboard) get their string and fret
+// here too, chosen with the finger and the hand position: an event with one is placed as
+// string_assignment.hpp places it, its candidates every joint (string, fret) within the tuning,
+// the capo and the fret range (the cheapest assignments first, as assign_strings keeps them),
+// each fingered by the planner, at assign_strings' unary and step costs. Unlike its beam, the DP
+// is first order: a step sees the strings the event before leaves sounding, not older ones. An
+// event that presses nothing keeps one candidate per hand position, so the hand stays (a move
+// costs a shift). Where a chord has no place within reach, its highest pitch goes unplaced until
+// the rest has one.
 #pragma once
 
 #include <frethand/core/frames.hpp>
+#include <frethand/core/tuning.hpp>
 #include <frethand/plan/fingering.hpp>
+#include <frethand/plan/string_assignment.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -34,15 +46,25 @@ struct LiveFingeringOptions {
   std::size_t window = 32;     // pending events at most (>= 1)
   std::size_t candidates = 64; // candidates kept per event (>= 1)
   FingeringCosts costs;
+  // Where pitch-only notes may go: the open strings' MIDI pitches, string 1 first (empty:
+  // standard tuning; at most kMaxFingeredNotes strings), and a capo (the frets below it are
+  // unavailable, fret `capo` is open); string assignment's costs beside the planner's.
+  std::vector<int> tuning;
+  int capo = 0;
+  StringAssignmentCosts placement;
 };
 
-// A note's finger (1..4, 0 thumb, -1 none: a note of its event no hand can reach with the rest)
-// and hand position (0 with no finger), for the id the caller gave it. `onset` is its event's.
+// A note's finger (1..4, 0 thumb, -1 none: an open string, or a note of its event no hand can
+// reach with the rest), hand position and place (string, fret: a tabbed note's own, a pitch-only
+// note's chosen one; 0, 0 for a note left without a place), for the id the caller gave it.
+// `onset` is its event's.
 struct LiveDecision {
   int id = 0;
   double onset = 0;
   int finger = -1;
   int position = 0;
+  int string = 0;
+  int fret = 0;
 };
 
 class LiveFingering {
@@ -50,6 +72,14 @@ public:
   explicit LiveFingering(const LiveFingeringOptions& options = {})
       : opt_(options), window_(std::max<std::size_t>(options.window, 1)),
         kept_(std::max<std::size_t>(options.candidates, 1)) {
+    placing_.tuning = options.tuning.empty()
+                          ? std::vector<int>(kStandardTuning.begin(), kStandardTuning.end())
+                          : options.tuning;
+    if (placing_.tuning.size() > kMaxFingeredNotes) placing_.tuning.resize(kMaxFingeredNotes);
+    placing_.capo = std::clamp(options.capo, 0, std::max(0, options.costs.max_fret - 1));
+    placing_.max_fret = options.costs.max_fret;
+    placing_.fingering = options.costs;
+    placing_.costs = options.placement;
     const std::size_t slots = window_ + 2; // pending, the last final event, a late note
     columns_.resize(slots);
     for (Column& c : columns_) {
@@ -60,9 +90,13 @@ public:
       }
     }
     candidate_.resize(slots * kept_);
+    placement_of_.resize(slots * kept_);
     value_.resize(slots * kept_);
     from_.resize(slots * kept_);
     ranked_.resize(kept_);
+    placements_.resize(slots * kMaxPlacements);
+    for (detail::PlacedCandidate& p : placements_) p.pressed.notes.reserve(kMaxFingeredNotes);
+    assignments_.resize(kMaxPlacements);
     order_.resize(slots);
     held_.reserve(kMaxFingeredNotes);
     reset();
@@ -80,34 +114,46 @@ public:
   // The onset of the oldest pending event (pending() > 0).
   double oldest_onset() const { return column(has_final_).arrived.onset; }
 
-  // Adds a fretting goal (Note::is_fretting_goal, string 1..8, finite times) named `id`; false
-  // for anything else. `on_final(const LiveDecision&)` receives the notes this makes final: the
-  // oldest event when the window was full, or the note itself when it is late (at or before the
-  // last final event), above the highest fret or one note too many at its onset.
+  // Adds a fretting goal (Note::is_fretting_goal, string 1..8) or a pitch-only note (no tab,
+  // pitch 0..127, neither dead nor tapped), with finite times, named `id`; false for anything
+  // else. `on_final(const LiveDecision&)` receives the notes this makes final: the oldest event
+  // when the window was full, or the note itself when it is late (at or before the last final
+  // event), above the highest fret, a pitch no string reaches, or one note too many at its onset.
   template <class OnFinal> bool add(const Note& n, int id, OnFinal&& on_final) {
-    if (!n.is_fretting_goal() || n.string > static_cast<int>(kMaxFingeredNotes) ||
+    const bool pitch_only = !n.has_tab() && n.pitch >= 0 && n.pitch <= 127 &&
+                            !has(n.techniques, Technique::dead_note) &&
+                            !has(n.techniques, Technique::tapped);
+    if (!(pitch_only ||
+          (n.is_fretting_goal() && n.string <= static_cast<int>(kMaxFingeredNotes))) ||
         !std::isfinite(n.onset) || !std::isfinite(n.duration))
       return false;
-    if (n.fret > opt_.costs.max_fret) { // no hand position reaches it
-      on_final(LiveDecision{id, n.onset, -1, 0});
+    const detail::SlotNote slot = pitch_only ? pitched_slot(n, id) : detail::SlotNote{};
+    std::array<detail::Placement, kMaxFingeredNotes> places{};
+    if (pitch_only ? detail::places_of(slot, tuning(), places.data()) == 0
+                   : n.fret > opt_.costs.max_fret) { // no place, or no hand position reaches it
+      on_final(
+          LiveDecision{id, n.onset, -1, 0, pitch_only ? 0 : n.string, pitch_only ? 0 : n.fret});
       return true;
     }
-    const EventNote note = detail::event_note(n, id);
     // The newest event at or before the note (within kSameOnset), if any.
     std::size_t at = used_;
     while (at > 0 && column(at - 1).arrived.onset - kSameOnset > n.onset) --at;
     const bool joins = at > 0 && n.onset - column(at - 1).arrived.onset <= kSameOnset;
     if (joins ? at - 1 < has_final_ : at == 0 && has_final_) {
-      late(note, n.onset, on_final);
+      Column& col = column(order_.size() - 1); // never in use
+      start_column(col, n.onset);
+      arrive(col, n, id, slot);
+      late(order_.size() - 1, on_final);
       return true;
     }
     if (joins) {
-      FingeredEvent& e = column(at - 1).arrived;
-      if (e.notes.size() + e.unplayable.size() >= kMaxArrivals) {
-        on_final(LiveDecision{id, e.onset, -1, 0});
+      Column& col = column(at - 1);
+      if (col.arrived.notes.size() + col.arrived.unplayable.size() + col.pitched_count >=
+          kMaxArrivals) {
+        on_final(LiveDecision{id, col.arrived.onset, -1, 0, 0, 0});
         return true;
       }
-      detail::add_event_note(e, note);
+      arrive(col, n, id, slot);
       update_from(at - 1);
       return true;
     }
@@ -119,11 +165,8 @@ public:
                 order_.begin() + static_cast<std::ptrdiff_t>(used_),
                 order_.begin() + static_cast<std::ptrdiff_t>(used_) + 1);
     ++used_;
-    FingeredEvent& e = column(at).arrived;
-    e.onset = n.onset;
-    e.notes.clear();
-    e.unplayable.clear();
-    detail::add_event_note(e, note);
+    start_column(column(at), n.onset);
+    arrive(column(at), n, id, slot);
     update_from(at);
     return true;
   }
@@ -133,15 +176,17 @@ public:
   template <class OnFinal> void commit(OnFinal&& on_final) {
     if (pending() == 0) return;
     const std::size_t c = has_final_;
-    const FingeringCandidate& chosen = candidates_of(c)[path_choice(c)];
-    FingeredEvent& e = column(c).event;
+    const std::size_t j = path_choice(c);
+    const FingeringCandidate& chosen = candidates_of(c)[j];
+    const detail::PlacedCandidate& placed = placement(c, j);
+    Column& col = column(c);
+    FingeredEvent& e = col.event;
+    if (col.placing) e.notes.assign(placed.pressed.notes.begin(), placed.pressed.notes.end());
     e.position = chosen.position;
     e.finger.assign(chosen.finger.begin(),
                     chosen.finger.begin() + static_cast<std::ptrdiff_t>(e.notes.size()));
     detail::keep_held_fingers(e, held_, opt_.costs);
-    for (std::size_t i = 0; i < e.notes.size(); ++i)
-      on_final(LiveDecision{e.notes[i].note, e.onset, e.finger[i], chosen.position});
-    for (int id : e.unplayable) on_final(LiveDecision{id, e.onset, -1, 0});
+    decide(col, placed, e.finger.data(), chosen.position, on_final);
     if (has_final_) { // the committed event becomes the one the next pending event follows
       std::rotate(order_.begin(), order_.begin() + 1,
                   order_.begin() + static_cast<std::ptrdiff_t>(used_));
@@ -163,10 +208,7 @@ public:
     std::size_t j = best_last();
     for (std::size_t c = used_; c-- > has_final_;) {
       const FingeringCandidate& chosen = candidates_of(c)[j];
-      const FingeredEvent& e = column(c).event;
-      for (std::size_t i = 0; i < e.notes.size(); ++i)
-        f(LiveDecision{e.notes[i].note, e.onset, chosen.finger[i], chosen.position});
-      for (int id : e.unplayable) f(LiveDecision{id, e.onset, -1, 0});
+      decide(column(c), placement(c, j), chosen.finger.data(), chosen.position, f);
       j = static_cast<std::size_t>(from_of(c)[j]);
     }
   }
@@ -174,20 +216,43 @@ public:
 private:
   // Notes one onset may bring (beyond its strings they are doubled notes, none of which sounds).
   static constexpr std::size_t kMaxArrivals = 2 * kMaxFingeredNotes;
+  // Joint string assignments kept per event with pitch-only notes, as assign_strings keeps them.
+  static constexpr std::size_t kMaxPlacements = detail::kMaxAssignmentsPerEvent;
+  using Places = std::array<detail::Placement, kMaxFingeredNotes>;
 
-  // One event of the DP: its notes as they arrived (grouped by add_event_note), the notes its
-  // candidates finger (make_feasible), and how many candidates it keeps.
+  // One event of the DP. Its tabbed notes as they arrived (grouped by add_event_note) and as its
+  // candidates finger them (make_feasible), its pitch-only notes (ascending pitch), and the slots
+  // its placements index: the fingered tabbed notes, then the pitch-only ones placed. `placing`:
+  // the candidates place pitch-only notes (string assignment's costs); else they finger the
+  // tabbed notes alone (the planner's), with one placement, the notes as written.
   struct Column {
     FingeredEvent arrived, event;
-    std::size_t count = 0;
+    std::array<detail::SlotNote, kMaxFingeredNotes> pitched{};
+    std::array<double, kMaxFingeredNotes> pitched_end{};
+    std::size_t pitched_count = 0;
+    std::array<detail::SlotNote, kMaxFingeredNotes> slot{};
+    std::array<int, kMaxFingeredNotes> pitch{}, legato{};
+    std::array<double, kMaxFingeredNotes> end{};
+    std::size_t slots = 0, placements = 0, count = 0;
+    bool placing = false;
   };
-  // A candidate with its place in the enumeration, for keeping the cheapest in that order.
+  // A candidate with its place in the enumeration, for keeping the cheapest in that order; `key`
+  // is its cost with the open strings it plays at its hand position.
   struct Ranked {
     FingeringCandidate candidate;
     std::size_t index;
+    double key;
+    int placement;
     bool operator<(const Ranked& o) const {
-      return candidate.cost < o.candidate.cost ||
-             (candidate.cost == o.candidate.cost && index < o.index);
+      return key < o.key || (key == o.key && index < o.index);
+    }
+  };
+  struct Assignment {
+    Places place;
+    double rank;
+    std::size_t index;
+    bool operator<(const Assignment& o) const {
+      return rank < o.rank || (rank == o.rank && index < o.index);
     }
   };
 
@@ -201,58 +266,253 @@ private:
   double* values_of(std::size_t c) { return &value_[order_[c] * kept_]; }
   const double* values_of(std::size_t c) const { return &value_[order_[c] * kept_]; }
   const int* from_of(std::size_t c) const { return &from_[order_[c] * kept_]; }
+  // The placement candidate j of column c plays.
+  const detail::PlacedCandidate& placement(std::size_t c, std::size_t j) const {
+    return placements_[order_[c] * kMaxPlacements +
+                       static_cast<std::size_t>(placement_of_[order_[c] * kept_ + j])];
+  }
+  detail::TrackTuning tuning() const {
+    return detail::TrackTuning{&placing_.tuning, placing_.capo, placing_.max_fret};
+  }
 
-  // The cheapest `kept_` candidates of e into slot `slot`, in enumeration order; how many.
-  std::size_t enumerate(const FingeredEvent& e, std::size_t slot) {
-    std::size_t count = 0, index = 0;
-    detail::for_each_candidate(e, opt_.costs, [&](const FingeringCandidate& f) {
-      const Ranked r{f, index++};
-      if (count < kept_) {
-        ranked_[count++] = r;
-        std::push_heap(ranked_.begin(), ranked_.begin() + static_cast<std::ptrdiff_t>(count));
-      } else if (r < ranked_.front()) {
-        std::pop_heap(ranked_.begin(), ranked_.begin() + static_cast<std::ptrdiff_t>(count));
-        ranked_[count - 1] = r;
-        std::push_heap(ranked_.begin(), ranked_.begin() + static_cast<std::ptrdiff_t>(count));
-      }
-    });
+  static detail::SlotNote pitched_slot(const Note& n, int id) {
+    detail::SlotNote s;
+    s.note = id;
+    s.pitch = n.pitch;
+    s.annotated = n.finger ? *n.finger : -1;
+    s.needs_pressed = detail::needs_pressed_string(n);
+    s.slides_out =
+        has(n.techniques, Technique::slide_shift) || has(n.techniques, Technique::slide_legato);
+    s.legato = detail::legato_direction(n);
+    return s;
+  }
+  static void start_column(Column& col, double onset) {
+    col.arrived.onset = onset;
+    col.arrived.notes.clear();
+    col.arrived.unplayable.clear();
+    col.pitched_count = 0;
+  }
+  // A note joins its event: tabbed as the planner groups them, pitch-only by pitch.
+  static void arrive(Column& col, const Note& n, int id, const detail::SlotNote& slot) {
+    if (n.has_tab()) {
+      detail::add_event_note(col.arrived, detail::event_note(n, id));
+      return;
+    }
+    if (col.pitched_count == kMaxFingeredNotes) {
+      col.arrived.unplayable.push_back(id);
+      return;
+    }
+    std::size_t i = col.pitched_count++;
+    for (; i > 0 && col.pitched[i - 1].pitch > slot.pitch; --i) {
+      col.pitched[i] = col.pitched[i - 1];
+      col.pitched_end[i] = col.pitched_end[i - 1];
+    }
+    col.pitched[i] = slot;
+    col.pitched_end[i] = n.onset + n.duration;
+  }
+
+  // Keeps r if it is among the cheapest kept_ so far (a heap of ranked_[0..count)).
+  void rank(const Ranked& r, std::size_t& count) {
+    const auto heap_end = [&] { return ranked_.begin() + static_cast<std::ptrdiff_t>(count); };
+    if (count < kept_) {
+      ranked_[count++] = r;
+      std::push_heap(ranked_.begin(), heap_end());
+    } else if (r < ranked_.front()) {
+      std::pop_heap(ranked_.begin(), heap_end());
+      ranked_[count - 1] = r;
+      std::push_heap(ranked_.begin(), heap_end());
+    }
+  }
+  // The kept candidates into `slot`, in enumeration order; how many.
+  std::size_t store(std::size_t count, std::size_t slot) {
     std::sort(ranked_.begin(), ranked_.begin() + static_cast<std::ptrdiff_t>(count),
               [](const Ranked& a, const Ranked& b) { return a.index < b.index; });
-    for (std::size_t j = 0; j < count; ++j) candidate_[slot * kept_ + j] = ranked_[j].candidate;
+    for (std::size_t j = 0; j < count; ++j) {
+      candidate_[slot * kept_ + j] = ranked_[j].candidate;
+      placement_of_[slot * kept_ + j] = ranked_[j].placement;
+    }
     return count;
   }
 
-  // The candidates of column c from its arrived notes (make_feasible drops what no hand spans).
+  // The cheapest `kept_` fingerings of tabbed event e into slot `slot`; how many.
+  std::size_t enumerate(const FingeredEvent& e, std::size_t slot) {
+    std::size_t count = 0, index = 0;
+    detail::for_each_candidate(e, opt_.costs, [&](const FingeringCandidate& f) {
+      rank(Ranked{f, index, f.cost, 0}, count);
+      ++index;
+    });
+    return store(count, slot);
+  }
+
+  // The cheapest `kept_` candidates of column `col`'s slots into slot `slot`: its cheapest
+  // joint assignments, each fingered by the planner (one candidate per hand position where it
+  // presses nothing); how many.
+  std::size_t enumerate_placed(Column& col, std::size_t slot) {
+    std::size_t assignments = 0, found = 0;
+    detail::for_each_assignment(col.slot.data(), static_cast<int>(col.slots), tuning(),
+                                placing_.costs.fret_height, [&](const Places& place, double rank) {
+                                  const Assignment a{place, rank, found++};
+                                  const auto heap_end = assignments_.begin() +
+                                                        static_cast<std::ptrdiff_t>(assignments);
+                                  if (assignments < kMaxPlacements) {
+                                    assignments_[assignments++] = a;
+                                    std::push_heap(assignments_.begin(), heap_end + 1);
+                                  } else if (a < assignments_.front()) {
+                                    std::pop_heap(assignments_.begin(), heap_end);
+                                    assignments_[assignments - 1] = a;
+                                    std::push_heap(assignments_.begin(), heap_end);
+                                  }
+                                });
+    std::sort_heap(assignments_.begin(),
+                   assignments_.begin() + static_cast<std::ptrdiff_t>(assignments));
+    col.placements = assignments;
+    std::size_t count = 0, index = 0;
+    const StringAssignmentCosts& w = placing_.costs;
+    for (std::size_t a = 0; a < assignments; ++a) {
+      detail::PlacedCandidate& p = placements_[slot * kMaxPlacements + a];
+      detail::describe_assignment(col.slot.data(), static_cast<int>(col.slots),
+                                  assignments_[a].place, tuning(), w, true, p);
+      for (EventNote& e : p.pressed.notes) e.end = col.end[static_cast<std::size_t>(e.note)];
+      const int placed = static_cast<int>(a);
+      if (p.pressed.notes.empty()) { // the hand stays where it is: every position
+        for (int position = 1; position <= opt_.costs.max_fret; ++position) {
+          FingeringCandidate f;
+          f.position = position;
+          f.cost = p.cost;
+          rank(Ranked{f, index++, f.cost + detail::open_string_cost(p.open_strings, position, w),
+                      placed},
+               count);
+        }
+        continue;
+      }
+      detail::for_each_candidate(p.pressed, opt_.costs, [&](const FingeringCandidate& f) {
+        FingeringCandidate g = f;
+        g.cost = detail::placed_cost(p, f, w);
+        rank(Ranked{g, index++, g.cost + detail::open_string_cost(p.open_strings, f.position, w),
+                    placed},
+             count);
+      });
+    }
+    return store(count, slot);
+  }
+
+  // The slots of column c: its fingered tabbed notes, then its first `pitched` pitch-only notes
+  // (at most kMaxFingeredNotes in all).
+  void fill_slots(Column& col, std::size_t pitched) {
+    col.slots = 0;
+    for (const EventNote& e : col.event.notes) {
+      detail::SlotNote s;
+      s.note = e.note;
+      s.string = e.string;
+      s.fret = e.fret;
+      s.annotated = e.annotated;
+      s.slides_out = e.slides_out;
+      const std::size_t string = static_cast<std::size_t>(e.string - 1);
+      s.pitch = string < placing_.tuning.size() ? placing_.tuning[string] + e.fret : -1;
+      col.end[col.slots] = e.end;
+      col.slot[col.slots++] = s;
+    }
+    for (std::size_t i = 0; i < pitched; ++i) {
+      col.end[col.slots] = col.pitched_end[i];
+      col.slot[col.slots++] = col.pitched[i];
+    }
+    for (std::size_t i = 0; i < col.slots; ++i) {
+      col.pitch[i] = col.slot[i].pitch;
+      col.legato[i] = col.slot[i].legato;
+    }
+  }
+
+  // The candidates of column c from its arrived notes. Tabbed notes alone: make_feasible drops
+  // what no hand spans. With pitch-only notes: placed with the tabbed ones, the highest pitch
+  // left out while no assignment is in reach.
   void refresh_candidates(std::size_t c) {
     Column& col = column(c);
+    const std::size_t slot = order_[c];
     col.event.onset = col.arrived.onset;
     col.event.notes.assign(col.arrived.notes.begin(), col.arrived.notes.end());
     col.event.unplayable.assign(col.arrived.unplayable.begin(), col.arrived.unplayable.end());
-    detail::make_feasible(
-        col.event, [&](const FingeredEvent& e) { return col.count = enumerate(e, order_[c]); });
+    std::size_t pitched = std::min(col.pitched_count, kMaxFingeredNotes - col.event.notes.size());
+    col.placing = true;
+    for (;; --pitched) {
+      if (pitched == 0 && !col.event.notes.empty()) {
+        col.placing = false;
+        break;
+      }
+      fill_slots(col, pitched);
+      col.count = enumerate_placed(col, slot);
+      if (col.count > 0 || pitched == 0) break;
+    }
+    for (std::size_t i = pitched; i < col.pitched_count; ++i)
+      col.event.unplayable.push_back(col.pitched[i].note);
+    if (col.placing) return;
+    detail::make_feasible(col.event,
+                          [&](const FingeredEvent& e) { return col.count = enumerate(e, slot); });
+    // The notes as written: the one placement the candidates share.
+    fill_slots(col, 0);
+    col.placements = 1;
+    detail::PlacedCandidate& p = placements_[slot * kMaxPlacements];
+    p.pressed.notes.assign(col.event.notes.begin(), col.event.notes.end());
+    p.strings = 0;
+    p.open_strings = 0;
+    p.cost = 0;
+    for (std::size_t i = 0; i < col.slots; ++i) {
+      p.place[i] = detail::Placement{col.slot[i].string, col.slot[i].fret};
+      p.strings |= 1u << (col.slot[i].string - 1);
+      p.pressed.notes[i].note = static_cast<int>(i);
+    }
   }
 
-  // Forward values of column c from column c - 1, as plan_fingering's viterbi sums them.
+  // What candidate j of column c costs on its own; for the first column of a placing event with
+  // the open strings it plays.
+  double unary(std::size_t c, std::size_t j) const {
+    const FingeringCandidate& f = candidates_of(c)[j];
+    if (!column(c).placing) return f.cost;
+    return f.cost + detail::placement_step_cost(0, f.position, nullptr, nullptr, placement(c, j), f,
+                                                0.0, placing_);
+  }
+
+  // Forward values of column c from column c - 1, as plan_fingering's viterbi sums them (for a
+  // placing column, with assign_strings' step costs).
   void forward(std::size_t c) {
     const Column& cur = column(c);
     const FingeringCandidate* cand = candidates_of(c);
     double* value = values_of(c);
     int* from = &from_[order_[c] * kept_];
-    for (std::size_t j = 0; j < cur.count; ++j) {
-      from[j] = -1;
-      if (c == 0) {
-        value[j] = cand[j].cost;
-        continue;
+    if (c == 0) {
+      for (std::size_t j = 0; j < cur.count; ++j) value[j] = unary(c, j), from[j] = -1;
+      return;
+    }
+    const Column& prev = column(c - 1);
+    const FingeringCandidate* before = candidates_of(c - 1);
+    const double* before_value = values_of(c - 1);
+    const int* before_placement = &placement_of_[order_[c - 1] * kept_];
+    if (cur.placing) // what the event before leaves sounding, per placement of it
+      for (std::size_t a = 0; a < prev.placements; ++a) {
+        sounding_[a] = {};
+        detail::leave_sounding(sounding_[a], placements_[order_[c - 1] * kMaxPlacements + a],
+                               prev.pitch.data(), prev.legato.data(), prev.slots, placing_.capo,
+                               [&](std::size_t i) { return prev.end[i]; });
       }
-      const Column& prev = column(c - 1);
-      const FingeringCandidate* before = candidates_of(c - 1);
-      const double* before_value = values_of(c - 1);
+    const double gap = cur.arrived.onset - prev.arrived.onset;
+    for (std::size_t j = 0; j < cur.count; ++j) {
+      const detail::PlacedCandidate& placed = placement(c, j);
+      if (cur.placing)
+        for (std::size_t a = 0; a < prev.placements; ++a)
+          sounding_cost_[a] =
+              detail::sounding_cost(sounding_[a], cur.pitch.data(), cur.slots, placed,
+                                    cand[j].position, cur.arrived.onset, placing_.costs);
+      from[j] = -1;
       value[j] = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < prev.count; ++i) {
-        const double v =
-            before_value[i] +
-            detail::transition_cost(prev.event, before[i], cur.event, cand[j], opt_.costs) +
-            cand[j].cost;
+        const detail::PlacedCandidate& before_placed = placement(c - 1, i);
+        const double step =
+            cur.placing
+                ? detail::placement_step_cost(before[i].position, cand[j].position, &before_placed,
+                                              &before[i], placed, cand[j], gap, placing_) +
+                      sounding_cost_[static_cast<std::size_t>(before_placement[i])]
+                : detail::transition_cost(before_placed.pressed, before[i], placed.pressed, cand[j],
+                                          opt_.costs);
+        const double v = before_value[i] + step + cand[j].cost;
         if (v < value[j]) value[j] = v, from[j] = static_cast<int>(i);
       }
     }
@@ -276,33 +536,49 @@ private:
     return j;
   }
 
-  // A note too late to join the plan: the cheapest fingering of its own.
-  template <class OnFinal> void late(const EventNote& note, double onset, OnFinal&& on_final) {
-    const std::size_t c = order_.size() - 1; // never in use
-    Column& col = column(c);
-    col.arrived.onset = onset;
-    col.arrived.notes.assign(1, note);
-    col.arrived.unplayable.clear();
+  // The decisions for column col's notes: candidate `placed` with `finger` per pressed note.
+  template <class F>
+  static void decide(const Column& col, const detail::PlacedCandidate& placed, const int* finger,
+                     int position, F&& f) {
+    for (std::size_t s = 0; s < col.slots; ++s) {
+      int fingered = -1;
+      for (std::size_t x = 0; x < placed.pressed.notes.size(); ++x)
+        if (placed.pressed.notes[x].note == static_cast<int>(s)) fingered = finger[x];
+      const detail::Placement& at = placed.place[s];
+      f(LiveDecision{col.slot[s].note, col.arrived.onset, fingered, position, at.string, at.fret});
+    }
+    for (int id : col.event.unplayable) f(LiveDecision{id, col.arrived.onset, -1, 0, 0, 0});
+  }
+
+  // A note too late to join the plan, alone in column c (never in use): the cheapest candidate
+  // of its own.
+  template <class OnFinal> void late(std::size_t c, OnFinal&& on_final) {
     refresh_candidates(c);
-    const FingeringCandidate* cand = candidates_of(c);
-    const FingeringCandidate* best = std::min_element(
-        cand, cand + col.count,
-        [](const FingeringCandidate& a, const FingeringCandidate& b) { return a.cost < b.cost; });
-    on_final(LiveDecision{note.note, onset, best->finger[0], best->position});
+    std::size_t best = 0;
+    for (std::size_t j = 1; j < column(c).count; ++j)
+      if (unary(c, j) < unary(c, best)) best = j;
+    const FingeringCandidate& f = candidates_of(c)[best];
+    decide(column(c), placement(c, best), f.finger.data(), f.position, on_final);
   }
 
   LiveFingeringOptions opt_;
+  StringAssignmentOptions placing_; // tuning, capo, fret range and costs of pitch-only notes
   std::size_t window_, kept_;
-  std::vector<Column> columns_;               // per slot
-  std::vector<FingeringCandidate> candidate_; // per slot, kept_ each
-  std::vector<double> value_;                 // forward value per candidate
-  std::vector<int> from_;                     // its best predecessor in the column before
-  std::vector<Ranked> ranked_;                // enumerate()'s heap
-  std::vector<std::size_t> order_;            // slot of each column; used_ .. end free, the
-                                              // last one the late note's
-  std::size_t used_ = 0;                      // columns in use
-  bool has_final_ = false;                    // column 0 is the last final event
-  std::vector<detail::HeldNote> held_;        // keep_held_fingers over the final events
+  std::vector<Column> columns_;                     // per slot
+  std::vector<FingeringCandidate> candidate_;       // per slot, kept_ each
+  std::vector<int> placement_of_;                   // the placement of each candidate in its slot
+  std::vector<detail::PlacedCandidate> placements_; // per slot, kMaxPlacements each
+  std::vector<double> value_;                       // forward value per candidate
+  std::vector<int> from_;                           // its best predecessor in the column before
+  std::vector<Ranked> ranked_;                      // the cheapest candidates' heap
+  std::vector<Assignment> assignments_;             // the cheapest assignments' heap
+  std::array<std::array<detail::Sounding, kMaxFingeredNotes>, kMaxPlacements> sounding_{};
+  std::array<double, kMaxPlacements> sounding_cost_{};
+  std::vector<std::size_t> order_;     // slot of each column; used_ .. end free, the
+                                       // last one the late note's
+  std::size_t used_ = 0;               // columns in use
+  bool has_final_ = false;             // column 0 is the last final event
+  std::vector<detail::HeldNote> held_; // keep_held_fingers over the final events
 };
 
 } // namespace frethand

@@ -213,6 +213,10 @@ struct Score {
   // Tuning of each track (index = Note::track), string 1 first; `tuning` is the first stringed
   // track's (or the one chosen with ReadOptions::track). Empty for a track without strings.
   std::vector<std::vector<int>> track_tunings;
+  // The capo of each track (index = Note::track; missing: none), as GP3-5, GPIF, MusicXML
+  // (<capo>) and alphaTex (\capo) write it: frets are written from the capo, so a tabbed note
+  // sounds its string's open pitch + capo + fret (tab_pitch()).
+  std::vector<int> track_capos;
   // The written bars (empty for formats without bars); Note::bar indexes them.
   std::vector<Bar> bars;
   // Empty while the notes are in written order; played_order() lists the bars it played.
@@ -256,13 +260,20 @@ inline const std::vector<int>& tuning_of_track(const Score& score, int track) {
   return score.tuning;
 }
 
-// The sounding MIDI pitch of a tabbed note (its string's open pitch + fret), -1 for a note
-// without a tab or on a string its tuning lacks.
+// The capo of a track (Score::track_capos), 0 for none.
+inline int capo_of_track(const Score& score, int track) {
+  return track >= 0 && static_cast<std::size_t>(track) < score.track_capos.size()
+             ? score.track_capos[static_cast<std::size_t>(track)]
+             : 0;
+}
+
+// The sounding MIDI pitch of a tabbed note (its string's open pitch + its track's capo + fret),
+// -1 for a note without a tab or on a string its tuning lacks.
 inline int tab_pitch(const Score& score, const Note& note) {
   if (!note.has_tab()) return -1;
   const std::vector<int>& tuning = tuning_of_track(score, note.track);
   if (static_cast<std::size_t>(note.string) > tuning.size()) return -1;
-  return tuning[note.string - 1] + note.fret;
+  return tuning[note.string - 1] + capo_of_track(score, note.track) + note.fret;
 }
 
 } // namespace frethand

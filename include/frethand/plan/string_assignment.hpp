@@ -170,19 +170,62 @@ struct TrackTuning {
 
 inline bool presses(const SlotNote& n, int fret, int capo) { return n.pressable && fret > capo; }
 
-// The places of one slot: every string whose fret range holds the pitch (fixed: its own); a
-// note that needs a pressed string gets an open one only where no pressed place exists.
-inline std::vector<Placement> places_of(const SlotNote& n, const TrackTuning& t) {
-  if (n.string > 0) return {Placement{n.string, n.fret}};
-  std::vector<Placement> out;
-  for (int lowest : {n.needs_pressed ? t.capo + 1 : t.capo, t.capo}) {
-    for (int s = 1; s <= static_cast<int>(t.open->size()); ++s) {
-      const int fret = n.pitch - (*t.open)[s - 1];
-      if (fret >= lowest && fret <= t.max_fret) out.push_back(Placement{s, fret});
-    }
-    if (!out.empty()) break;
+// The places of one slot into `out` (kMaxEventNotes at most), how many: every string whose fret
+// range holds the pitch (fixed: its own); a note that needs a pressed string gets an open one
+// only where no pressed place exists.
+inline int places_of(const SlotNote& n, const TrackTuning& t, Placement* out) {
+  if (n.string > 0) {
+    out[0] = Placement{n.string, n.fret};
+    return 1;
   }
-  return out;
+  const int strings = std::min(static_cast<int>(t.open->size()), kMaxEventNotes);
+  int count = 0;
+  for (int lowest : {n.needs_pressed ? t.capo + 1 : t.capo, t.capo}) {
+    for (int s = 1; s <= strings; ++s) {
+      const int fret = n.pitch - (*t.open)[static_cast<std::size_t>(s - 1)];
+      if (fret >= lowest && fret <= t.max_fret) out[count++] = Placement{s, fret};
+    }
+    if (count > 0) break;
+  }
+  return count;
+}
+
+// Calls found(place, rank) for the joint assignments of slots[0..k) (k <= kMaxEventNotes), depth
+// first: distinct strings, pressed frets within kMaxPressedSpan; rank is the pressed span plus
+// the hand's height. Bounded by kMaxSearchSteps and kMaxEnumeratedAssignments; no allocation.
+template <class Found>
+void for_each_assignment(const SlotNote* slots, int k, const TrackTuning& t, double fret_height,
+                         Found&& found) {
+  std::array<std::array<Placement, kMaxEventNotes>, kMaxEventNotes> places{};
+  std::array<int, kMaxEventNotes> counts{};
+  for (int i = 0; i < k; ++i) counts[i] = places_of(slots[i], t, places[i].data());
+  std::array<Placement, kMaxEventNotes> current{};
+  std::size_t steps = 0, emitted = 0;
+  const auto search = [&](auto&& self, int i, std::uint32_t used, int low, int high) -> void {
+    if (++steps > kMaxSearchSteps || emitted >= kMaxEnumeratedAssignments) return;
+    if (i == k) {
+      const int span = high >= low ? high - low : 0;
+      const int position = high >= low ? low : 0;
+      ++emitted;
+      found(static_cast<const std::array<Placement, kMaxEventNotes>&>(current),
+            span + fret_height * position);
+      return;
+    }
+    for (int c = 0; c < counts[i]; ++c) {
+      const Placement& p = places[i][c];
+      const std::uint32_t bit = 1u << (p.string - 1);
+      if (used & bit) continue;
+      int lo = low, hi = high;
+      if (presses(slots[i], p.fret, t.capo)) {
+        lo = std::min(lo, p.fret);
+        hi = std::max(hi, p.fret);
+        if (hi - lo > kMaxPressedSpan) continue;
+      }
+      current[i] = p;
+      self(self, i + 1, used | bit, lo, hi);
+    }
+  };
+  search(search, 0, 0u, std::numeric_limits<int>::max(), std::numeric_limits<int>::min());
 }
 
 // Strings between the lowest and the highest bit of `strings` that are not in it.
@@ -204,6 +247,42 @@ inline int only_string(std::uint32_t strings) {
   return s;
 }
 
+// An assignment as a candidate without its fingering: the pressed notes (EventNote::note is the
+// slot, `end` 0), the strings it plays, its open strings, and in `cost` the chord's shape
+// (pressed frets beyond one finger per fret, strings left out inside it). Reuses out's storage.
+inline void describe_assignment(const SlotNote* slots, int k,
+                                const std::array<Placement, kMaxEventNotes>& place,
+                                const TrackTuning& t, const StringAssignmentCosts& w,
+                                bool keep_annotations, PlacedCandidate& out) {
+  out.place = place;
+  out.pressed.notes.clear();
+  out.strings = 0;
+  out.open_strings = 0;
+  out.fingers_kept = keep_annotations;
+  for (int i = 0; i < k; ++i) {
+    const Placement& p = place[static_cast<std::size_t>(i)];
+    out.strings |= 1u << (p.string - 1);
+    if (presses(slots[i], p.fret, t.capo)) {
+      out.pressed.notes.push_back(EventNote{
+          i, p.string, p.fret, keep_annotations ? slots[i].annotated : -1, slots[i].slides_out});
+    } else if (slots[i].pressable) {
+      ++out.open_strings;
+    }
+  }
+  int low = std::numeric_limits<int>::max(), high = 0;
+  for (const EventNote& e : out.pressed.notes)
+    low = std::min(low, e.fret), high = std::max(high, e.fret);
+  out.cost = out.pressed.notes.empty() ? 0.0 : w.chord_span * std::max(0, high - low - 3);
+  out.cost += w.inner_string_gap * inner_gaps(out.strings);
+}
+
+// The unary cost of an assignment (describe_assignment) fingered by `f`: the planner's cost, the
+// hand's height and the chord's shape.
+inline double placed_cost(const PlacedCandidate& assignment, const FingeringCandidate& f,
+                          const StringAssignmentCosts& w) {
+  return f.cost + w.fret_height * (f.position - 1) + assignment.cost;
+}
+
 // Joint candidates of the slots, each assignment with its cheapest fingerings; empty when no
 // assignment is in reach.
 inline std::vector<PlacedCandidate> place_event(const std::vector<SlotNote>& slots,
@@ -211,38 +290,15 @@ inline std::vector<PlacedCandidate> place_event(const std::vector<SlotNote>& slo
                                                 const StringAssignmentOptions& o,
                                                 bool keep_annotations) {
   const int k = static_cast<int>(slots.size());
-  std::vector<std::vector<Placement>> places(slots.size());
-  for (int i = 0; i < k; ++i) places[i] = places_of(slots[i], t);
-  // Enumerate assignments depth first: distinct strings, pressed frets within the span.
   struct Assignment {
     std::array<Placement, kMaxEventNotes> place;
     double rank;
   };
   std::vector<Assignment> found;
-  std::array<Placement, kMaxEventNotes> current{};
-  std::size_t steps = 0;
-  const auto search = [&](auto&& self, int i, std::uint32_t used, int low, int high) -> void {
-    if (++steps > kMaxSearchSteps || found.size() >= kMaxEnumeratedAssignments) return;
-    if (i == k) {
-      const int span = high >= low ? high - low : 0;
-      const int position = high >= low ? low : 0;
-      found.push_back(Assignment{current, span + o.costs.fret_height * position});
-      return;
-    }
-    for (const Placement& p : places[i]) {
-      const std::uint32_t bit = 1u << (p.string - 1);
-      if (used & bit) continue;
-      int lo = low, hi = high;
-      if (presses(slots[i], p.fret, t.capo)) {
-        lo = std::min(lo, p.fret);
-        hi = std::max(hi, p.fret);
-        if (hi - lo > kMaxPressedSpan) continue;
-      }
-      current[i] = p;
-      self(self, i + 1, used | bit, lo, hi);
-    }
-  };
-  search(search, 0, 0u, std::numeric_limits<int>::max(), std::numeric_limits<int>::min());
+  for_each_assignment(slots.data(), k, t, o.costs.fret_height,
+                      [&](const std::array<Placement, kMaxEventNotes>& place, double rank) {
+                        found.push_back(Assignment{place, rank});
+                      });
   std::sort(found.begin(), found.end(),
             [](const Assignment& a, const Assignment& b) { return a.rank < b.rank; });
   if (found.size() > kMaxAssignmentsPerEvent) found.resize(kMaxAssignmentsPerEvent);
@@ -250,24 +306,7 @@ inline std::vector<PlacedCandidate> place_event(const std::vector<SlotNote>& slo
   std::vector<PlacedCandidate> out;
   for (const Assignment& a : found) {
     PlacedCandidate base;
-    base.place = a.place;
-    base.fingers_kept = keep_annotations;
-    for (int i = 0; i < k; ++i) {
-      const Placement& p = a.place[i];
-      base.strings |= 1u << (p.string - 1);
-      if (presses(slots[i], p.fret, t.capo)) {
-        base.pressed.notes.push_back(EventNote{
-            i, p.string, p.fret, keep_annotations ? slots[i].annotated : -1, slots[i].slides_out});
-      } else if (slots[i].pressable) {
-        ++base.open_strings;
-      }
-    }
-    // The chord's shape: pressed frets beyond one finger per fret, strings left out inside it.
-    int low = std::numeric_limits<int>::max(), high = 0;
-    for (const EventNote& e : base.pressed.notes)
-      low = std::min(low, e.fret), high = std::max(high, e.fret);
-    if (!base.pressed.notes.empty()) base.cost += o.costs.chord_span * std::max(0, high - low - 3);
-    base.cost += o.costs.inner_string_gap * inner_gaps(base.strings);
+    describe_assignment(slots.data(), k, a.place, t, o.costs, keep_annotations, base);
     if (base.pressed.notes.empty()) {
       out.push_back(base); // nothing to press: the hand stays where it is
       continue;
@@ -281,7 +320,7 @@ inline std::vector<PlacedCandidate> place_event(const std::vector<SlotNote>& slo
     for (const FingeringCandidate& f : fingerings) {
       PlacedCandidate c = base;
       c.fingering = f;
-      c.cost = f.cost + o.costs.fret_height * (f.position - 1) + base.cost;
+      c.cost = placed_cost(base, f, o.costs);
       out.push_back(std::move(c));
     }
   }
@@ -385,14 +424,14 @@ struct AssignEvent {
 // (waits).
 enum class LegatoStep { waits, continues, broken };
 
-inline LegatoStep legato_step(const Sounding& held, int string, const EventOptions& ev,
-                              const PlacedCandidate& c) {
+inline LegatoStep legato_step(const Sounding& held, int string, const int* pitches,
+                              std::size_t slots, const PlacedCandidate& c) {
   if (held.legato_from < 0) return LegatoStep::waits;
   bool next_here = false, next_elsewhere = false, other_here = false;
-  for (std::size_t i = 0; i < ev.pitches.size(); ++i) {
+  for (std::size_t i = 0; i < slots; ++i) {
     const int placed = c.place[i].string;
     if (placed <= 0) continue; // a dropped slot
-    if (continues_legato(held.legato_from, held.legato_direction, ev.pitches[i]))
+    if (continues_legato(held.legato_from, held.legato_direction, pitches[i]))
       (placed == string ? next_here : next_elsewhere) = true;
     else if (placed == string)
       other_here = true;
@@ -401,29 +440,48 @@ inline LegatoStep legato_step(const Sounding& held, int string, const EventOptio
   return next_elsewhere || other_here ? LegatoStep::broken : LegatoStep::waits;
 }
 
-inline double step_cost(const BeamState& s, const PlacedCandidate* before, const PlacedCandidate& c,
-                        const EventOptions& ev, double onset, double gap,
-                        const StringAssignmentOptions& o) {
+// The hand position after candidate c fingered by `f`, from `from`: an event that presses
+// nothing leaves the hand where it is.
+inline int hand_after(int from, const PlacedCandidate& c, const FingeringCandidate& f) {
+  return f.position > 0 && !c.pressed.notes.empty() ? f.position : from;
+}
+
+// What `open` open strings cost with the hand at `position`: more the higher it sits.
+inline double open_string_cost(int open, int position, const StringAssignmentCosts& w) {
+  return open * (w.open_string + w.open_string_per_fret * std::max(0, position - 1));
+}
+
+// A step's costs from the previous event (`before` fingered by `before_fingering`; null for the
+// first) and the hand at `from` (0: not placed yet) to candidate c fingered by `f` with the hand
+// at `position`: the shift (less after a pause of `gap` seconds), the same-finger costs, the open
+// strings by the hand position, the strings a line of single notes skips.
+inline double placement_step_cost(int from, int position, const PlacedCandidate* before,
+                                  const FingeringCandidate* before_fingering,
+                                  const PlacedCandidate& c, const FingeringCandidate& f, double gap,
+                                  const StringAssignmentOptions& o) {
   const StringAssignmentCosts& w = o.costs;
-  const int position =
-      c.fingering.position > 0 && !c.pressed.notes.empty() ? c.fingering.position : s.position;
-  double cost = c.cost;
-  if (!c.pressed.notes.empty()) {
-    if (s.position > 0)
-      cost += shift_cost(s.position, position, o.fingering) *
-              (gap >= w.pause ? w.shift_after_pause : 1.0);
-    if (before && !before->pressed.notes.empty())
-      cost += finger_change_cost(before->pressed, before->fingering, c.pressed, c.fingering,
-                                 o.fingering);
-  }
-  cost += c.open_strings * (w.open_string + w.open_string_per_fret * std::max(0, position - 1));
+  double cost = 0;
+  if (from > 0)
+    cost += shift_cost(from, position, o.fingering) * (gap >= w.pause ? w.shift_after_pause : 1.0);
+  if (!c.pressed.notes.empty() && before && !before->pressed.notes.empty())
+    cost += finger_change_cost(before->pressed, *before_fingering, c.pressed, f, o.fingering);
+  cost += open_string_cost(c.open_strings, position, w);
   if (before) {
-    const int from = only_string(before->strings), to = only_string(c.strings);
-    if (from > 0 && to > 0) cost += w.string_skip * std::max(0, std::abs(from - to) - 1);
+    const int a = only_string(before->strings), b = only_string(c.strings);
+    if (a > 0 && b > 0) cost += w.string_skip * std::max(0, std::abs(a - b) - 1);
   }
+  return cost;
+}
+
+// What the strings still sounding at `onset` (and the legatos waiting on them) make candidate c,
+// with the hand at `position`, cost: a cut note, a broken legato, a held note out of reach.
+inline double sounding_cost(const std::array<Sounding, kMaxEventNotes>& sounding,
+                            const int* pitches, std::size_t slots, const PlacedCandidate& c,
+                            int position, double onset, const StringAssignmentCosts& w) {
+  double cost = 0;
   for (int string = 1; string <= kMaxEventNotes; ++string) {
-    const Sounding& held = s.sounding[string - 1];
-    const LegatoStep legato = legato_step(held, string, ev, c);
+    const Sounding& held = sounding[static_cast<std::size_t>(string - 1)];
+    const LegatoStep legato = legato_step(held, string, pitches, slots, c);
     if (legato == LegatoStep::broken) cost += w.legato_string_change;
     if (held.until <= onset + kSameOnset) continue;
     if (c.strings & (1u << (string - 1))) {
@@ -433,6 +491,35 @@ inline double step_cost(const BeamState& s, const PlacedCandidate* before, const
     }
   }
   return cost;
+}
+
+// What the strings hold after candidate c of an event whose slot i has pitch pitches[i], legato
+// direction legato[i] and ends at end_of(i).
+template <class EndOf>
+void leave_sounding(std::array<Sounding, kMaxEventNotes>& sounding, const PlacedCandidate& c,
+                    const int* pitches, const int* legato, std::size_t slots, int capo,
+                    EndOf&& end_of) {
+  for (int string = 1; string <= kMaxEventNotes; ++string) {
+    Sounding& held = sounding[static_cast<std::size_t>(string - 1)];
+    if (legato_step(held, string, pitches, slots, c) != LegatoStep::waits) held.legato_from = -1;
+  }
+  for (std::size_t i = 0; i < slots; ++i) {
+    const Placement& p = c.place[i];
+    if (p.string <= 0) continue; // a dropped slot
+    sounding[static_cast<std::size_t>(p.string - 1)] =
+        Sounding{end_of(i), p.fret > capo ? p.fret : 0, legato[i] ? pitches[i] : -1, legato[i]};
+  }
+}
+
+inline double step_cost(const BeamState& s, const PlacedCandidate* before, const PlacedCandidate& c,
+                        const EventOptions& ev, double onset, double gap,
+                        const StringAssignmentOptions& o) {
+  const int position = hand_after(s.position, c, c.fingering);
+  return c.cost +
+         placement_step_cost(s.position, position, before, before ? &before->fingering : nullptr, c,
+                             c.fingering, gap, o) +
+         sounding_cost(s.sounding, ev.pitches.data(), ev.pitches.size(), c, position, onset,
+                       o.costs);
 }
 
 // The beam Viterbi over one track's events; returns the chosen candidate per event.
@@ -490,19 +577,11 @@ inline std::vector<int> beam_viterbi(const Score& score, const std::vector<Assig
       const BeamState& s = layer[static_cast<std::size_t>(n.from)];
       const PlacedCandidate& c = cands[static_cast<std::size_t>(n.candidate)];
       n.sounding = s.sounding;
-      for (int string = 1; string <= kMaxEventNotes; ++string) {
-        Sounding& held = n.sounding[static_cast<std::size_t>(string - 1)];
-        if (legato_step(held, string, *ev.options, c) != LegatoStep::waits) held.legato_from = -1;
-      }
-      for (std::size_t i = 0; i < ev.notes.size(); ++i) {
-        const Note& note = score.notes[static_cast<std::size_t>(ev.notes[i])];
-        const Placement& p = c.place[i];
-        if (p.string <= 0) continue; // a dropped slot
-        const int legato = ev.options->legato[i];
-        n.sounding[static_cast<std::size_t>(p.string - 1)] =
-            Sounding{note.onset + note.duration, p.fret > t.capo ? p.fret : 0,
-                     legato ? ev.options->pitches[i] : -1, legato};
-      }
+      leave_sounding(n.sounding, c, ev.options->pitches.data(), ev.options->legato.data(),
+                     ev.notes.size(), t.capo, [&](std::size_t i) {
+                       const Note& note = score.notes[static_cast<std::size_t>(ev.notes[i])];
+                       return note.onset + note.duration;
+                     });
       history[e].emplace_back(n.candidate, n.from);
     }
     std::swap(layer, next);

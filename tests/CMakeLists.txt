@@ -71,6 +71,8 @@ if(TARGET frethand_io)
 endif()
 if(TARGET frethand_io)
   frethand_add_test(performer performer_test.cpp CORPUS LIBS frethand::io)
+  # The picking hand: guitar body, right hand, pluck metric, picking performer.
+  frethand_add_test(picking picking_test.cpp CORPUS LIBS frethand::io)
 endif()
 # Strings and frets for pitch-only notes (plan/string_assignment.hpp); on the corpus tabs placed
 # again from their pitches: agreement with their own tab, playability, F1 after IK.

@@ -3,6 +3,7 @@
 #include "animation_export.hpp"
 
 #include <frethand/core/engine_skeleton.hpp>
+#include <frethand/core/guitar_body.hpp>
 #include <frethand/core/hand_mesh.hpp>
 #include <frethand/eval/metrics.hpp>
 #include <frethand/io/export.hpp>
@@ -448,7 +449,7 @@ private:
     const double length = board_.scale_length;
     const double board = board_.neck.fretboard_thickness;
     const double back = board_.neck.thickness - board;
-    const double body_start = 0.6 * length, body_top = -0.010, body_depth = 0.045;
+    const double body_start = body_.start * length, body_top = body_.top, body_depth = body_.depth;
     // Neck back: half-ellipses under the board, from the headstock into the body.
     TriangleMesh neck;
     constexpr int around = 24;
@@ -485,41 +486,26 @@ private:
                             {-0.042, -0.13},     {-0.038, -0.05}};
     const TriangleMesh headstock = extrude(paddle, -0.018, -0.004, mean(paddle));
 
-    // Body: the union of an upper and a lower bout (ellipses), joined by a smooth maximum of their
-    // radii seen from a point inside both, which makes the outline star-shaped and its waist round.
-    struct Bout {
-      double centre, half_length, half_width;
-    };
-    const Bout bouts[2] = {{0.78 * length, 0.18 * length, 0.215 * length},
-                           {1.07 * length, 0.225 * length, 0.255 * length}};
-    const double centre = 0.92 * length;
+    // Body: the outline of guitar_body.hpp (two bouts joined smoothly, star-shaped round its
+    // centre).
+    const double centre = body_.outline_centre * length;
     Outline outline;
     constexpr int outline_points = 96;
     for (int k = 0; k < outline_points; ++k) {
       const double a = 2 * kPi * k / outline_points, dx = std::cos(a), dz = std::sin(a);
-      double sum = 0;
-      for (const Bout& b : bouts) {
-        // The ray centre + t (dx, dz) leaves the ellipse at the positive root.
-        const double q = centre - b.centre;
-        const double qa =
-            dx * dx / (b.half_width * b.half_width) + dz * dz / (b.half_length * b.half_length);
-        const double qb = 2 * q * dz / (b.half_length * b.half_length);
-        const double qc = q * q / (b.half_length * b.half_length) - 1;
-        const double t = (-qb + std::sqrt(qb * qb - 4 * qa * qc)) / (2 * qa);
-        sum += std::pow(t, 6);
-      }
-      const double r = std::pow(sum, 1.0 / 6);
+      const double r = body_.outline_radius(board_, dx, dz);
       outline.push_back({r * dx, centre + r * dz});
     }
     const TriangleMesh body = extrude(outline, body_top - body_depth, body_top, {0.0, centre});
 
     // Bridge: a plate under the strings' ends, up to the strings' height.
-    const double bridge_half = 0.5 * board_.bridge_string_spread + 0.012;
+    const double bridge_half = 0.5 * board_.bridge_string_spread + body_.bridge_margin;
+    const double bridge_from = length - body_.bridge_front, bridge_to = length + body_.bridge_back;
     TriangleMesh bridge;
-    bridge.box(prism({{{-bridge_half, length - 0.008},
-                       {bridge_half, length - 0.008},
-                       {bridge_half, length + 0.03},
-                       {-bridge_half, length + 0.03}}},
+    bridge.box(prism({{{-bridge_half, bridge_from},
+                       {bridge_half, bridge_from},
+                       {bridge_half, bridge_to},
+                       {-bridge_half, bridge_to}}},
                      body_top, board_.string_height));
 
     const int wood = material({"walnut", {0.32, 0.18, 0.10, 1}, 0.0, 0.55, false});
@@ -662,6 +648,7 @@ private:
   double fps_;
   const Score& score_;
   const Fretboard& board_;
+  const GuitarBody body_{}; // the default body: its outline, bridge and depth are drawn
   const HandSkeleton& hand_;
   const AnimationExportOptions& options_;
   std::array<Vec3, kJointCount> offsets_;

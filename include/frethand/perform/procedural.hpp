@@ -23,6 +23,7 @@
 #include <frethand/core/frames.hpp>
 #include <frethand/core/fretboard.hpp>
 #include <frethand/core/hand.hpp>
+#include <frethand/core/picking_hand.hpp>
 #include <frethand/eval/metrics.hpp>
 #include <frethand/perform/ik.hpp>
 #include <frethand/perform/ik_refine.hpp>
@@ -226,20 +227,7 @@ inline Pose with_wrist(Pose p, const WristPose& w) {
 inline void place_thumb(const HandSkeleton& hand, const Fretboard& board, Pose& rest) {
   const Vec3 wrist = wrist_position(rest);
   const Vec3 target(0.0, -board.neck.thickness - hand.pad_radius, wrist.z - 0.02);
-  double best = 1e9;
-  Vec3 best_euler(0.0);
-  constexpr int steps = 13;
-  for (int a = 0; a < steps; ++a)
-    for (int b = 0; b < steps; ++b)
-      for (int c = 0; c < steps; ++c) {
-        const Vec3 e(-kPi + 2 * kPi * a / (steps - 1), -kPi / 2 + kPi * b / (steps - 1),
-                     -kPi + 2 * kPi * c / (steps - 1));
-        Pose p = rest;
-        for (int i = 0; i < 3; ++i) p[pose_index::thumb_base + i] = e[i];
-        const double d = glm::length(forward_kinematics(hand, p).position[thumb_tip] - target);
-        if (d < best) best = d, best_euler = e;
-      }
-  for (int i = 0; i < 3; ++i) rest[pose_index::thumb_base + i] = best_euler[i];
+  place_thumb_on_grid(hand, rest, target);
   rest[pose_index::thumb_pip] = 0.25;
   rest[pose_index::thumb_dip] = 0.2;
 }

@@ -1,0 +1,147 @@
+// The picking (right) hand: the fretting hand's joint layout, pose vector, skeleton, limits and
+// FK (hand.hpp), mirrored, and the plectrum it holds.
+//
+// Mirror: hand.hpp computes, in right-handed arithmetic, a hand whose thumb lies on its frame's
+// +z side; in the fretboard frame, a physical mirror image of a right-handed frame, that is a
+// left hand. The same arithmetic in a physically right-handed frame is a right hand. So the
+// right hand's pose lives in the **picking frame**, the fretboard frame reflected by
+// M = diag(1, 1, -1) (the exporters' engine frame, engine_skeleton.hpp: x across from string 1,
+// y up, z from the bridge towards the nut), and its joints in the fretboard frame are M applied
+// to hand.hpp's FK. Every joint keeps the left hand's limits; only the wrist's box moves over the
+// body. The IK of ik.hpp works unchanged on targets given in the picking frame.
+#pragma once
+
+#include <frethand/core/engine_skeleton.hpp>
+#include <frethand/core/guitar_body.hpp>
+#include <frethand/core/hand.hpp>
+
+namespace frethand {
+
+// Fretboard frame <-> picking frame (the reflection is its own inverse).
+inline Vec3 to_picking_frame(const Vec3& p) { return mirror_to_engine(p); }
+inline Vec3 from_picking_frame(const Vec3& p) { return mirror_to_engine(p); }
+
+// The right hand's joints in the fretboard frame for a pose in the picking frame.
+inline HandFrames picking_hand_frames(const HandSkeleton& hand, const Pose& pose) {
+  HandFrames f = forward_kinematics(hand, pose);
+  for (int j = 0; j < kJointCount; ++j) {
+    f.position[j] = from_picking_frame(f.position[j]);
+    f.rotation[j] = mirror_to_engine(f.rotation[j]);
+    f.local_rotation[j] = mirror_to_engine(f.local_rotation[j]);
+  }
+  return f;
+}
+
+// Table 2's joint limits, the wrist's position box over the body's picking zone and above the
+// strings, in the picking frame (z negated: from 0.4 to 1.3 scale lengths past the nut).
+inline JointLimits picking_hand_limits(const Fretboard& board) {
+  JointLimits l = table2_limits();
+  const double lo[3] = {-0.15, -0.03, -1.3 * board.scale_length};
+  const double hi[3] = {0.20, 0.22, -0.4 * board.scale_length};
+  for (int i = 0; i < 3; ++i) {
+    l.lower[pose_index::wrist_position + i] = lo[i];
+    l.upper[pose_index::wrist_position + i] = hi[i];
+  }
+  return l;
+}
+
+// A standard plectrum (a 351-shape medium pick) as a rigid body held between the thumb's pad and
+// the side of the index's distal phalanx: its centre between the two pads, its tip `tip_reach`
+// beyond the centre; thickness for the intrusion test.
+struct Plectrum {
+  double tip_reach = 0.012;   // grip centre to tip
+  double thickness = 0.00071; // a medium pick
+};
+
+// Where the plectrum is in the fretboard frame for one frame.
+struct PlectrumPlacement {
+  Vec3 grip{0.0}; // centre, between the thumb and the index
+  Vec3 tip{0.0};  // the point that plucks
+};
+
+// IK for the thumb: its CMC's three angles and its "PIP" flexion (the "DIP" following at
+// `dip_per_pip`), by damped least squares from the pose's current thumb (bounded iterations, a
+// step of at most 0.3 rad per angle, so a start near the answer stays in its basin). The thumb
+// has no hard limits (Table 2); PIP stays within 0..80 degrees. target: the thumb pad centre in
+// the frame of `pose` (for the picking hand, the picking frame). Returns the remaining distance,
+// metres; writes the thumb into `pose`.
+inline double solve_thumb_ik(const HandSkeleton& hand, Pose& pose, const Vec3& target,
+                             double dip_per_pip = 0.8, int iterations = 12) {
+  constexpr int kVars = 4; // CMC x, y, z, PIP
+  const auto set = [&](Pose& p, const double q[kVars]) {
+    for (int i = 0; i < 3; ++i) p[pose_index::thumb_base + i] = q[i];
+    p[pose_index::thumb_pip] = q[3];
+    p[pose_index::thumb_dip] = dip_per_pip * q[3];
+  };
+  const auto tip = [&](const double q[kVars]) {
+    Pose p = pose;
+    set(p, q);
+    return forward_kinematics(hand, p).position[thumb_tip];
+  };
+  double q[kVars] = {pose[pose_index::thumb_base], pose[pose_index::thumb_base + 1],
+                     pose[pose_index::thumb_base + 2], pose[pose_index::thumb_pip]};
+  Vec3 r = tip(q) - target;
+  double lambda = 1e-4;
+  constexpr double h = 1e-6;
+  for (int it = 0; it < iterations && glm::dot(r, r) > 1e-10; ++it) {
+    Vec3 jac[kVars]; // d tip / d q_i
+    for (int i = 0; i < kVars; ++i) {
+      double qh[kVars] = {q[0], q[1], q[2], q[3]};
+      qh[i] += h;
+      jac[i] = (tip(qh) - target - r) / h;
+    }
+    Mat3 jjt(0.0);
+    for (int i = 0; i < kVars; ++i) jjt += glm::outerProduct(jac[i], jac[i]);
+    bool improved = false;
+    for (int tries = 0; tries < 6 && !improved; ++tries) {
+      Mat3 damped = jjt;
+      for (int i = 0; i < 3; ++i) damped[i][i] += lambda;
+      const Vec3 y = glm::inverse(damped) * r;
+      double qn[kVars];
+      for (int i = 0; i < kVars; ++i) qn[i] = q[i] - std::clamp(glm::dot(jac[i], y), -0.3, 0.3);
+      qn[3] = std::clamp(qn[3], 0.0, deg(80));
+      const Vec3 rn = tip(qn) - target;
+      if (glm::dot(rn, rn) < glm::dot(r, r)) {
+        std::copy(qn, qn + kVars, q);
+        r = rn;
+        lambda = std::max(lambda * 0.3, 1e-9);
+        improved = true;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!improved) break;
+  }
+  set(pose, q);
+  return glm::length(r);
+}
+
+// The thumb's CMC angles on a coarse grid (13 steps per angle) that bring its pad nearest the
+// target, PIP and DIP as `pose` has them: written into `pose`; returns the distance left. Both
+// hands' thumbs start here (the fretting teacher's behind the neck, the picking hand's).
+inline double place_thumb_on_grid(const HandSkeleton& hand, Pose& pose, const Vec3& target) {
+  double best = 1e300;
+  Vec3 best_euler(0.0);
+  constexpr int steps = 13;
+  for (int a = 0; a < steps; ++a)
+    for (int b = 0; b < steps; ++b)
+      for (int c = 0; c < steps; ++c) {
+        const Vec3 e(-kPi + 2 * kPi * a / (steps - 1), -kPi / 2 + kPi * b / (steps - 1),
+                     -kPi + 2 * kPi * c / (steps - 1));
+        Pose p = pose;
+        for (int i = 0; i < 3; ++i) p[pose_index::thumb_base + i] = e[i];
+        const double d = glm::length(forward_kinematics(hand, p).position[thumb_tip] - target);
+        if (d < best) best = d, best_euler = e;
+      }
+  for (int i = 0; i < 3; ++i) pose[pose_index::thumb_base + i] = best_euler[i];
+  return best;
+}
+
+// solve_thumb_ik from the grid's nearest start.
+inline double seed_thumb_ik(const HandSkeleton& hand, Pose& pose, const Vec3& target,
+                            double dip_per_pip = 0.8) {
+  place_thumb_on_grid(hand, pose, target);
+  return solve_thumb_ik(hand, pose, target, dip_per_pip, 60);
+}
+
+} // namespace frethand

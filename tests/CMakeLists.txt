@@ -73,6 +73,15 @@ if(TARGET frethand_io)
   frethand_add_test(performer performer_test.cpp CORPUS LIBS frethand::io)
   # The picking hand: guitar body, right hand, pluck metric, picking performer.
   frethand_add_test(picking picking_test.cpp CORPUS LIBS frethand::io)
+  if(TARGET frethand_cli)
+    # `frethand eval --picking`: the pluck block of the JSON (a Table 4 scale, every note plucked
+    # by the fingers within a frame).
+    add_test(NAME picking_cli COMMAND frethand_cli eval
+      ${PROJECT_SOURCE_DIR}/examples/tabs/scales/E_major.musicxml --performer procedural
+      --picking fingers --json)
+    set_tests_properties(picking_cli PROPERTIES PASS_REGULAR_EXPRESSION
+      "\"pluck\":{\"mode\":\"fingers\",\"precision\":1\\.000000,\"recall\":1\\.000000,\"f1\":1\\.000000,\"timing_p90_ms\":[0-9.]+,\"plucks\":29,")
+  endif()
 endif()
 # Strings and frets for pitch-only notes (plan/string_assignment.hpp); on the corpus tabs placed
 # again from their pitches: agreement with their own tab, playability, F1 after IK.

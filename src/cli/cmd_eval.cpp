@@ -1,11 +1,14 @@
 // `frethand eval FILE [options] --json`: the paper's note accuracy (§6.2, metrics.hpp) of a
 // performance, with joint-limit violations, the deepest finger penetration into the neck, the
-// realism statistics (realism.hpp: hover, position shifts, filtered wrist jerk) and the notes the
-// fingering planner cannot finger.
+// realism statistics (realism.hpp: hover, position shifts, filtered wrist jerk), the notes the
+// fingering planner cannot finger, and the picking hand's pluck accuracy (eval/pluck.hpp; the
+// procedural picking performer, --picking pick|fingers|auto).
 #include "performance.hpp"
 
 #include <frethand/eval/metrics.hpp>
+#include <frethand/eval/pluck.hpp>
 #include <frethand/eval/realism.hpp>
+#include <frethand/perform/picking.hpp>
 #include <frethand/plan/fingering.hpp>
 
 #include <algorithm>
@@ -31,18 +34,60 @@ std::size_t unplayable_notes(const frethand::Score& score) {
   return count;
 }
 
+// The picking hand's performance of the take's score and what the pluck metric makes of it.
+struct PickingEvaluation {
+  frethand::PickingMode mode = frethand::PickingMode::pick;
+  frethand::PluckResult pluck;
+  int joint_limit_violations = 0;
+};
+
+PickingEvaluation evaluate_picking(const frethand::cli::PerformedTake& take,
+                                   frethand::PickingMode mode) {
+  frethand::PickingOptions po;
+  po.mode = mode;
+  po.fps = take.fps;
+  const frethand::PickingPerformance perf =
+      frethand::perform_picking(take.score, take.board, take.hand, po);
+  PickingEvaluation e;
+  e.mode = perf.mode;
+  e.pluck = frethand::evaluate_plucks(perf.frames, take.fps, take.score, take.board, take.hand);
+  const frethand::JointLimits limits = frethand::picking_hand_limits(take.board);
+  for (const frethand::Pose& p : perf.poses)
+    e.joint_limit_violations += frethand::count_limit_violations(p, limits);
+  return e;
+}
+
 int run_eval(const frethand::cli::Args& args) {
   using namespace frethand::cli;
+  // --picking is eval's own option: taken out before the shared ones are parsed.
+  frethand::PickingMode picking = frethand::PickingMode::automatic;
+  Args shared;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] != "--picking") {
+      shared.push_back(args[i]);
+      continue;
+    }
+    if (i + 1 >= args.size() || !frethand::parse_picking_mode(args[i + 1], picking)) {
+      std::fprintf(stderr, "frethand eval: --picking must be pick, fingers or auto\n");
+      return kExitUsage;
+    }
+    ++i;
+  }
   PerformOptions opt;
   bool help = false;
-  if (const int rc = parse_perform_options(args, "eval", opt, help); rc != kExitOk || help) {
+  if (const int rc = parse_perform_options(shared, "eval", opt, help); rc != kExitOk || help) {
     if (help)
-      std::printf("usage: frethand eval FILE [options] [--json]\n%s%s", kPerformOptionsUsage,
-                  kPlacementUsage);
+      std::printf("usage: frethand eval FILE [options] [--json]\n%s%s"
+                  "  --picking MODE     the picking hand whose plucks are measured: pick,\n"
+                  "                     fingers or auto (default: fingers where the piece has\n"
+                  "                     independent voices or a sustained bass, else pick)\n",
+                  kPerformOptionsUsage, kPlacementUsage);
     return rc;
   }
   PerformedTake take;
   if (const int rc = perform(opt, take); rc != kExitOk) return rc;
+  const PickingEvaluation picked = evaluate_picking(take, picking);
+  const frethand::PluckResult& pl = picked.pluck;
   const frethand::EvaluationResult r = frethand::evaluate_poses(
       take.poses, take.fps, take.score, take.board, take.hand, frethand::table2_limits());
   const frethand::RealismResult m = frethand::measure_pose_realism(take.poses, take.fps, take.hand);
@@ -71,7 +116,13 @@ int run_eval(const frethand::cli::Args& args) {
     fingers(m.hover_median_finger_mm);
     std::printf(",\"hover_p90_finger_mm\":");
     fingers(m.hover_p90_finger_mm);
-    std::printf("}}\n");
+    std::printf(
+        "},\"pluck\":{\"mode\":\"%s\",\"precision\":%.6f,\"recall\":%.6f,\"f1\":%.6f,"
+        "\"timing_p90_ms\":%.4f,\"plucks\":%zu,\"events\":%zu,\"joint_limit_violations\":%d,"
+        "\"max_string_intrusion_mm\":%.4f,\"max_body_intrusion_mm\":%.4f}}\n",
+        frethand::picking_mode_name(picked.mode), pl.precision, pl.recall, pl.f1, pl.timing_p90_ms,
+        pl.targets, pl.events, picked.joint_limit_violations, pl.max_string_intrusion * 1000,
+        pl.max_body_intrusion * 1000);
   } else {
     std::printf("%s: %zu frames, P %.3f R %.3f F1 %.3f (micro F1 %.3f), %d limit violations, "
                 "max penetration %.2f mm, wrist jerk %.1f m/s^3\n",
@@ -84,6 +135,11 @@ int run_eval(const frethand::cli::Args& args) {
                 m.hover_median_mm, m.hover_p90_mm, m.shifts, m.shift_median_s,
                 m.shift_peak_speed_m_s, m.wrist_jerk_filtered,
                 m.filtered ? "" : " (take too short to filter)");
+    std::printf("plucks (%s): P %.3f R %.3f F1 %.3f of %zu, timing p90 %.1f ms; picking hand: %d "
+                "limit violations, %.2f mm into a string, %.2f mm into the body\n",
+                frethand::picking_mode_name(picked.mode), pl.precision, pl.recall, pl.f1,
+                pl.targets, pl.timing_p90_ms, picked.joint_limit_violations,
+                pl.max_string_intrusion * 1000, pl.max_body_intrusion * 1000);
   }
   return kExitOk;
 }

@@ -185,6 +185,7 @@ inline PickingPlan plan_picking(const Score& score, const Fretboard& board, cons
     if (!events.empty()) {
       Event& e = events.back();
       const bool chord = n.onset - e.onset <= 1e-3;
+      if (chord && e.time[n.string] >= 0) continue; // the same string twice: one pluck
       const int way = n.string < e.lowest ? -1 : n.string > e.highest ? 1 : 0;
       joins = e.time[n.string] < 0 && (chord || (n.onset - e.latest <= o.strum_window && way != 0 &&
                                                  (e.direction == 0 || e.direction == way)));

@@ -127,16 +127,20 @@ TEST_CASE("portable sin, cos and atan2 stay within a few ulps of the C library's
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> angle(-4 * kPi, 4 * kPi), coordinate(-2.0, 2.0);
   double sin_ulps = 0, cos_ulps = 0, atan2_ulps = 0;
+  int sincos_differs = 0; // sincos must give the bits of sin and cos apart
   for (int i = 0; i < 200000; ++i) {
     const double x = angle(rng), y = coordinate(rng), z = coordinate(rng);
     sin_ulps = std::max(sin_ulps, ulps(portable::sin(x), std::sin(x)));
     cos_ulps = std::max(cos_ulps, ulps(portable::cos(x), std::cos(x)));
+    const portable::SinCos both = portable::sincos(x);
+    sincos_differs += both.sin != portable::sin(x) || both.cos != portable::cos(x);
     atan2_ulps = std::max(atan2_ulps, ulps(portable::atan2(y, z), std::atan2(y, z)));
   }
   MESSAGE("worst ulps: sin " << sin_ulps << ", cos " << cos_ulps << ", atan2 " << atan2_ulps);
   CHECK(sin_ulps <= 2);
   CHECK(cos_ulps <= 2);
   CHECK(atan2_ulps <= 8);
+  CHECK(sincos_differs == 0);
   // The C library's results, signs included, on the axes (0, +-pi/2, +-pi), and the diagonals.
   for (const double y : {0.0, -0.0, 1.0, -1.0})
     for (const double x : {0.0, -0.0, 1.0, -1.0}) {

@@ -97,6 +97,24 @@ inline double cos(double x) {
   }
 }
 
+// sin x and cos x from one argument reduction: the same bits as sin(x) and cos(x) apart (the
+// rotations and the IK need both of every angle).
+struct SinCos {
+  double sin, cos;
+};
+inline SinCos sincos(double x) {
+  if (!(std::abs(x) <= kLibraryFallback)) return {std::sin(x), std::cos(x)};
+  int q = 0;
+  const double r = detail::reduce(x, q);
+  const double s = detail::sin_kernel(r), c = detail::cos_kernel(r);
+  switch (q) {
+  case 0: return {s, c};
+  case 1: return {c, -s};
+  case 2: return {-s, -c};
+  default: return {-c, s};
+  }
+}
+
 inline double atan(double x) {
   if (std::isnan(x)) return x;
   if (std::abs(x) <= 1.0) return detail::atan_kernel(x);

@@ -33,8 +33,8 @@ using Quat = glm::dquat; // glm stores (w, x, y, z); constructor order is Quat(w
 using Mat3 = glm::dmat3; // column-major: m[col][row]
 
 inline Quat quat_from_axis_angle(const Vec3& unit_axis, double angle) {
-  const double s = portable::sin(0.5 * angle);
-  return Quat(portable::cos(0.5 * angle), unit_axis.x * s, unit_axis.y * s, unit_axis.z * s);
+  const portable::SinCos h = portable::sincos(0.5 * angle);
+  return Quat(h.cos, unit_axis.x * h.sin, unit_axis.y * h.sin, unit_axis.z * h.sin);
 }
 
 inline Quat euler_to_quat(const Vec3& euler) {
@@ -45,9 +45,9 @@ inline Quat euler_to_quat(const Vec3& euler) {
 }
 
 inline Mat3 euler_to_matrix(const Vec3& euler) {
-  const double ca = portable::cos(euler.x), sa = portable::sin(euler.x);
-  const double cb = portable::cos(euler.y), sb = portable::sin(euler.y);
-  const double cc = portable::cos(euler.z), sc = portable::sin(euler.z);
+  const auto [sa, ca] = portable::sincos(euler.x);
+  const auto [sb, cb] = portable::sincos(euler.y);
+  const auto [sc, cc] = portable::sincos(euler.z);
   Mat3 m;
   // Rows of Rx*Ry*Rz written out; m[col][row].
   m[0][0] = cb * cc;
@@ -93,7 +93,7 @@ inline Vec3 rotate_euler(const Vec3& euler, const Vec3& v) { return euler_to_mat
 // Rotation about one principal axis (0 = x, 1 = y, 2 = z), as used by the 1-DOF finger joints.
 inline Mat3 axis_rotation(int axis, double angle) {
   // Equal to euler_to_matrix with the other two angles 0, with one sin/cos instead of three.
-  const double c = portable::cos(angle), s = portable::sin(angle);
+  const auto [s, c] = portable::sincos(angle);
   const int i = (axis + 1) % 3, j = (axis + 2) % 3; // R e_i = c e_i + s e_j, R e_j = c e_j - s e_i
   Mat3 m(1.0);
   m[i][i] = c;

@@ -51,6 +51,10 @@ inline FretSet detect_contacts(const HandFrames& frames, const Fretboard& board,
 // tip positions: points along every bone and the pad (a sphere of the pad radius round the tip).
 inline double chain_penetration(const std::array<Vec3, 4>& joints, const Fretboard& board,
                                 const HandSkeleton& hand) {
+  // Every point tested lies between two joints, so none is below the surface (where the neck
+  // begins) when no joint and not the pad's bottom is: the common case of a lifted finger.
+  if (std::min({joints[0].y, joints[1].y, joints[2].y, joints[3].y - hand.pad_radius}) >= 0.0)
+    return 0.0;
   double deepest = 0.0;
   for (int seg = 0; seg < 3; ++seg)
     for (int k = 0; k <= 4; ++k)
@@ -72,16 +76,23 @@ inline double finger_penetration(const HandFrames& frames, const Fretboard& boar
   return deepest;
 }
 
-// One finger of a pose, without the whole-hand FK (the IK loops call this per finger).
+// One finger given its chain in the hand frame (finger_chain) and the wrist's position and
+// rotation: the IK loops keep the chains of fingers they do not move.
+inline double finger_penetration(const Vec3& wrist_pos, const Mat3& wrist_rot, const FingerChain& c,
+                                 const Fretboard& board, const HandSkeleton& hand) {
+  std::array<Vec3, 4> joints;
+  for (int k = 0; k < 4; ++k) joints[k] = wrist_pos + wrist_rot * c.position[k];
+  return chain_penetration(joints, board, hand);
+}
+
+// One finger of a pose, without the whole-hand FK.
 inline double finger_penetration(const Pose& pose, int finger, const Fretboard& board,
                                  const HandSkeleton& hand) {
-  const Mat3 r = euler_to_matrix(euler_at(pose, pose_index::wrist_rotation));
-  const Vec3 w = wrist_position(pose);
   const FingerChain c = finger_chain(hand, finger, euler_at(pose, pose_index::mcp(finger)),
                                      pose[pose_index::pip(finger)], pose[pose_index::dip(finger)]);
-  std::array<Vec3, 4> joints;
-  for (int k = 0; k < 4; ++k) joints[k] = w + r * c.position[k];
-  return chain_penetration(joints, board, hand);
+  return finger_penetration(wrist_position(pose),
+                            euler_to_matrix(euler_at(pose, pose_index::wrist_rotation)), c, board,
+                            hand);
 }
 
 struct FrameCounts {

@@ -33,8 +33,8 @@ namespace detail {
 inline Vec3 planar_tip(const HandSkeleton& s, int finger, double pip, Vec3* d_pip = nullptr) {
   const auto& len = s.bone[finger];
   const double k = 1.0 + s.dip_per_pip;
-  const double c1 = portable::cos(pip), s1 = portable::sin(pip), c2 = portable::cos(k * pip),
-               s2 = portable::sin(k * pip);
+  const auto [s1, c1] = portable::sincos(pip);
+  const auto [s2, c2] = portable::sincos(k * pip);
   if (d_pip) *d_pip = Vec3(-len[1] * s1 - len[2] * k * s2, len[1] * c1 + len[2] * k * c2, 0.0);
   return Vec3(len[0] + len[1] * c1 + len[2] * c2, len[1] * s1 + len[2] * s2, 0.0);
 }
@@ -178,8 +178,9 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
           lambda *= 10.0;
         }
       }
-      // Converged: no better point, or the step moved the tip by well under a micrometre.
-      if (!improved || moved < 1e-9) break;
+      // Converged: no better point, or the step moved the tip by well under a micrometre (0.1 urad
+      // moves it by 10 nm; a tighter bound costs a fifth more iterations for nothing visible).
+      if (!improved || moved < 1e-7) break;
     }
     return err2;
   };
@@ -259,12 +260,25 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
   return res;
 }
 
-// Pose-level IK: target in the FRETBOARD frame; writes the finger's MCP, PIP and DIP into pose.
-inline FingerIkResult solve_finger_ik(const HandSkeleton& s, const JointLimits& limits, Pose& pose,
-                                      int finger, const Vec3& target, double tolerance = 1e-4,
+// The wrist's frame in the fretboard frame: position and rotation of a pose's hand frame. Callers
+// that solve or test several fingers of one pose compute it once (its rotation costs six sines
+// and cosines).
+struct WristFrame {
+  Vec3 position{0.0};
+  Mat3 rotation{1.0};
+};
+inline WristFrame wrist_frame(const Pose& p) {
+  return {wrist_position(p), euler_to_matrix(euler_at(p, pose_index::wrist_rotation))};
+}
+
+// Pose-level IK: target in the FRETBOARD frame; writes the finger's MCP, PIP and DIP into pose,
+// whose wrist is at `wrist` (wrist_frame(pose)).
+inline FingerIkResult solve_finger_ik(const HandSkeleton& s, const JointLimits& limits,
+                                      const WristFrame& wrist, Pose& pose, int finger,
+                                      const Vec3& target, double tolerance = 1e-4,
                                       IkSearch search = IkSearch::closest) {
-  const Mat3 wrist_rot = euler_to_matrix(euler_at(pose, pose_index::wrist_rotation));
-  const Vec3 wrist_pos = wrist_position(pose);
+  const Mat3& wrist_rot = wrist.rotation;
+  const Vec3& wrist_pos = wrist.position;
   const Vec3 local_target = glm::transpose(wrist_rot) * (target - wrist_pos);
   const int m = pose_index::mcp(finger);
   const double start[3] = {pose[m + 1], pose[m + 2], pose[pose_index::pip(finger)]};
@@ -276,6 +290,11 @@ inline FingerIkResult solve_finger_ik(const HandSkeleton& s, const JointLimits& 
   pose[pose_index::dip(finger)] = r.dip;
   r.tip = wrist_pos + wrist_rot * r.tip;
   return r;
+}
+inline FingerIkResult solve_finger_ik(const HandSkeleton& s, const JointLimits& limits, Pose& pose,
+                                      int finger, const Vec3& target, double tolerance = 1e-4,
+                                      IkSearch search = IkSearch::closest) {
+  return solve_finger_ik(s, limits, wrist_frame(pose), pose, finger, target, tolerance, search);
 }
 
 } // namespace frethand

@@ -24,20 +24,37 @@
 
 namespace frethand {
 
+namespace detail {
+// How deep the finger an IK result posed lies in the neck, m.
+inline double solved_penetration(const HandSkeleton& hand, const Fretboard& board,
+                                 const WristFrame& wrist, int finger, const FingerIkResult& r) {
+  return finger_penetration(wrist.position, wrist.rotation,
+                            finger_chain(hand, finger, r.mcp_euler, r.pip, r.dip), board, hand);
+}
+} // namespace detail
+
 // Solve a finger's IK to `target` and, if the result enters the neck (an unreachable target's
 // closest point can), raise the target and solve again; bounded retries. Returns how deep the
-// finger still is in the neck, m.
+// finger still is in the neck, m. `wrist` is wrist_frame(pose).
+inline double place_fingertip(const HandSkeleton& hand, const Fretboard& board,
+                              const JointLimits& limits, const WristFrame& wrist, Pose& pose,
+                              int finger, Vec3 target, IkSearch search = IkSearch::closest) {
+  const auto solve = [&] {
+    return detail::solved_penetration(
+        hand, board, wrist, finger,
+        solve_finger_ik(hand, limits, wrist, pose, finger, target, 1e-4, search));
+  };
+  double pen = solve();
+  for (int retry = 0; retry < 4 && pen >= 1e-4; ++retry) {
+    target.y += pen + 0.002;
+    pen = solve();
+  }
+  return pen;
+}
 inline double place_fingertip(const HandSkeleton& hand, const Fretboard& board,
                               const JointLimits& limits, Pose& pose, int finger, Vec3 target,
                               IkSearch search = IkSearch::closest) {
-  solve_finger_ik(hand, limits, pose, finger, target, 1e-4, search);
-  double pen = finger_penetration(pose, finger, board, hand);
-  for (int retry = 0; retry < 4 && pen >= 1e-4; ++retry) {
-    target.y += pen + 0.002;
-    solve_finger_ik(hand, limits, pose, finger, target, 1e-4, search);
-    pen = finger_penetration(pose, finger, board, hand);
-  }
-  return pen;
+  return place_fingertip(hand, board, limits, wrist_frame(pose), pose, finger, target, search);
 }
 
 struct IkRefineOptions {
@@ -72,9 +89,16 @@ public:
   // Refines `pose` (the clamped prediction) in place.
   void refine(Pose& pose, const FretSet* lookahead, int frames, const Fretboard& board,
               const HandSkeleton& hand, const JointLimits& limits) {
-    const HandFrames predicted = forward_kinematics(hand, pose);
+    // The fingers' chains in the hand frame are computed once: the refinement moves the wrist
+    // only in position, so a finger it leaves alone is placed by them wherever the wrist goes.
+    const WristFrame predicted = wrist_frame(pose);
+    std::array<FingerChain, kFingerCount + 1> chain;
     std::array<Vec3, kFingerCount + 1> tip{};
-    for (int f = 1; f <= kFingerCount; ++f) tip[f] = predicted.position[fingertip_joint(f)];
+    for (int f = 1; f <= kFingerCount; ++f) {
+      chain[f] = finger_chain(hand, f, euler_at(pose, pose_index::mcp(f)), pose[pose_index::pip(f)],
+                              pose[pose_index::dip(f)]);
+      tip[f] = predicted.position + predicted.rotation * chain[f].position[3];
+    }
 
     // 1. Goals: per string the one sounding now, and the next different one starting within
     //    blend_frames - 1 frames (so its blend reaches it on its onset frame; a new note on a
@@ -134,18 +158,17 @@ public:
     //    their goals (from the look-ahead on, so it has arrived by the onset); it relaxes when
     //    nothing is out of reach.
     {
-      Pose test = pose;
-      for (int i = 0; i < 3; ++i) test[pose_index::wrist_position + i] += wrist_offset_[i];
+      Pose probe = pose;
+      const WristFrame test{predicted.position + wrist_offset_, predicted.rotation};
       Vec3 need(0.0);
       int lacking = 0;
       for (int f = 1; f <= kFingerCount; ++f) {
         if (!finger_goal[f]) continue;
-        Pose probe = test;
         const FingerIkResult r =
-            solve_finger_ik(hand, limits, probe, f, target_[f], 1e-4, IkSearch::closed_form);
+            solve_finger_ik(hand, limits, test, probe, f, target_[f], 1e-4, IkSearch::closed_form);
         if (r.error > 1e-3) need += target_[f] - r.tip, ++lacking;
         // Reached, but through the neck's edge: the wrist must back away from the neck.
-        else if (const double pen = finger_penetration(probe, f, board, hand); pen > 3e-4)
+        else if (const double pen = detail::solved_penetration(hand, board, test, f, r); pen > 3e-4)
           need += away_from_neck() * (pen + 0.002), ++lacking;
       }
       if (lacking > 0) {
@@ -167,6 +190,7 @@ public:
       out = pose;
       for (int i = 0; i < 3; ++i)
         out[pose_index::wrist_position + i] += wrist_offset_[i] + clearance[i];
+      const WristFrame wrist{wrist_position(out), predicted.rotation};
       double deepest = 0;
       for (int f = 1; f <= kFingerCount; ++f) {
         Vec3 target = tip[f] + (target_[f] - tip[f]) * weight_[f];
@@ -175,16 +199,16 @@ public:
         if (weight_[f] > 0.0 && weight_[f] < 1.0) target.y = std::max(target.y, clear);
         if (weight_[f] == 0.0) {
           // Where the wrist corrections put this free fingertip.
-          const Vec3 now = fingertip_position(hand, out, f);
+          const Vec3 now = wrist.position + wrist.rotation * chain[f].position[3];
           const FretCell cell = board.nearest_cell(now);
           const bool on_wrong_string = cell.string != 0 && cell.fret != 0 && now.y < clear;
           if (on_wrong_string)
             target = Vec3(now.x, clear, now.z);
-          else if (finger_penetration(out, f, board, hand) < 1e-4)
+          else if (finger_penetration(wrist.position, wrist.rotation, chain[f], board, hand) < 1e-4)
             continue;
         }
-        deepest = std::max(deepest,
-                           place_fingertip(hand, board, limits, out, f, target, IkSearch::local));
+        deepest = std::max(
+            deepest, place_fingertip(hand, board, limits, wrist, out, f, target, IkSearch::local));
       }
       return deepest;
     });

@@ -211,7 +211,8 @@ if(TARGET frethand_io)
 else()
   frethand_add_test(live_fingering live_fingering_test.cpp)
 endif()
-# Eight synthesizers on four threads over one shared Model, frames bit-identical to one thread.
+# Synthesizers over one shared Model on threads of their own and on a HandPool (1-3 threads),
+# frames bit-identical to each hand stepped alone.
 # Labelled `threads`: CI runs it again under ThreadSanitizer (`ctest -L threads`).
 if(TARGET frethand_io)
   find_package(Threads REQUIRED)

@@ -1,7 +1,8 @@
 // Many hands over one shared Model on several threads (model.hpp: the Model is immutable and
 // shared, each Synthesizer owns its Workspace): every hand's frames must be bit-identical to the
-// same hand played alone on one thread.
+// same hand played alone on one thread, on threads of our own and on a HandPool.
 #include <frethand/io/reader.hpp>
+#include <frethand/perform/hand_pool.hpp>
 #include <frethand/perform/initial_pose.hpp>
 #include <frethand/perform/synthesizer.hpp>
 
@@ -86,35 +87,34 @@ bool same_bits(const SynthFrame& a, const SynthFrame& b) {
          std::memcmp(a.fingertip.data(), b.fingertip.data(), sizeof a.fingertip) == 0;
 }
 
-} // namespace
-
-TEST_CASE("8 synthesizers on 4 threads over one shared Model: frames bit-identical to 1 thread") {
+Model shipped_baseline() {
   nn::Result<Model> loaded =
       Model::load(std::string(FRETHAND_SOURCE_DIR) + "/weights_tool/models/baseline.fhm");
   REQUIRE_MESSAGE(loaded.ok(), loaded.error().message);
-  const Model model = std::move(loaded).value();
+  Model model = std::move(loaded).value();
   REQUIRE(model.architecture().baseline()); // the network with a pose history and fingertips
+  return model;
+}
+
+// `count` hands over demo.txt, their starting points spread over the first half of the piece.
+std::vector<Hand> demo_hands(int count) {
   const Score piece = io::read_score(std::string(FRETHAND_SOURCE_DIR) + "/examples/tabs/demo.txt");
   REQUIRE(piece.notes.size() > 40);
   const double fps = SynthesizerOptions{}.fps;
-
-  std::vector<Hand> hands(kHands);
-  for (int h = 0; h < kHands; ++h) {
+  std::vector<Hand> hands(static_cast<std::size_t>(count));
+  for (int h = 0; h < count; ++h) {
     Hand& hand = hands[static_cast<std::size_t>(h)];
-    // Starting points spread over the first half of the piece.
-    hand.score = part_of(piece, 0.5 * piece.end_time() * h / kHands);
+    hand.score = part_of(piece, 0.5 * piece.end_time() * h / count);
     REQUIRE(hand.score.notes.size() > 10);
     const double seconds = kSecondsPerHand > 0 ? kSecondsPerHand : hand.score.end_time() + 1.0;
     hand.frames = static_cast<std::size_t>(seconds * fps);
   }
+  return hands;
+}
 
-  using Clock = std::chrono::steady_clock;
-  const auto seconds_since = [](Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-  };
-
-  // One thread, one hand after another.
-  const Clock::time_point t0 = Clock::now();
+// Every hand alone, one after another on this thread.
+std::vector<std::vector<SynthFrame>> play_alone(const Model& model,
+                                                const std::vector<Hand>& hands) {
   std::vector<std::vector<SynthFrame>> alone;
   for (const Hand& h : hands) {
     Player p(model, h);
@@ -122,7 +122,50 @@ TEST_CASE("8 synthesizers on 4 threads over one shared Model: frames bit-identic
     while (!p.done()) p.step();
     alone.push_back(std::move(p).frames());
   }
+  return alone;
+}
 
+// Hand h of `together` shows the bits of hand h of `alone` on every frame; the hands move and
+// differ from each other (so frames leaking between hands would be seen); returns the frames.
+std::size_t check_identical(const std::vector<std::vector<SynthFrame>>& alone,
+                            const std::vector<std::vector<SynthFrame>>& together) {
+  REQUIRE(together.size() == alone.size());
+  std::size_t frames = 0;
+  for (std::size_t i = 0; i < alone.size(); ++i) {
+    INFO("hand " << i);
+    REQUIRE(together[i].size() == alone[i].size());
+    std::size_t differ = 0, first = alone[i].size(), non_finite = 0;
+    for (std::size_t k = 0; k < alone[i].size(); ++k) {
+      if (!same_bits(alone[i][k], together[i][k])) {
+        ++differ;
+        first = std::min(first, k);
+      }
+      for (double v : alone[i][k].pose) non_finite += !std::isfinite(v);
+    }
+    INFO("first differing frame " << first);
+    CHECK(differ == 0);
+    CHECK(non_finite == 0);
+    CHECK_FALSE(same_bits(alone[i].front(), alone[i].back()));
+    if (i > 0) CHECK_FALSE(same_bits(alone[i].back(), alone[0][alone[i].size() - 1]));
+    frames += alone[i].size();
+  }
+  return frames;
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+} // namespace
+
+TEST_CASE("8 synthesizers on 4 threads over one shared Model: frames bit-identical to 1 thread") {
+  const Model model = shipped_baseline();
+  const std::vector<Hand> hands = demo_hands(kHands);
+
+  // One thread, one hand after another.
+  const Clock::time_point t0 = Clock::now();
+  const std::vector<std::vector<SynthFrame>> alone = play_alone(model, hands);
   const double one_thread = seconds_since(t0);
 
   // Four threads, two hands each: every thread sets up its hands, they all start together, and
@@ -147,29 +190,66 @@ TEST_CASE("8 synthesizers on 4 threads over one shared Model: frames bit-identic
   for (std::thread& th : threads) th.join();
   const double four_threads = seconds_since(t1);
 
-  std::size_t frames = 0;
-  for (int h = 0; h < kHands; ++h) {
-    const auto i = static_cast<std::size_t>(h);
-    INFO("hand " << h);
-    REQUIRE(together[i].size() == alone[i].size());
-    std::size_t differ = 0, first = alone[i].size(), non_finite = 0;
-    for (std::size_t k = 0; k < alone[i].size(); ++k) {
-      if (!same_bits(alone[i][k], together[i][k])) {
-        ++differ;
-        first = std::min(first, k);
-      }
-      for (double v : alone[i][k].pose) non_finite += !std::isfinite(v);
-    }
-    INFO("first differing frame " << first);
-    CHECK(differ == 0);
-    CHECK(non_finite == 0);
-    // The hand moved: its last frame is not its first (an idle hand would prove little).
-    CHECK_FALSE(same_bits(alone[i].front(), alone[i].back()));
-    // Different starting points give different frames: a hand showing another's would be seen.
-    if (h > 0) CHECK_FALSE(same_bits(alone[i].back(), alone[0][alone[i].size() - 1]));
-    frames += alone[i].size();
-  }
+  const std::size_t frames = check_identical(alone, together);
   MESSAGE(kHands << " hands on " << kThreads << " threads: " << frames
                  << " frames, every one bit-identical to the same hand alone (one thread "
                  << one_thread << " s, four threads " << four_threads << " s)");
+}
+
+TEST_CASE("HandPool: hands stepped on 1, 2 and 3 threads show the bits of each hand alone") {
+  const Model model = shipped_baseline();
+  // More hands than threads and not a multiple of the chunks, so that threads share the work
+  // unevenly and a hand is stepped by different threads from step to step.
+  constexpr int kPoolHands = 7;
+  const std::vector<Hand> hands = demo_hands(kPoolHands);
+  const std::vector<std::vector<SynthFrame>> alone = play_alone(model, hands);
+  const Fretboard board;
+  const HandSkeleton skeleton = HandSkeleton::from_hand_length();
+  for (const int threads : {1, 2, 3}) {
+    INFO(threads << " threads");
+    SynthesizerOptions opt;
+    opt.ik = true;
+    HandPool pool(model, board, skeleton, hands.size(), threads, opt);
+    REQUIRE(pool.size() == hands.size());
+    REQUIRE(pool.threads() == threads);
+    std::size_t longest = 0;
+    for (std::size_t h = 0; h < hands.size(); ++h) {
+      REQUIRE(pool.hand(h).schedule(hands[h].score) == 0);
+      pool.hand(h).start(initial_pose(hands[h].score, board, skeleton));
+      longest = std::max(longest, hands[h].frames);
+    }
+    // Every hand steps until the longest is done; the shorter ones' extra frames are not kept.
+    std::vector<std::vector<SynthFrame>> pooled(hands.size());
+    const Clock::time_point t0 = Clock::now();
+    for (std::size_t k = 0; k < longest; ++k) {
+      pool.step();
+      for (std::size_t h = 0; h < hands.size(); ++h)
+        if (k < hands[h].frames) pooled[h].push_back(*pool.frame(h));
+    }
+    const std::size_t frames = check_identical(alone, pooled);
+    MESSAGE(hands.size() << " hands on a HandPool of " << threads << " threads: " << frames
+                         << " frames bit-identical to each hand alone (" << seconds_since(t0)
+                         << " s)");
+  }
+}
+
+TEST_CASE("HandPool: an idle pool sleeps and wakes for the next step") {
+  const Model model = shipped_baseline();
+  const std::vector<Hand> hands = demo_hands(2);
+  const Fretboard board;
+  const HandSkeleton skeleton = HandSkeleton::from_hand_length();
+  HandPool pool(model, board, skeleton, hands.size(), 2);
+  for (std::size_t h = 0; h < hands.size(); ++h) {
+    pool.hand(h).schedule(hands[h].score);
+    pool.hand(h).start(initial_pose(hands[h].score, board, skeleton));
+  }
+  // Longer than the spin and yield phases: the worker is asleep when each step comes.
+  for (int k = 0; k < 3; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    pool.step();
+    for (std::size_t h = 0; h < hands.size(); ++h) {
+      REQUIRE(pool.frame(h) != nullptr);
+      CHECK(pool.hand(h).frame_index() == static_cast<std::size_t>(k + 1));
+    }
+  }
 }

@@ -32,6 +32,8 @@ const char* const kPerformOptionsUsage =
     "                     neural, a model without pose history (Notes Only): the wrist shown is\n"
     "                     a centred Gaussian average of the network's, SIGMA frames (default 3;\n"
     "                     0: the network's own)\n"
+    "  --weights f32|f16  neural: keep the weights as fp32 (default) or half precision (half the\n"
+    "                     memory; sums stay fp32)\n"
     "  --tempo BPM        play at BPM: the file's first tempo becomes BPM, later changes keep\n"
     "                     their ratio (ASCII tab, which has none: the tempo)\n"
     "  --fps N            frame rate of the animation (default 60)\n"
@@ -157,6 +159,14 @@ int parse_perform_options(const Args& args, const char* command, PerformOptions&
       opt.model = all[++i];
     } else if (a == "--no-ik") {
       opt.ik = false;
+    } else if (a == "--weights" && has_value) {
+      const std::string& w = all[++i];
+      if (w != "f32" && w != "f16") {
+        std::fprintf(stderr, "frethand %s: --weights must be f32 or f16, not '%s'\n", command,
+                     w.c_str());
+        return kExitUsage;
+      }
+      opt.weights = w == "f16" ? nn::WeightStorage::f16 : nn::WeightStorage::f32;
     } else if ((a == "--fps" || a == "--seed" || a == "--wrist-smoothing") && has_value &&
                parse_number(all[i + 1], v)) {
       ++i;
@@ -201,9 +211,9 @@ SynthesizerOptions synthesizer_options(const PerformOptions& opt) {
   return so;
 }
 
-nn::Result<Model> load_model(std::string& path) {
+nn::Result<Model> load_model(std::string& path, nn::WeightStorage weights) {
   if (path.empty()) path = default_model_path();
-  nn::Result<Model> model = Model::load(path);
+  nn::Result<Model> model = Model::load(path, ModelOptions{false, weights});
   if (!model) std::fprintf(stderr, "%s: %s\n", path.c_str(), model.error().message.c_str());
   return model;
 }
@@ -212,7 +222,7 @@ namespace {
 // tail: seconds after the last note, as the procedural performer renders them.
 int perform_neural(const PerformOptions& opt, double tail, PerformedTake& take) {
   std::string path = opt.model;
-  nn::Result<Model> model = load_model(path);
+  nn::Result<Model> model = load_model(path, opt.weights);
   if (!model) return kExitBadInput;
   SynthesizerOptions so = synthesizer_options(opt);
   so.note_capacity = take.score.notes.size() + 1;

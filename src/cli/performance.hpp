@@ -62,6 +62,7 @@ struct PerformOptions {
   std::string model;            // neural: model file; empty = the shipped Baseline
   bool ik = true;               // neural: IK refinement (paper §5.5)
   double wrist_smoothing = 3.0; // neural: SynthesizerOptions::wrist_smoothing
+  nn::WeightStorage weights = nn::WeightStorage::f32; // neural: --weights, ModelOptions::weights
   double fps = 60;
   std::uint64_t seed = 1; // procedural: ProceduralOptions::seed
   bool json = false;      // eval only
@@ -103,8 +104,8 @@ int perform(const PerformOptions& opt, PerformedTake& take);
 // The synthesizer's options from --fps, --no-ik and --wrist-smoothing.
 SynthesizerOptions synthesizer_options(const PerformOptions& opt);
 
-// The model file of --model, the shipped Baseline where `path` is empty (then set to its path);
-// an error after printing "PATH: reason" on stderr.
-nn::Result<Model> load_model(std::string& path);
+// The model file of --model, the shipped Baseline where `path` is empty (then set to its path),
+// its weights kept as `weights` says; an error after printing "PATH: reason" on stderr.
+nn::Result<Model> load_model(std::string& path, nn::WeightStorage weights = nn::WeightStorage::f32);
 
 } // namespace frethand::cli

@@ -161,14 +161,17 @@ public:
   void forward_sparse(const float* x, int* nz, float* y, const Activation* act,
                       bool fast) const noexcept {
     int count = 0;
-    for (int i = 0; i < m_.k; ++i) { // branch-free gather
-      nz[count] = i;
-      count += x[i] != 0.f;
-    }
-    if (count * 8 > m_.k * 7) // few zeros: the gather saves less than the indexed loads cost
+    for (int i = 0; i < m_.k; ++i) count += x[i] != 0.f; // vectorised: cheaper than the gather
+    if (count * 8 > m_.k * 7) { // few zeros: skipping them saves less than the indexed loads cost
       m_.apply(x, m_.k, 1, y, m_.rows);
-    else
+    } else {
+      count = 0;
+      for (int i = 0; i < m_.k; ++i) { // branch-free gather
+        nz[count] = i;
+        count += x[i] != 0.f;
+      }
       m_.apply_sparse(x, nz, count, y);
+    }
     if (act) apply(*act, fast, y, m_.rows);
   }
 

@@ -175,6 +175,8 @@ TEST_CASE("strums cross the chord's strings in order within a frame; alternate p
   CHECK(strokes[0].t_last() - strokes[0].t_first() <= 1.2 / 60 + 1e-12);
   const Measured m = measure(s, PickingMode::pick);
   CHECK(m.pluck.f1 == 1.0);
+  // The thumb's pad lies on the plectrum's far face.
+  CHECK(picker.grip_error() < 0.001);
   // A single-note line of eighths alternates down, up, down, up.
   Score line;
   for (int k = 0; k < 4; ++k) line.notes.push_back(tab_note(3, 2 + k, 0.25 * k, 0.25));

@@ -350,11 +350,15 @@ inline PickingPlan plan_picking(const Score& score, const Fretboard& board, cons
         return std::abs(x - board.string_x(1, element_z[el])) < 1e-9 ||
                std::abs(x - board.string_x(board.string_count(), element_z[el])) < 1e-9;
       };
+      // Between two strings a fingertip's stroke starts and ends under half a spacing from its
+      // string (its pad is wide).
       const bool sweep = s.crossings > 1;
-      const double in =
-          outer(s.x_first()) && sweep ? std::max(o.approach, 0.5 * s.speed_in * frame) : o.approach;
-      const double out =
-          outer(s.x_last()) && sweep ? std::max(o.follow, 0.5 * s.speed_out * frame) : o.follow;
+      const double inside =
+          el == plectrum_element ? 1.0 : 0.4 * board.string_spacing(element_z[el]);
+      const double in = outer(s.x_first()) && sweep ? std::max(o.approach, 0.5 * s.speed_in * frame)
+                                                    : std::min(o.approach, inside);
+      const double out = outer(s.x_last()) && sweep ? std::max(o.follow, 0.5 * s.speed_out * frame)
+                                                    : std::min(o.follow, inside);
       s.x_start = s.x_first() - s.direction * in;
       s.x_end = s.x_last() + s.direction * out;
       s.t_start = s.t_first() - 2.0 * in / s.speed_in;
@@ -364,9 +368,11 @@ inline PickingPlan plan_picking(const Score& score, const Fretboard& board, cons
       Stroke& s = list[k];
       const Stroke& n = list[k + 1];
       const double gap = n.t_start - s.t_end;
-      // The same string back the other way: the follow-through ends where the next approach
-      // starts; the element stays below the string tops.
-      s.low_into_next = n.direction == -s.direction && std::abs(n.x_first() - s.x_last()) < 1e-9 &&
+      // The plectrum plucking the same string back the other way: the follow-through ends where
+      // the next approach starts, and it stays below the string tops (a fingertip's pad is too
+      // wide to rest between two strings).
+      s.low_into_next = el == plectrum_element && n.direction == -s.direction &&
+                        std::abs(n.x_first() - s.x_last()) < 1e-9 &&
                         std::abs(n.x_start - s.x_end) < 1e-9 && gap < 0.25;
       if (!s.low_into_next) s.lift = std::clamp(gap / 3, 0.0, o.motion_time);
     }
@@ -632,7 +638,7 @@ private:
                                      : solve_finger_ik(hand_, limits_, p, e - thumb_element, target,
                                                        1e-4, IkSearch::closed_form)
                                            .error;
-              sum += err * err;
+              sum += (y == low_[e] ? 10.0 : 1.0) * err * err; // reaching down matters most
               // The finger's bones clear of the strings it does not pluck.
               const HandFrames f = picking_hand_frames(hand_, p);
               const int tip =
@@ -643,7 +649,7 @@ private:
                     const double in = string_intrusion(board_, other, f.position[kParent[j]],
                                                        f.position[j], hand_.pad_radius) +
                                       0.001;
-                    if (in > 0) sum += 10 * in * in;
+                    if (in > 0) sum += 30 * in * in;
                   }
             }
       }

@@ -55,17 +55,18 @@ public:
     chunk_ = std::max<std::size_t>(1, hands / (4 * static_cast<std::size_t>(threads_)));
     workers_.reserve(static_cast<std::size_t>(threads_ - 1));
     // Generation 0 is the one before the first step, whenever a worker starts running.
-    for (int t = 1; t < threads_; ++t) workers_.emplace_back([this] { work(0); });
+    try {
+      for (int t = 1; t < threads_; ++t) workers_.emplace_back([this] { work(0); });
+    } catch (...) { // no thread to be had: the ones started stop before the error goes on
+      stop_workers();
+      throw;
+    }
   }
 
   HandPool(const HandPool&) = delete;
   HandPool& operator=(const HandPool&) = delete;
 
-  ~HandPool() {
-    stop_.store(true, std::memory_order_relaxed);
-    publish();
-    for (std::thread& w : workers_) w.join();
-  }
+  ~HandPool() { stop_workers(); }
 
   std::size_t size() const { return synths_.size(); }
   int threads() const { return threads_; }
@@ -118,6 +119,12 @@ private:
       { const std::lock_guard<std::mutex> lock(mutex_); }
       wake_.notify_all();
     }
+  }
+
+  void stop_workers() {
+    stop_.store(true, std::memory_order_relaxed);
+    publish();
+    for (std::thread& w : workers_) w.join();
   }
 
   void run_chunks() {

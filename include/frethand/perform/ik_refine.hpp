@@ -217,6 +217,9 @@ public:
   }
 
   const Vec3& wrist_offset() const { return wrist_offset_; }
+  // Whether the latest refine() moved `finger` (1..4) onto a goal or blended it towards or away
+  // from one.
+  bool holds_goal(int finger) const { return weight_[finger] > 0.0; }
 
 private:
   IkRefineOptions opt_;

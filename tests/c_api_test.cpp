@@ -896,3 +896,24 @@ TEST_CASE("the procedural synthesizer plays perform_procedural's frames; evaluat
                                 "no-such-dir/take.glb") == FRETHAND_ERROR_IO);
   frethand_tab_destroy(tab);
 }
+
+TEST_CASE("models load with half-precision weights; a flag that names nothing is refused") {
+  const std::vector<unsigned char> bytes = bytes_of(kModel);
+  frethand_model* half = nullptr;
+  REQUIRE(frethand_model_load_file_with(kModel.c_str(), FRETHAND_MODEL_HALF_WEIGHTS, &half) ==
+          FRETHAND_OK);
+  frethand_synth* synth = nullptr;
+  REQUIRE(frethand_synth_create(half, nullptr, &synth) == FRETHAND_OK);
+  frethand_synth_destroy(synth);
+  frethand_model_destroy(half);
+  half = nullptr;
+  CHECK(frethand_model_load_memory_with(bytes.data(), bytes.size(), FRETHAND_MODEL_HALF_WEIGHTS,
+                                        &half) == FRETHAND_OK);
+  frethand_model_destroy(half);
+  frethand_model* none = nullptr;
+  CHECK(frethand_model_load_file_with(kModel.c_str(), 2, &none) == FRETHAND_ERROR_INVALID_ARGUMENT);
+  CHECK(std::string(frethand_last_error()).find("flags 0x2") != std::string::npos);
+  CHECK(frethand_model_load_memory_with(bytes.data(), bytes.size(), 0x80000001u, &none) ==
+        FRETHAND_ERROR_INVALID_ARGUMENT);
+  CHECK(none == nullptr);
+}

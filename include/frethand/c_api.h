@@ -131,6 +131,16 @@ FRETHAND_C_EXPORT frethand_status frethand_model_load_file(const char* path, fre
 /* From memory; the bytes may be released once this returns. */
 FRETHAND_C_EXPORT frethand_status frethand_model_load_memory(const void* data, size_t size,
                                                              frethand_model** out);
+/* Load flags of the _with variants (0: as frethand_model_load_file / _memory).
+ * FRETHAND_MODEL_HALF_WEIGHTS keeps the weights as IEEE half precision: half the memory and of
+ * the bytes a frame reads, sums still in fp32 (the accuracy cost: docs/architecture.md §5).
+ * A bit that names no flag is FRETHAND_ERROR_INVALID_ARGUMENT. */
+#define FRETHAND_MODEL_HALF_WEIGHTS 1u
+FRETHAND_C_EXPORT frethand_status frethand_model_load_file_with(const char* path, uint32_t flags,
+                                                                frethand_model** out);
+FRETHAND_C_EXPORT frethand_status frethand_model_load_memory_with(const void* data, size_t size,
+                                                                  uint32_t flags,
+                                                                  frethand_model** out);
 /* NULL is allowed. Synthesizers created from the model keep working. */
 FRETHAND_C_EXPORT void frethand_model_destroy(frethand_model* model);
 

@@ -305,6 +305,37 @@ frethand_status create_synth(const char* where, std::shared_ptr<const Model> mod
   });
 }
 
+// The model options of frethand_model_load_*_with's flags; false where a bit names no flag.
+bool load_options(uint32_t flags, ModelOptions& options) {
+  if (flags & ~uint32_t{FRETHAND_MODEL_HALF_WEIGHTS}) return false;
+  options.weights =
+      flags & FRETHAND_MODEL_HALF_WEIGHTS ? nn::WeightStorage::f16 : nn::WeightStorage::f32;
+  return true;
+}
+frethand_status bad_flags(const char* where, uint32_t flags) {
+  return fail(FRETHAND_ERROR_INVALID_ARGUMENT, "%s: flags 0x%x name no load flag", where,
+              static_cast<unsigned>(flags));
+}
+
+frethand_status load_file(const char* where, const char* path, uint32_t flags,
+                          frethand_model** out) {
+  if (!path) return null_argument(where, "path");
+  if (!out) return null_argument(where, "out");
+  ModelOptions options;
+  if (!load_options(flags, options)) return bad_flags(where, flags);
+  return guarded(where, [&] { return loaded(Model::load(std::string(path), options), path, out); });
+}
+
+frethand_status load_memory(const char* where, const void* data, size_t size, uint32_t flags,
+                            frethand_model** out) {
+  if (!data && size) return null_argument(where, "data");
+  if (!out) return null_argument(where, "out");
+  ModelOptions options;
+  if (!load_options(flags, options)) return bad_flags(where, flags);
+  return guarded(where,
+                 [&] { return loaded(Model::load(data, size, options), "model bytes", out); });
+}
+
 } // namespace
 
 extern "C" {
@@ -333,17 +364,18 @@ const char* frethand_status_name(int status) {
 }
 
 frethand_status frethand_model_load_file(const char* path, frethand_model** out) {
-  constexpr const char* where = "frethand_model_load_file";
-  if (!path) return null_argument(where, "path");
-  if (!out) return null_argument(where, "out");
-  return guarded(where, [&] { return loaded(Model::load(std::string(path)), path, out); });
+  return load_file("frethand_model_load_file", path, 0, out);
 }
-
+frethand_status frethand_model_load_file_with(const char* path, uint32_t flags,
+                                              frethand_model** out) {
+  return load_file("frethand_model_load_file_with", path, flags, out);
+}
 frethand_status frethand_model_load_memory(const void* data, size_t size, frethand_model** out) {
-  constexpr const char* where = "frethand_model_load_memory";
-  if (!data && size) return null_argument(where, "data");
-  if (!out) return null_argument(where, "out");
-  return guarded(where, [&] { return loaded(Model::load(data, size), "model bytes", out); });
+  return load_memory("frethand_model_load_memory", data, size, 0, out);
+}
+frethand_status frethand_model_load_memory_with(const void* data, size_t size, uint32_t flags,
+                                                frethand_model** out) {
+  return load_memory("frethand_model_load_memory_with", data, size, flags, out);
 }
 
 void frethand_model_destroy(frethand_model* model) { delete model; }

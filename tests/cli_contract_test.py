@@ -19,8 +19,12 @@ takes_options    `frethand takes --split S --variants LIST` writes only that spl
 live             `frethand live`: a scale's notes as lines on standard input give the CSV of
                  `--from` the same file (each note fed the synthesizer's lead before its onset),
                  with the goals of `frethand play -o OUT.csv` frame for frame and its fingers on
-                 most frames; a pitch-only or bad line stops it with exit 2 and `stdin: line N:`;
-                 --realtime paces the frames to the clock; -o OUT.bvh writes a BVH.
+                 most frames; the same notes as pitch-only lines (TIME pPITCH DURATION), and the
+                 scale written as a MIDI file (--from FILE.mid, --realtime), press on every frame
+                 only strings and frets that sound a pitch sounding then, and something on the
+                 frames that sound a pitch no open string has; a
+                 bad line stops it with exit 2 and `stdin: line N:`; --realtime paces the frames
+                 to the clock; -o OUT.bvh writes a BVH.
 
 usage: cli_contract_test.py CHECK --frethand BIN --root SOURCE_DIR
 """
@@ -188,8 +192,47 @@ def check_live(frethand, root, failures):
     same = sum(all(a[c] == b[c] for c in fingers) for a, b in fingered)
     if not fingered or same < 0.9 * len(fingered):  # measured: every frame
         failures.append(f"live: the fingers of play on {same} of {len(fingered)} frames")
-    for text, line, what in (("0.5 2 5 0.4\n1.0 p64 0.4\n", 2, "only a pitch"),
-                             ("0.5 7 5 0.4\n", 1, "STRING '7'"), ("0.5 2 5\n", 1, "3 fields")):
+    # Pitch-only lines: every frame's goals sound pitches sounding then (standard tuning).
+    tuning = [64, 59, 55, 50, 45, 40]
+    pitch_lines = "".join(f"{n['onset']!r} p{n['pitch']} {n['duration']!r}\n" for n in notes)
+
+    def check_pitch_frames(what, out):
+        frames = list(csv.DictReader(io.StringIO(out)))
+        wrong = pressing = note_frames = 0
+        for row in frames:
+            t = float(row["time"])
+            sounding = {n["pitch"] for n in notes if n["onset"] <= t < n["onset"] + n["duration"]}
+            pressed = {tuning[s - 1] + int(row[f"goal_s{s}"]) for s in range(1, 7)
+                       if row[f"goal_s{s}"] != "0"}
+            wrong += not pressed <= sounding
+            if sounding - set(tuning):  # a pitch no open string sounds: something is pressed
+                note_frames += 1
+                pressing += bool(pressed)
+        if len(frames) != len(whole) or wrong or pressing < 0.95 * note_frames:
+            failures.append(f"live {what}: {len(frames)} frames (play {len(whole)}), {wrong} "
+                            f"pressing other pitches, {pressing} of {note_frames} pressing")
+
+    r = live([], pitch_lines)
+    if r.returncode:
+        failures.append(f"live with pitch lines: exit {r.returncode}, {r.stderr[:300]!r}")
+    check_pitch_frames("with pitch lines", r.stdout)
+    sys.path.insert(0, str(root / "tests" / "fixtures" / "io" / "midi"))
+    import make_midi
+    with tempfile.TemporaryDirectory() as tmp:
+        mid = pathlib.Path(tmp) / "scale.mid"
+        mid.write_bytes(make_midi.write_midi([notes], tempos=((0, 500000),)))
+        start = time.monotonic()
+        r = live(["--from", str(mid), "--realtime"])
+        seconds = time.monotonic() - start
+        end = max(n["onset"] + n["duration"] for n in notes)
+        if r.returncode or seconds < end:
+            failures.append(f"live --from FILE.mid --realtime: exit {r.returncode} after "
+                            f"{seconds:.1f} s of {end:.1f}, {r.stderr[:300]!r}")
+        check_pitch_frames("--from FILE.mid --realtime", r.stdout)
+    for text, line, what in (("0.5 2 5 0.4\n1.0 p200 0.4\n", 2, "PITCH 'p200'"),
+                             ("0.5 E1 0.4\n", 1, "outside this guitar's range E2..E6"),
+                             ("0.5 7 5 0.4\n", 1, "STRING '7'"), ("0.5 2 5\n", 1, "PITCH '2'"),
+                             ("0.5 2 5 0.4 1\n", 1, "5 fields")):
         r = live([], text)
         err = r.stderr.splitlines()
         if r.returncode != 2 or len(err) != 1 or not err[0].startswith(f"stdin: line {line}: ") \

@@ -48,7 +48,7 @@ def check_good(frethand, path, tmp, failures):
         return
     check_round_trip(frethand, path, r.stdout, tmp, failures)
     doc = json.loads(r.stdout)
-    if set(doc) != {"tuning", "track_tunings", "tempo_bpm", "played_bars", "notes"} or any(set(n) != KEYS for n in doc["notes"]):
+    if set(doc) - {"track_capos"} != {"tuning", "track_tunings", "tempo_bpm", "played_bars", "notes"} or any(set(n) != KEYS for n in doc["notes"]):
         failures.append(f"{path}: JSON keys differ from the documented shape")
     for n in doc["notes"]:
         if n["finger"] is not None and n["finger"] not in range(5):
@@ -59,7 +59,9 @@ def check_good(frethand, path, tmp, failures):
             failures.append(f"{path}: bad note {n}")
         tuning = (doc["track_tunings"][n["track"]] if doc["track_tunings"]
                   and doc["track_tunings"][n["track"]] else doc["tuning"])
-        if not pitch_only and n["pitch"] != tuning[n["string"] - 1] + n["fret"]:
+        capos = doc.get("track_capos", [])
+        capo = capos[n["track"]] if n["track"] < len(capos) else 0
+        if not pitch_only and n["pitch"] != tuning[n["string"] - 1] + capo + n["fret"]:
             failures.append(f"{path}: pitch {n['pitch']} is not the tuning's for {n}")
 
 

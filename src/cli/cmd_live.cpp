@@ -1,7 +1,9 @@
 // `frethand live [options]`: the streaming runtime on live input. Notes arrive one per line on
 // standard input, or from a tab played in time (--from FILE); the Synthesizer fingers each one
-// as it arrives (plan/live_fingering.hpp) and every frame goes out as soon as it is computed: a
-// CSV row on standard output (the columns of `frethand play -o OUT.csv`), or into -o OUT.
+// as it arrives (plan/live_fingering.hpp), and places a note that has only a pitch on a string
+// as it arrives too, and every frame goes out as soon as it is computed: a CSV row on standard
+// output (the columns of `frethand play -o OUT.csv`), or into -o OUT.
+#include "live_view.hpp"
 #include "performance.hpp"
 
 #include <frethand/io/export.hpp>
@@ -13,9 +15,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -33,14 +37,21 @@ using namespace frethand::cli;
 const char* const kUsage =
     "usage: frethand live [options]          notes on standard input, frames on standard output\n"
     "       frethand live --from FILE [options]\n"
-    "  Standard input: one note per line, seconds from the first frame ('#' starts a comment):\n"
+    "  Standard input: one note per line, seconds from the first frame (a word starting with\n"
+    "  '#' starts a comment):\n"
     "    TIME STRING FRET DURATION   string 1 = the highest-pitched, fret 0 = an open string\n"
+    "    TIME PITCH DURATION         a pitch only: p64 (MIDI) or a name (E4, C#3, Bb2); the live\n"
+    "                                planner chooses its string and fret with the fingers\n"
     "  in onset order, each at least the synthesizer's lead (--planning plus the network's\n"
-    "  look-ahead) before TIME. Lines with only a pitch (TIME pPITCH DURATION) are refused:\n"
-    "  string assignment places whole tracks, not single notes.\n"
+    "  look-ahead) before TIME.\n"
     "  --from FILE        play a tab in any format `frethand notes` reads in time: each note is\n"
-    "                     fed the synthesizer's lead before its onset (notes with only a pitch\n"
-    "                     are placed on strings first, as `frethand notes` places them)\n"
+    "                     fed the synthesizer's lead before its onset; notes with only a pitch\n"
+    "                     (MIDI, MusicXML without TAB) are placed live as they are fed, no\n"
+    "                     whole-piece pass (with --tuning, --capo or --reassign every note is)\n"
+    "  --view             also draw the frames in the browser viewer as they are computed:\n"
+    "                     prints its URL (127.0.0.1) on standard error; after the last frame it\n"
+    "                     keeps serving until Ctrl-C\n"
+    "  --port N           the viewer's port (default 0: any free one)\n"
     "  --realtime         pace the frames to the clock (frame k at k / fps s after the start);\n"
     "                     default: as fast as the input allows\n"
     "  -o OUT             the frames into OUT instead of standard output: .csv row by row,\n"
@@ -58,6 +69,8 @@ struct LiveOptions {
   PerformOptions perform;
   std::string from;
   bool realtime = false;
+  bool view = false;
+  double port = 0; // --view's
   double planning = 1.0;
   double tail = ProceduralOptions{}.tail; // as play
 };
@@ -91,6 +104,14 @@ int parse_live_options(const Args& args, LiveOptions& opt, bool& help) {
       if (rc != kExitOk) return rc;
     } else if (a == "--realtime") {
       opt.realtime = true;
+    } else if (a == "--view") {
+      opt.view = true;
+    } else if (a == "--port" && has_value) {
+      rc = range("--port", 0, 65535, opt.port);
+      if (rc == kExitOk && opt.port != static_cast<int>(opt.port)) {
+        std::fputs("frethand live: --port must be a whole number\n", stderr);
+        rc = kExitUsage;
+      }
     } else if (a == "--no-ik") {
       opt.perform.ik = false;
     } else if ((a == "--from" || a == "-o" || a == "--model") && has_value) {
@@ -154,23 +175,54 @@ private:
   bool closed_ = false;
 };
 
-// A note line: TIME STRING FRET DURATION. nullopt for a blank or comment line; throws
+// The MIDI pitch of a PITCH field: pN (MIDI N) or a pitch name; -1 for neither.
+int parse_pitch(const std::string& word) {
+  double midi = 0;
+  if (word.size() > 1 && (word[0] == 'p' || word[0] == 'P'))
+    return parse_number(word.substr(1), midi) && midi == static_cast<int>(midi) && midi >= 0 &&
+                   midi <= 127
+               ? static_cast<int>(midi)
+               : -1;
+  return midi_from_pitch_name(word);
+}
+
+// A note line: TIME STRING FRET DURATION, or TIME PITCH DURATION (a pitch-only note within the
+// guitar's range with the capo at `capo`). nullopt for a blank or comment line; throws
 // std::invalid_argument with the problem.
-std::optional<Note> parse_note_line(const std::string& text, const Fretboard& board) {
-  std::istringstream words(text.substr(0, text.find('#')));
+std::optional<Note> parse_note_line(const std::string& text, const Fretboard& board, int capo) {
+  // A comment starts at a '#' that begins a word (C#3 is a pitch).
+  std::size_t comment = 0;
+  while ((comment = text.find('#', comment)) != std::string::npos &&
+         !(comment == 0 || std::isspace(static_cast<unsigned char>(text[comment - 1]))))
+    ++comment;
+  std::istringstream words(text.substr(0, comment));
   std::vector<std::string> w;
   for (std::string word; words >> word;) w.push_back(word);
   if (w.empty()) return std::nullopt;
-  if (w.size() == 3 && !w[1].empty() && (w[1][0] == 'p' || w[1][0] == 'P'))
-    throw std::invalid_argument(
-        "a note with only a pitch: string assignment places whole tracks, not single notes; "
-        "give TIME STRING FRET DURATION");
-  if (w.size() != 4)
-    throw std::invalid_argument("expected TIME STRING FRET DURATION, got " +
+  if (w.size() != 3 && w.size() != 4)
+    throw std::invalid_argument("expected TIME STRING FRET DURATION or TIME PITCH DURATION, got " +
                                 std::to_string(w.size()) + " fields");
   double time = 0, string = 0, fret = 0, duration = 0;
   if (!parse_number(w[0], time) || !(time >= 0 && time < 1e7))
     throw std::invalid_argument("TIME '" + w[0] + "' is no time in seconds >= 0");
+  if (!parse_number(w.back(), duration) || !(duration > 0 && duration < 1e7))
+    throw std::invalid_argument("DURATION '" + w.back() + "' is no duration in seconds > 0");
+  Note n;
+  n.onset = time;
+  n.duration = duration;
+  if (w.size() == 3) {
+    n.pitch = parse_pitch(w[1]);
+    if (n.pitch < 0)
+      throw std::invalid_argument("PITCH '" + w[1] +
+                                  "' is neither pN (MIDI 0..127) nor a pitch name such as E4");
+    const auto [low, high] = std::minmax_element(board.tuning.begin(), board.tuning.end());
+    if (n.pitch < *low + capo || n.pitch > *high + board.fret_count)
+      throw std::invalid_argument("PITCH '" + w[1] + "' (" + pitch_name(n.pitch) +
+                                  ") is outside this guitar's range " + pitch_name(*low + capo) +
+                                  ".." + pitch_name(*high + board.fret_count));
+    n.string = 0;
+    return n;
+  }
   if (!parse_number(w[1], string) || string != static_cast<int>(string) || string < 1 ||
       string > board.string_count())
     throw std::invalid_argument("STRING '" + w[1] + "': this guitar has strings 1.." +
@@ -179,13 +231,8 @@ std::optional<Note> parse_note_line(const std::string& text, const Fretboard& bo
       fret > board.fret_count)
     throw std::invalid_argument("FRET '" + w[2] + "': frets are 0.." +
                                 std::to_string(board.fret_count));
-  if (!parse_number(w[3], duration) || !(duration > 0 && duration < 1e7))
-    throw std::invalid_argument("DURATION '" + w[3] + "' is no duration in seconds > 0");
-  Note n;
-  n.onset = time;
   n.string = static_cast<int>(string);
   n.fret = static_cast<int>(fret);
-  n.duration = duration;
   n.pitch = board.tuning[static_cast<std::size_t>(n.string - 1)] + n.fret;
   return n;
 }
@@ -246,12 +293,15 @@ int run_live(const Args& args) {
     if (help) std::printf("%s%s", kUsage, kPlacementUsage);
     return rc;
   }
-  // The tab for --from, read whole (its notes are then fed in time); the guitar it is for.
+  // The tab for --from, read whole (its notes are then fed in time, pitch-only ones placed as
+  // they arrive); the guitar it is for.
+  const PlacementOptions& placement = opt.perform.input.placement;
   Score tab;
   Fretboard board;
   if (!opt.from.empty()) {
     try {
-      tab = load_tab(opt.from, opt.perform.input);
+      tab = in_played_order(read_tab(opt.from, opt.perform.input.read),
+                            opt.perform.input.as_written, opt.from);
     } catch (const io::ParseError& e) {
       std::fprintf(stderr, "%s\n", e.what());
       return kExitBadInput;
@@ -262,10 +312,19 @@ int run_live(const Args& args) {
                    tab.string_count(), kMaxStrings);
       return kExitBadInput;
     }
+    // A new tuning or capo, or --reassign: every note is placed from its pitch.
+    if (placement.reassign || placement.capo > 0 || !placement.tuning.empty())
+      for (Note& n : tab.notes)
+        if (n.pitch >= 0 && !has(n.techniques, Technique::dead_note) &&
+            !has(n.techniques, Technique::harmonic))
+          n.string = 0, n.fret = 0, n.finger.reset();
     tab.sort_notes();
     board.tuning = tab.tuning;
-  } else if (!opt.perform.input.placement.tuning.empty()) {
-    board.tuning = opt.perform.input.placement.tuning;
+  }
+  if (!placement.tuning.empty()) board.tuning = placement.tuning;
+  if (placement.capo >= board.fret_count) {
+    std::fprintf(stderr, "frethand live: --capo must be below fret %d\n", board.fret_count);
+    return kExitUsage;
   }
   const HandSkeleton hand = HandSkeleton::from_hand_length();
   std::string model_path = opt.perform.model;
@@ -273,10 +332,23 @@ int run_live(const Args& args) {
   if (!model) return kExitBadInput;
   SynthesizerOptions so = synthesizer_options(opt.perform);
   so.live_planning = opt.planning;
+  so.live.capo = placement.capo;
   Synthesizer synth(model.value(), board, hand, so);
   const std::size_t lead = synth.live_lead();
 
-  FrameSink sink(opt.perform.output, opt.realtime);
+  // --view: the viewer's server on a thread of its own, fed every frame.
+  std::optional<LiveView> view;
+  if (opt.view) {
+    const std::filesystem::path site = find_viewer(ViewerRequest{}, "live");
+    if (site.empty()) return kExitBadInput;
+    view.emplace(hand, opt.perform.fps);
+    const std::string url =
+        view->start(site, static_cast<int>(opt.port), initial_pose(tab, board, hand), board);
+    if (url.empty()) return kExitBadInput;
+    std::fprintf(stderr, "frethand live: viewer at %s\n", url.c_str());
+  }
+
+  FrameSink sink(opt.perform.output, opt.realtime || opt.view);
   if (!sink.ok()) {
     std::fprintf(stderr, "frethand live: cannot write %s\n", opt.perform.output.c_str());
     return kExitBadInput;
@@ -306,7 +378,7 @@ int run_live(const Args& args) {
   const auto take_line = [&](const std::string& line) {
     ++line_number;
     try {
-      if (const std::optional<Note> n = parse_note_line(line, board)) {
+      if (const std::optional<Note> n = parse_note_line(line, board, placement.capo)) {
         if (opt.realtime)
           schedule(*n);
         else
@@ -374,6 +446,7 @@ int run_live(const Args& args) {
       return kExitBadInput;
     }
     sink.add(f, board, hand);
+    if (view) view->publish(f);
   }
   if (unready > 0)
     std::fprintf(stderr,
@@ -392,6 +465,12 @@ int run_live(const Args& args) {
   if (!opt.perform.output.empty())
     std::fprintf(stderr, "wrote %s: %zu frames at %g fps\n", opt.perform.output.c_str(),
                  synth.frame_index(), opt.perform.fps);
+  if (view) {
+    stop_on_signals();
+    std::fprintf(stderr, "frethand live: all %zu frames out; the viewer stays until Ctrl-C\n",
+                 synth.frame_index());
+    while (!stop_signalled()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
   return kExitOk;
 }
 

@@ -45,7 +45,15 @@ std::string notes_json(const Score& score) {
       out += (i ? "," : "") + std::to_string(score.track_tunings[t][i]);
     out += ']';
   }
-  out += "],\"tempo_bpm\":";
+  out += ']';
+  // Written where a track has a capo (tab_pitch() adds it), so files without one stay as before.
+  if (std::any_of(score.track_capos.begin(), score.track_capos.end(), [](int c) { return c; })) {
+    out += ",\"track_capos\":[";
+    for (std::size_t t = 0; t < score.track_capos.size(); ++t)
+      out += (t ? "," : "") + std::to_string(score.track_capos[t]);
+    out += ']';
+  }
+  out += ",\"tempo_bpm\":";
   append_number(out, score.initial_bpm());
   out += ",\"played_bars\":[";
   for (std::size_t i = 0; i < score.played_bars.size(); ++i)
@@ -145,6 +153,10 @@ Score read_notes_json(const std::string& path, const Bytes& bytes, const ReadOpt
   for (const JsonValue& t :
        doc.member(root, "track_tunings", Kind::array, "an array of tunings").items)
     score.track_tunings.push_back(doc.tuning(t, "a track's tuning", true)); // empty: no strings
+  if (const JsonValue* capos =
+          doc.optional_member(root, "track_capos", Kind::array, "an array of capo frets"))
+    for (const JsonValue& c : capos->items)
+      score.track_capos.push_back(doc.integer(c, 0, kMaxFret, "a track's capo fret"));
   // Track names are not in the JSON; --track counts tracks by their names (reader.cpp).
   score.track_names.assign(std::max<std::size_t>(score.track_tunings.size(), 1), "");
   const JsonValue& bpm = doc.member(root, "tempo_bpm", Kind::number, "a number");
@@ -181,11 +193,11 @@ Score read_notes_json(const std::string& path, const Bytes& bytes, const ReadOpt
     const JsonValue* fret = doc.optional_member(o, "fret", Kind::number, "a number");
     if (!fret && n.has_tab()) doc.fail(o, "missing \"fret\"");
     if (fret) n.fret = doc.integer(*fret, 0, n.has_tab() ? kMaxFret : 0, "\"fret\"");
-    if (pitch && n.pitch >= 0 && n.has_tab() && n.pitch != strings[n.string - 1] + n.fret)
+    if (pitch && n.pitch >= 0 && n.has_tab() && n.pitch != tab_pitch(score, n))
       doc.fail(*pitch, "pitch " + std::to_string(n.pitch) + " is not string " +
                            std::to_string(n.string) + " fret " + std::to_string(n.fret) + " (" +
-                           std::to_string(strings[n.string - 1] + n.fret) + ") on track " +
-                           std::to_string(n.track) + "'s tuning");
+                           std::to_string(tab_pitch(score, n)) + ") on track " +
+                           std::to_string(n.track) + "'s tuning and capo");
     n.onset = doc.number(doc.member(o, "onset", Kind::number, "a number"), 0, kMaxSeconds,
                          "\"onset\" (seconds)");
     n.duration = doc.number(doc.member(o, "duration", Kind::number, "a number"), 0, kMaxSeconds,

@@ -12,6 +12,15 @@ elseif(TARGET frethand_cli)
   set_tests_properties(viewer PROPERTIES TIMEOUT 300)
 endif()
 
+# `frethand live --view`: the frames drawn as they are computed (test/live_view_test.mjs).
+if(TARGET frethand_cli AND NOT FRETHAND_NODE)
+  frethand_skipped_test(viewer_live "needs Node.js (apt-get install nodejs) and `npm ci` in src/viewer")
+elseif(TARGET frethand_cli)
+  add_test(NAME viewer_live COMMAND ${FRETHAND_NODE} ${CMAKE_CURRENT_LIST_DIR}/test/live_view_test.mjs
+    --frethand $<TARGET_FILE:frethand_cli> --root ${PROJECT_SOURCE_DIR})
+  set_tests_properties(viewer_live PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
+
 # Without a browser, `frethand render` says which Debian package to install.
 if(TARGET frethand_cli)
   add_test(NAME render_names_missing_browser

@@ -1,6 +1,7 @@
 // frethand viewer: plays one or two glTF takes of `frethand play` over one clock, with the tab
 // scrolling underneath. Query: ?a=URL[&la=LABEL][&b=URL&lb=LABEL][&tab=URL][&title=T][&t=SECONDS]
-// [&paused=1][&speed=X][&camera=player|audience][&cam=X,Y,Z[,UX,UY,UZ]][&bones=1].
+// [&paused=1][&speed=X][&camera=player|audience][&cam=X,Y,Z[,UX,UY,UZ]][&bones=1]; &live=URL
+// (`frethand live --view`): take a's bones follow the frames of that Server-Sent Events stream.
 // window.frethandViewer is the page's API for `frethand render` and tests.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -230,6 +231,9 @@ const api = {
   // Resolves once every take is loaded and one frame is drawn.
   ready: null,
   tab: () => tabStrip.tab,
+  // Live mode: frames received, the latest one, and a joint's position in the neck's frame.
+  live: () => ({ frames: live.frames, time: live.last?.time ?? null, goals: live.goals, error: live.error }),
+  joint: (name) => state.takes[0].jointInNeck(name),
   state: () => ({
     time: state.time, frame: frameAt(state.time), playing: state.playing, renders: state.renders,
     frames: state.takes[0]?.frames || 0, fps: fps(), duration: duration(), takes: state.takes.length,
@@ -237,6 +241,30 @@ const api = {
   }),
 };
 window.frethandViewer = api;
+
+// The latest frame, and the goals of the latest frames received (time, goal fret per string).
+const live = { frames: 0, last: null, goals: [], error: null };
+
+// Take a follows the stream: the joints' names first, then a frame per message, drawn at once.
+function followStream(url) {
+  const take = state.takes[0];
+  const source = new EventSource(url);
+  source.addEventListener('joints', (e) => take.goLive(JSON.parse(e.data)));
+  source.onmessage = (e) => {
+    if (!take.live) return;
+    const frame = JSON.parse(e.data);
+    take.applyFrame(frame);
+    live.frames++;
+    live.last = frame;
+    live.goals.push([frame.time, frame.goals]);
+    if (live.goals.length > 4096) live.goals.shift();
+    ui.counter.textContent = `live frame ${live.frames}`;
+    ui.time.textContent = `${frame.time.toFixed(2)} s`;
+    follow(1 / fps(), false);
+    render();
+  };
+  source.onerror = () => (live.error = 'the stream closed');
+}
 
 async function start() {
   const q = new URLSearchParams(location.search);
@@ -254,6 +282,7 @@ async function start() {
   if (q.get('speed')) ui.speed.value = q.get('speed');
   if (q.get('t')) seek(q.get('t'));
   setPlaying(q.get('paused') !== '1');
+  if (q.get('live')) followStream(q.get('live'));
 }
 
 api.ready = start().catch((e) => {

@@ -137,7 +137,34 @@ export class Take {
   }
 
   setTime(t) {
+    if (this.live) return; // the stream sets the bones
     this.mixer.setTime(Math.min(Math.max(t, 0), this.duration));
+  }
+
+  // Live (`frethand live --view`): the bones follow streamed frames instead of the clip; `names`
+  // are the joints' node names in the frames' order.
+  goLive(names) {
+    this.mixer.stopAllAction();
+    this.live = true;
+    this.joints = names.map((name) => {
+      const node = this.scene.getObjectByName(name);
+      if (!node) throw new Error(`${this.label}: no joint ${name} in the glTF`);
+      return node;
+    });
+  }
+
+  // A streamed frame: the wrist's translation and every joint's local rotation (x, y, z, w).
+  applyFrame(frame) {
+    this.joints[0].position.fromArray(frame.wrist);
+    this.joints.forEach((node, j) => node.quaternion.fromArray(frame.rotation, 4 * j));
+  }
+
+  // A joint's position in the neck's frame (the exporters' engine frame: docs/skeleton.md).
+  jointInNeck(name) {
+    const neck = this.scene.getObjectByName('neck');
+    this.scene.updateMatrixWorld(true);
+    const p = this.scene.getObjectByName(name).getWorldPosition(new THREE.Vector3());
+    return neck.worldToLocal(p).toArray();
   }
 
   // Centre of the hand's joints in world space (for the camera to follow).

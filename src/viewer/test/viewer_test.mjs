@@ -10,22 +10,12 @@
 import { spawn, execFile } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
 import { connect } from 'node:net';
-import { dirname, join } from 'node:path';
-import { fileURLToPath } from 'node:url';
+import { join } from 'node:path';
 import { promisify } from 'node:util';
+import { testArgs, requireBrowser } from './harness.mjs';
 
-const here = dirname(fileURLToPath(import.meta.url));
-const args = {};
-for (let i = 2; i + 1 < process.argv.length; i += 2) args[process.argv[i].slice(2)] = process.argv[i + 1];
-const chromium = process.env.FRETHAND_CHROMIUM || '/usr/bin/chromium';
-if (!existsSync(chromium)) {
-  console.log(`SKIPPED: ${chromium} is missing (apt-get install chromium)`);
-  process.exit(77);
-}
-if (!existsSync(join(here, '..', 'node_modules', 'playwright-core'))) {
-  console.log('SKIPPED: src/viewer/node_modules is missing (npm ci in src/viewer)');
-  process.exit(77);
-}
+const args = testArgs();
+requireBrowser();
 const { launch, viewerReady, settle, canvasShot, drawnShare } = await import('../browser.mjs');
 const shoot = (page, name) => canvasShot(page, 'view', name);
 

@@ -197,7 +197,8 @@ Score read_notes_json(const std::string& path, const Bytes& bytes, const ReadOpt
       doc.fail(*pitch, "pitch " + std::to_string(n.pitch) + " is not string " +
                            std::to_string(n.string) + " fret " + std::to_string(n.fret) + " (" +
                            std::to_string(tab_pitch(score, n)) + ") on track " +
-                           std::to_string(n.track) + "'s tuning and capo");
+                           std::to_string(n.track) + "'s tuning" +
+                           (capo_of_track(score, n.track) ? " and capo" : ""));
     n.onset = doc.number(doc.member(o, "onset", Kind::number, "a number"), 0, kMaxSeconds,
                          "\"onset\" (seconds)");
     n.duration = doc.number(doc.member(o, "duration", Kind::number, "a number"), 0, kMaxSeconds,

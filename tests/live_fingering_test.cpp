@@ -473,7 +473,7 @@ TEST_CASE("pitch-only live notes: placed as whole-piece string assignment places
   CHECK(live_unplaced <= whole_dropped + notes / 200);
   CHECK(rate >= 0.94); // measured 96.6 %
 #ifdef NDEBUG
-  CHECK(worst < 1.0 / 60.0); // measured 0.33 ms (Release)
+  CHECK(worst < 1.0 / 60.0); // measured 0.3-0.7 ms (Release, loaded machine)
 #endif
 }
 

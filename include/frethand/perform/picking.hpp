@@ -545,6 +545,17 @@ private:
   void set_wrist(Pose& p, const Vec3& w) const {
     for (int i = 0; i < 3; ++i) p[pose_index::wrist_position + i] = w[i];
   }
+  // A finger's MCP flexion, PIP and DIP.
+  static void curl(Pose& p, int finger, const double* angles) {
+    p[pose_index::mcp(finger) + 2] = angles[0];
+    p[pose_index::pip(finger)] = angles[1];
+    p[pose_index::dip(finger)] = angles[2];
+  }
+  // The pose with its wrist at the origin, unrotated: FK then gives hand-frame points.
+  static Pose in_hand_frame(Pose p) {
+    for (int i = 0; i < 6; ++i) p[pose_index::wrist_position + i] = 0;
+    return p;
+  }
   void set_rotation(const Mat3& r) {
     rotation_ = r;
     const Vec3 e = matrix_to_euler(r);
@@ -558,15 +569,8 @@ private:
     base_ = Pose{};
     set_rotation(Mat3(Vec3(0, 0, 1), Vec3(0, -1, 0), Vec3(1, 0, 0)));
     const double index[3] = {deg(45), deg(60), deg(40)}, folded[3] = {deg(75), deg(95), deg(65)};
-    for (int f = 1; f <= kFingerCount; ++f) {
-      const double* a = f == 1 ? index : folded;
-      base_[pose_index::mcp(f) + 2] = a[0];
-      base_[pose_index::pip(f)] = a[1];
-      base_[pose_index::dip(f)] = a[2];
-    }
-    Pose local = base_;
-    set_wrist(local, Vec3(0.0));
-    for (int i = 0; i < 3; ++i) local[pose_index::wrist_rotation + i] = 0;
+    for (int f = 1; f <= kFingerCount; ++f) curl(base_, f, f == 1 ? index : folded);
+    Pose local = in_hand_frame(base_);
     const Vec3 pad = fingertip_position(hand_, local, 1);
     const double half = 0.5 * o_.plectrum.thickness;
     const Vec3 across(0, 0, 1); // hand z: the index's radial side, towards the thumb
@@ -585,13 +589,9 @@ private:
     // the plectrum's tip at the strings).
     const double relaxed[3] = {deg(35), deg(45), deg(30)};
     for (int f = 2; f <= 3; ++f) {
-      base_[pose_index::mcp(f) + 2] = relaxed[0];
-      base_[pose_index::pip(f)] = relaxed[1];
-      base_[pose_index::dip(f)] = relaxed[2];
-      Pose p = base_;
-      set_wrist(p, Vec3(0.0));
-      for (int i = 0; i < 3; ++i) p[pose_index::wrist_rotation + i] = 0;
-      const Vec3 from_tip = rotation_ * (fingertip_position(hand_, p, f) - tip_in_hand_);
+      curl(base_, f, relaxed);
+      const Vec3 from_tip =
+          rotation_ * (fingertip_position(hand_, in_hand_frame(base_), f) - tip_in_hand_);
       z_[thumb_element + f] = z_[plectrum_element] + from_picking_frame(from_tip).z;
     }
   }
@@ -603,15 +603,8 @@ private:
     base_ = Pose{};
     const double c = std::cos(deg(30)), s = std::sin(deg(30));
     set_rotation(Mat3(Vec3(-c, -s, 0), Vec3(s, -c, 0), Vec3(0, 0, 1)));
-    const double little[3] = {deg(60), deg(80), deg(55)};
-    base_[pose_index::mcp(4) + 2] = little[0];
-    base_[pose_index::pip(4)] = little[1];
-    base_[pose_index::dip(4)] = little[2];
-    for (int f = 1; f <= 3; ++f) {
-      base_[pose_index::mcp(f) + 2] = deg(40);
-      base_[pose_index::pip(f)] = deg(40);
-      base_[pose_index::dip(f)] = deg(27);
-    }
+    const double little[3] = {deg(60), deg(80), deg(55)}, open[3] = {deg(40), deg(40), deg(27)};
+    for (int f = 1; f <= kFingerCount; ++f) curl(base_, f, f == 4 ? little : open);
     base_[pose_index::thumb_pip] = 0.4;
     base_[pose_index::thumb_dip] = 0.32;
     const int strings = board_.string_count(), half = strings / 2;

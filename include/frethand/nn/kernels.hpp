@@ -153,6 +153,26 @@ struct Ops {
 #define FRETHAND_TARGET_END FRETHAND_PRAGMA(GCC pop_options)
 #endif
 
+// The operations whose intrinsics differ only in their width (_mm256_*, _mm512_*). min and max
+// take their operands reversed: std::min(a, b), as Eigen's.
+#define FRETHAND_X86_OPS(mm, bits)                                                                 \
+  FRETHAND_OP P load(const float* p) { return mm##_load_ps(p); }                                   \
+  FRETHAND_OP void store(float* p, P v) { mm##_store_ps(p, v); }                                   \
+  FRETHAND_OP P set1(float v) { return mm##_set1_ps(v); }                                          \
+  FRETHAND_OP P add(P a, P b) { return mm##_add_ps(a, b); }                                        \
+  FRETHAND_OP P sub(P a, P b) { return mm##_sub_ps(a, b); }                                        \
+  FRETHAND_OP P mul(P a, P b) { return mm##_mul_ps(a, b); }                                        \
+  FRETHAND_OP P div(P a, P b) { return mm##_div_ps(a, b); }                                        \
+  FRETHAND_OP P min(P a, P b) { return mm##_min_ps(b, a); }                                        \
+  FRETHAND_OP P max(P a, P b) { return mm##_max_ps(b, a); }                                        \
+  FRETHAND_OP P fmadd(P a, P b, P c) { return mm##_fmadd_ps(a, b, c); }                            \
+  /* 2^n for integral n in [-126, 127], built in the exponent bits */                              \
+  FRETHAND_OP P pow2(P n) {                                                                        \
+    const auto e = mm##_add_epi32(mm##_cvttps_epi32(n), mm##_set1_epi32(127));                     \
+    return mm##_castsi##bits##_ps(mm##_slli_epi32(e, 23));                                         \
+  }                                                                                                \
+  FRETHAND_OP P load_weights(const float* p) { return load(p); }
+
 FRETHAND_TARGET_BEGIN("avx2,fma,f16c")
 namespace frethand::nn::isa_avx2 {
 struct Ops {
@@ -160,26 +180,12 @@ struct Ops {
   static constexpr int lanes = 8;
   static constexpr bool fused = true;
   static constexpr Isa isa = Isa::avx2;
-  FRETHAND_OP P load(const float* p) { return _mm256_load_ps(p); }
-  FRETHAND_OP void store(float* p, P v) { _mm256_store_ps(p, v); }
-  FRETHAND_OP P set1(float v) { return _mm256_set1_ps(v); }
-  FRETHAND_OP P add(P a, P b) { return _mm256_add_ps(a, b); }
-  FRETHAND_OP P sub(P a, P b) { return _mm256_sub_ps(a, b); }
-  FRETHAND_OP P mul(P a, P b) { return _mm256_mul_ps(a, b); }
-  FRETHAND_OP P div(P a, P b) { return _mm256_div_ps(a, b); }
-  FRETHAND_OP P min(P a, P b) { return _mm256_min_ps(b, a); } // std::min(a, b), as Eigen
-  FRETHAND_OP P max(P a, P b) { return _mm256_max_ps(b, a); }
-  FRETHAND_OP P fmadd(P a, P b, P c) { return _mm256_fmadd_ps(a, b, c); }
+  FRETHAND_X86_OPS(_mm256, 256)
   FRETHAND_OP P abs(P a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.f), a); }
   FRETHAND_OP P floor(P a) { return _mm256_floor_ps(a); }
   FRETHAND_OP P select_lt(P a, P b, P then, P otherwise) {
     return _mm256_blendv_ps(otherwise, then, _mm256_cmp_ps(a, b, _CMP_LT_OQ));
   }
-  FRETHAND_OP P pow2(P n) {
-    const __m256i e = _mm256_add_epi32(_mm256_cvttps_epi32(n), _mm256_set1_epi32(127));
-    return _mm256_castsi256_ps(_mm256_slli_epi32(e, 23));
-  }
-  FRETHAND_OP P load_weights(const float* p) { return load(p); }
   FRETHAND_OP P load_weights(const std::uint16_t* p) {
     return _mm256_cvtph_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(p)));
   }
@@ -197,16 +203,7 @@ struct Ops {
   static constexpr int lanes = 16;
   static constexpr bool fused = true;
   static constexpr Isa isa = Isa::avx512;
-  FRETHAND_OP P load(const float* p) { return _mm512_load_ps(p); }
-  FRETHAND_OP void store(float* p, P v) { _mm512_store_ps(p, v); }
-  FRETHAND_OP P set1(float v) { return _mm512_set1_ps(v); }
-  FRETHAND_OP P add(P a, P b) { return _mm512_add_ps(a, b); }
-  FRETHAND_OP P sub(P a, P b) { return _mm512_sub_ps(a, b); }
-  FRETHAND_OP P mul(P a, P b) { return _mm512_mul_ps(a, b); }
-  FRETHAND_OP P div(P a, P b) { return _mm512_div_ps(a, b); }
-  FRETHAND_OP P min(P a, P b) { return _mm512_min_ps(b, a); }
-  FRETHAND_OP P max(P a, P b) { return _mm512_max_ps(b, a); }
-  FRETHAND_OP P fmadd(P a, P b, P c) { return _mm512_fmadd_ps(a, b, c); }
+  FRETHAND_X86_OPS(_mm512, 512)
   FRETHAND_OP P abs(P a) { return _mm512_abs_ps(a); }
   FRETHAND_OP P floor(P a) {
     return _mm512_roundscale_ps(a, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
@@ -214,11 +211,6 @@ struct Ops {
   FRETHAND_OP P select_lt(P a, P b, P then, P otherwise) {
     return _mm512_mask_blend_ps(_mm512_cmp_ps_mask(a, b, _CMP_LT_OQ), otherwise, then);
   }
-  FRETHAND_OP P pow2(P n) {
-    const __m512i e = _mm512_add_epi32(_mm512_cvttps_epi32(n), _mm512_set1_epi32(127));
-    return _mm512_castsi512_ps(_mm512_slli_epi32(e, 23));
-  }
-  FRETHAND_OP P load_weights(const float* p) { return load(p); }
   FRETHAND_OP P load_weights(const std::uint16_t* p) {
     return _mm512_cvtph_ps(_mm256_load_si256(reinterpret_cast<const __m256i*>(p)));
   }
@@ -230,6 +222,7 @@ struct Ops {
 FRETHAND_TARGET_END
 
 #undef FRETHAND_OP
+#undef FRETHAND_X86_OPS
 #undef FRETHAND_PRAGMA
 #undef FRETHAND_TARGET_BEGIN
 #undef FRETHAND_TARGET_END

@@ -214,12 +214,15 @@ EIGEN_ALWAYS_INLINE void columns(const W* w, int packets, int k, const float* x,
   }
 }
 
+// Row packets of a mat-vec tile: 8 hide the FMA latency; without FMA (mul, add and a temporary
+// each) 8 accumulators and their temporaries overflow 16 registers, so 4 with split k chains.
+constexpr int kVecMR = Ops::fused ? 8 : 4;
+
 template <class W>
 FRETHAND_FLATTEN void matmul(const W* w, int rows, int k, const float* x, int ldx, int batch,
                              float* y, int ldy, const float* bias) noexcept {
   const int packets = rows / kLanes;
-  // Mat-vec: many row packets per tile hide the FMA latency. Matrix: NR columns share loads.
-  constexpr int kVecMR = 8;
+  // Matrix: NR columns share each weight load.
   constexpr int kMatMR = kLanes >= 16 ? 4 : 3;
   constexpr int kMatNR = kLanes >= 16 ? 6 : 4;
   int j = 0;
@@ -232,7 +235,7 @@ FRETHAND_FLATTEN void matmul(const W* w, int rows, int k, const float* x, int ld
 template <class W>
 FRETHAND_FLATTEN void matvec_sparse(const W* w, int rows, int count, const float* x, const int* nz,
                                     float* y, const float* bias) noexcept {
-  columns<W, 8, 1>(w, rows / kLanes, count, x, 0, y, 0, bias, nz);
+  columns<W, kVecMR, 1>(w, rows / kLanes, count, x, 0, y, 0, bias, nz);
 }
 
 // ---- recurrent cells (nn/gru.hpp, nn/lstm.hpp give the equations) ----

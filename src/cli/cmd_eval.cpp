@@ -59,34 +59,17 @@ PickingEvaluation evaluate_picking(const frethand::cli::PerformedTake& take,
 
 int run_eval(const frethand::cli::Args& args) {
   using namespace frethand::cli;
-  // --picking is eval's own option: taken out before the shared ones are parsed.
-  frethand::PickingMode picking = frethand::PickingMode::automatic;
-  Args shared;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] != "--picking") {
-      shared.push_back(args[i]);
-      continue;
-    }
-    if (i + 1 >= args.size() || !frethand::parse_picking_mode(args[i + 1], picking)) {
-      std::fprintf(stderr, "frethand eval: --picking must be pick, fingers or auto\n");
-      return kExitUsage;
-    }
-    ++i;
-  }
   PerformOptions opt;
   bool help = false;
-  if (const int rc = parse_perform_options(shared, "eval", opt, help); rc != kExitOk || help) {
+  if (const int rc = parse_perform_options(args, "eval", opt, help); rc != kExitOk || help) {
     if (help)
-      std::printf("usage: frethand eval FILE [options] [--json]\n%s%s"
-                  "  --picking MODE     the picking hand whose plucks are measured: pick,\n"
-                  "                     fingers or auto (default: fingers where the piece has\n"
-                  "                     independent voices or a sustained bass, else pick)\n",
-                  kPerformOptionsUsage, kPlacementUsage);
+      std::printf("usage: frethand eval FILE [options] [--json]\n%s%s", kPerformOptionsUsage,
+                  kPlacementUsage);
     return rc;
   }
   PerformedTake take;
   if (const int rc = perform(opt, take); rc != kExitOk) return rc;
-  const PickingEvaluation picked = evaluate_picking(take, picking);
+  const PickingEvaluation picked = evaluate_picking(take, opt.picking);
   const frethand::PluckResult& pl = picked.pluck;
   const frethand::EvaluationResult r = frethand::evaluate_poses(
       take.poses, take.fps, take.score, take.board, take.hand, frethand::table2_limits());

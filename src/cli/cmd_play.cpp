@@ -1,4 +1,5 @@
-// `frethand play FILE [options] -o OUT.{csv,bvh,gltf,glb}`: a tab in, an animation out.
+// `frethand play FILE [options] -o OUT.{csv,bvh,gltf,glb}`: a tab in, an animation out; with
+// --hands both the picking hand (perform/picking.hpp) and its plectrum go into the same file.
 #include "performance.hpp"
 
 #include <frethand/core/engine_skeleton.hpp>
@@ -47,17 +48,21 @@ int run_play(const frethand::cli::Args& all_args) {
   }
   PerformedTake take;
   if (const int rc = perform(opt, take); rc != kExitOk) return rc;
+  frethand::io::PickingTrack picking;
+  if (opt.both_hands) picking = picking_track(take, opt.picking);
+  const frethand::io::PickingTrack* right = opt.both_hands ? &picking : nullptr;
   bool written = true;
   try {
     if (gltf) {
       frethand::io::write_gltf(opt.output, take.poses, take.fps, take.score, take.board, take.hand,
-                               export_options);
+                               export_options, right);
     } else {
       std::ofstream out(opt.output);
       if (ends_with(".bvh"))
-        frethand::io::write_bvh(out, take.poses, take.fps, take.hand, export_options);
+        frethand::io::write_bvh(out, take.poses, take.fps, take.hand, export_options, right);
       else
-        frethand::io::write_csv(out, take.poses, take.fps, take.score, take.board, take.hand);
+        frethand::io::write_csv(out, take.poses, take.fps, take.score, take.board, take.hand,
+                                right);
       out.close();
       written = static_cast<bool>(out);
     }

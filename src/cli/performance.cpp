@@ -1,5 +1,6 @@
 #include "performance.hpp"
 
+#include <frethand/core/picking_hand.hpp>
 #include <frethand/io/reader.hpp>
 #include <frethand/perform/initial_pose.hpp>
 #include <frethand/perform/procedural.hpp>
@@ -37,6 +38,11 @@ const char* const kPerformOptionsUsage =
     "  --tempo BPM        play at BPM: the file's first tempo becomes BPM, later changes keep\n"
     "                     their ratio (ASCII tab, which has none: the tempo)\n"
     "  --fps N            frame rate of the animation (default 60)\n"
+    "  --picking MODE     the picking hand (eval: its plucks; play --hands both: its motion):\n"
+    "                     pick, fingers or auto (default: fingers where the piece has\n"
+    "                     independent voices or a sustained bass, else pick)\n"
+    "  --hands left|both  play, view, render: the fretting hand alone (default) or both hands,\n"
+    "                     the picking hand with its plectrum when it plays with a pick\n"
     "  --track N          only track N (0-based); default: all stringed tracks\n"
     "  --seed N           procedural: seeds the wrist's drift and the shifts' timing (default 1)\n"
     "  --as-written       each bar once, in written order (default: as played, through\n"
@@ -157,6 +163,17 @@ int parse_perform_options(const Args& args, const char* command, PerformOptions&
       }
     } else if (a == "--model" && has_value) {
       opt.model = all[++i];
+    } else if (a == "--hands" && std::string(command) != "eval") {
+      if (!has_value || (all[i + 1] != "left" && all[i + 1] != "both")) {
+        std::fprintf(stderr, "frethand %s: --hands takes left or both\n", command);
+        return kExitUsage;
+      }
+      opt.both_hands = all[++i] == "both";
+    } else if (a == "--picking") {
+      if (!has_value || !parse_picking_mode(all[++i], opt.picking)) {
+        std::fprintf(stderr, "frethand %s: --picking must be pick, fingers or auto\n", command);
+        return kExitUsage;
+      }
     } else if (a == "--no-ik") {
       opt.ik = false;
     } else if (a == "--weights" && has_value) {
@@ -335,6 +352,24 @@ int perform(const PerformOptions& opt, PerformedTake& take) {
                  opt.file.c_str(), perf.fingering.unplayable.size());
   take.poses = std::move(perf.poses);
   return kExitOk;
+}
+
+io::PickingTrack picking_track(const PerformedTake& take, PickingMode mode) {
+  PickingOptions po;
+  po.mode = mode;
+  po.fps = take.fps;
+  const PickingHand picker(take.score, take.board, take.hand, po);
+  io::PickingTrack track;
+  track.poses.resize(take.poses.size());
+  RightHandFrame seen;
+  for (std::size_t k = 0; k < track.poses.size(); ++k) picker.frame(k, track.poses[k], &seen);
+  track.plectrum = picker.mode() == PickingMode::pick;
+  if (track.plectrum) {
+    track.plectrum_grip = in_picking_wrist_frame(track.poses.back(), seen.plectrum_grip);
+    track.plectrum_tip = in_picking_wrist_frame(track.poses.back(), seen.plectrum_tip);
+  }
+  std::fprintf(stderr, "picking hand: %s\n", picking_mode_name(picker.mode()));
+  return track;
 }
 
 } // namespace frethand::cli

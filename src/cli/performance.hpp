@@ -6,8 +6,10 @@
 
 #include <frethand/core/fretboard.hpp>
 #include <frethand/core/hand.hpp>
+#include <frethand/io/export.hpp>
 #include <frethand/io/reader.hpp>
 #include <frethand/nn/model.hpp>
+#include <frethand/perform/picking.hpp>
 #include <frethand/perform/synthesizer.hpp>
 #include <frethand/plan/score.hpp>
 #include <frethand/plan/string_assignment.hpp>
@@ -66,6 +68,9 @@ struct PerformOptions {
   double fps = 60;
   std::uint64_t seed = 1; // procedural: ProceduralOptions::seed
   bool json = false;      // eval only
+  // The picking hand (perform/picking.hpp): eval measures its plucks, play --hands both exports it.
+  PickingMode picking = PickingMode::automatic;
+  bool both_hands = false; // play, view, render: --hands both
   TabInput input;
 };
 
@@ -107,5 +112,9 @@ SynthesizerOptions synthesizer_options(const PerformOptions& opt);
 // The model file of --model, the shipped Baseline where `path` is empty (then set to its path),
 // its weights kept as `weights` says; an error after printing "PATH: reason" on stderr.
 nn::Result<Model> load_model(std::string& path, nn::WeightStorage weights = nn::WeightStorage::f32);
+
+// The picking hand over the take's frames (as many as the fretting hand's) for the two-hand
+// exports, with its plectrum's place in the wrist frame; says on stderr which mode it plays.
+io::PickingTrack picking_track(const PerformedTake& take, PickingMode mode);
 
 } // namespace frethand::cli

@@ -96,7 +96,10 @@ int write_take(const PerformOptions& opt, const std::filesystem::path& glb, std:
   PerformedTake take;
   if (const int rc = perform(opt, take); rc != kExitOk) return rc;
   try {
-    io::write_gltf(glb.string(), take.poses, take.fps, take.score, take.board, take.hand);
+    io::PickingTrack picking;
+    if (opt.both_hands) picking = picking_track(take, opt.picking);
+    io::write_gltf(glb.string(), take.poses, take.fps, take.score, take.board, take.hand, {},
+                   opt.both_hands ? &picking : nullptr);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", opt.file.c_str(), e.what());
     return kExitBadInput;

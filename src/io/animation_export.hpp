@@ -2,6 +2,7 @@
 #pragma once
 
 #include <frethand/core/hand.hpp>
+#include <frethand/io/export.hpp>
 
 #include <cmath>
 #include <stdexcept>
@@ -20,6 +21,17 @@ inline void check_animation_input(const std::vector<Pose>& poses, double fps, co
       if (!std::isfinite(poses[k][i]))
         throw std::invalid_argument(std::string(who) + ": pose value " + std::to_string(i) +
                                     " of frame " + std::to_string(k) + " is not finite");
+}
+
+// A picking track must match the fretting hand frame for frame.
+inline void check_picking_track(const std::vector<Pose>& poses, double fps,
+                                const PickingTrack* picking, const char* who) {
+  if (!picking) return;
+  check_animation_input(picking->poses, fps, who);
+  if (picking->poses.size() != poses.size())
+    throw std::invalid_argument(std::string(who) + ": the picking hand has " +
+                                std::to_string(picking->poses.size()) +
+                                " frames, the fretting hand " + std::to_string(poses.size()));
 }
 
 } // namespace frethand::io::detail

@@ -1,4 +1,5 @@
-// BVH exporter: the fretting hand under a root "neck" joint (docs/skeleton.md).
+// BVH exporter: the fretting hand, and the picking hand with its plectrum when given, under a
+// root "neck" joint (docs/skeleton.md).
 #include "animation_export.hpp"
 
 #include <frethand/core/engine_skeleton.hpp>
@@ -34,15 +35,19 @@ Vec3 continuous_euler(const Mat3& r, const Vec3& previous) {
 
 class BvhWriter {
 public:
-  BvhWriter(std::ostream& out, const HandSkeleton& hand, const AnimationExportOptions& options)
-      : out_(out), options_(options), offsets_(engine_bone_offsets(hand)),
+  BvhWriter(std::ostream& out, const HandSkeleton& hand, const AnimationExportOptions& options,
+            const PickingTrack* picking)
+      : out_(out), options_(options),
+        picking_(picking), offsets_{engine_bone_offsets(hand, HandSide::fretting),
+                                    engine_bone_offsets(hand, HandSide::picking)},
         pad_end_(hand.pad_radius * options.bvh_units_per_metre) {}
 
   void hierarchy() {
     out_ << "HIERARCHY\nROOT " << kNeckJointName << "\n{\n";
     line(1, "OFFSET 0.000000 0.000000 0.000000");
     line(1, "CHANNELS 6 Xposition Yposition Zposition Xrotation Yrotation Zrotation");
-    joint(wrist, 1);
+    joint(HandSide::fretting, wrist, 1);
+    if (picking_) joint(HandSide::picking, wrist, 1);
     out_ << "}\n";
   }
 
@@ -50,15 +55,13 @@ public:
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.9g", 1.0 / fps);
     out_ << "MOTION\nFrames: " << poses.size() << "\nFrame Time: " << buf << '\n';
-    std::array<Vec3, kJointCount> previous{};
-    for (const Pose& p : poses) {
-      const EngineLocalPose local = engine_local_pose(forward_kinematics(hand, p), offsets_);
+    std::array<std::array<Vec3, kJointCount>, 2> previous{};
+    for (std::size_t k = 0; k < poses.size(); ++k) {
       out_ << "0 0 0 0 0 0"; // the neck
-      const Vec3 w = local.translation[wrist] * options_.bvh_units_per_metre;
-      number(w.x), number(w.y), number(w.z);
-      for (int j = 0; j < kJointCount; ++j) {
-        previous[j] = continuous_euler(local.rotation[j], previous[j]);
-        for (int i = 0; i < 3; ++i) number(previous[j][i] * kRadToDeg);
+      hand_channels(HandSide::fretting, hand, poses[k], previous[0]);
+      if (picking_) {
+        hand_channels(HandSide::picking, hand, picking_->poses[k], previous[1]);
+        if (picking_->plectrum) out_ << " 0.000000 0.000000 0.000000";
       }
       out_ << '\n';
     }
@@ -81,22 +84,49 @@ private:
     out_ << buf;
   }
 
-  // Joints are written depth-first in Joint order, which is also the MOTION column order.
-  void joint(int j, int depth) {
-    line(depth, std::string("JOINT ") + joint_name(j, options_.naming));
+  // One hand's columns: wrist position, then every joint's rotation in Joint order.
+  void hand_channels(HandSide side, const HandSkeleton& hand, const Pose& pose,
+                     std::array<Vec3, kJointCount>& previous) {
+    const int s = static_cast<int>(side);
+    const EngineLocalPose local =
+        engine_local_pose(forward_kinematics(hand, pose), offsets_[s], side);
+    const Vec3 w = local.translation[wrist] * options_.bvh_units_per_metre;
+    number(w.x), number(w.y), number(w.z);
+    for (int j = 0; j < kJointCount; ++j) {
+      previous[j] = continuous_euler(local.rotation[j], previous[j]);
+      for (int i = 0; i < 3; ++i) number(previous[j][i] * kRadToDeg);
+    }
+  }
+
+  void end_site(int depth, const Vec3& offset_from_joint) {
+    line(depth, "End Site");
     line(depth, "{");
-    offset(depth + 1, offsets_[j] * options_.bvh_units_per_metre);
+    offset(depth + 1, offset_from_joint);
+    line(depth, "}");
+  }
+
+  // Joints are written depth-first in Joint order, which is also the MOTION column order; the
+  // plectrum follows the picking hand's fingers.
+  void joint(HandSide side, int j, int depth) {
+    const int s = static_cast<int>(side);
+    line(depth, std::string("JOINT ") + joint_name(j, options_.naming, side));
+    line(depth, "{");
+    offset(depth + 1, offsets_[s][j] * options_.bvh_units_per_metre);
     line(depth + 1, j == wrist ? "CHANNELS 6 Xposition Yposition Zposition Xrotation Yrotation "
                                  "Zrotation"
                                : "CHANNELS 3 Xrotation Yrotation Zrotation");
     bool leaf = true;
     for (int c = j + 1; c < kJointCount; ++c)
-      if (kParent[c] == j) joint(c, depth + 1), leaf = false;
-    if (leaf) {
-      // The fingertip pad's far end: the tip joint is the pad centre (hand.hpp).
-      line(depth + 1, "End Site");
+      if (kParent[c] == j) joint(side, c, depth + 1), leaf = false;
+    // The fingertip pad's far end: the tip joint is the pad centre (hand.hpp).
+    if (leaf) end_site(depth + 1, Vec3(pad_end_, 0, 0));
+    if (j == wrist && side == HandSide::picking && picking_->plectrum) {
+      const double u = options_.bvh_units_per_metre;
+      line(depth + 1, std::string("JOINT ") + kPlectrumName);
       line(depth + 1, "{");
-      offset(depth + 2, Vec3(pad_end_, 0, 0));
+      offset(depth + 2, picking_->plectrum_grip * u);
+      line(depth + 2, "CHANNELS 3 Xrotation Yrotation Zrotation");
+      end_site(depth + 2, (picking_->plectrum_tip - picking_->plectrum_grip) * u);
       line(depth + 1, "}");
     }
     line(depth, "}");
@@ -104,18 +134,21 @@ private:
 
   std::ostream& out_;
   const AnimationExportOptions& options_;
-  std::array<Vec3, kJointCount> offsets_;
+  const PickingTrack* picking_;
+  std::array<std::array<Vec3, kJointCount>, 2> offsets_; // per HandSide
   double pad_end_;
 };
 
 } // namespace
 
 void write_bvh(std::ostream& out, const std::vector<Pose>& poses, double fps,
-               const HandSkeleton& hand, const AnimationExportOptions& options) {
+               const HandSkeleton& hand, const AnimationExportOptions& options,
+               const PickingTrack* picking) {
   detail::check_animation_input(poses, fps, "write_bvh");
+  detail::check_picking_track(poses, fps, picking, "write_bvh");
   if (!(options.bvh_units_per_metre > 0) || !std::isfinite(options.bvh_units_per_metre))
     throw std::invalid_argument("write_bvh: bvh_units_per_metre must be a positive number");
-  BvhWriter writer(out, hand, options);
+  BvhWriter writer(out, hand, options, picking);
   writer.hierarchy();
   writer.motion(poses, fps, hand);
 }

@@ -1,18 +1,55 @@
+#include <frethand/core/picking_hand.hpp>
 #include <frethand/eval/metrics.hpp>
 #include <frethand/io/export.hpp>
 
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 namespace frethand::io {
 
-void write_csv_header(std::ostream& out) {
-  static const char* pose_names[kPoseSize] = {
-      "wrist_x",      "wrist_y",     "wrist_z",      "wrist_rx",     "wrist_ry",     "wrist_rz",
-      "thumb_cmc_x",  "thumb_cmc_y", "thumb_cmc_z",  "thumb_pip",    "thumb_dip",    "index_mcp_x",
-      "index_mcp_y",  "index_mcp_z", "index_pip",    "index_dip",    "middle_mcp_x", "middle_mcp_y",
-      "middle_mcp_z", "middle_pip",  "middle_dip",   "ring_mcp_x",   "ring_mcp_y",   "ring_mcp_z",
-      "ring_pip",     "ring_dip",    "little_mcp_x", "little_mcp_y", "little_mcp_z", "little_pip",
-      "little_dip"};
+namespace {
+
+const char* const pose_names[kPoseSize] = {
+    "wrist_x",      "wrist_y",     "wrist_z",      "wrist_rx",     "wrist_ry",     "wrist_rz",
+    "thumb_cmc_x",  "thumb_cmc_y", "thumb_cmc_z",  "thumb_pip",    "thumb_dip",    "index_mcp_x",
+    "index_mcp_y",  "index_mcp_z", "index_pip",    "index_dip",    "middle_mcp_x", "middle_mcp_y",
+    "middle_mcp_z", "middle_pip",  "middle_dip",   "ring_mcp_x",   "ring_mcp_y",   "ring_mcp_z",
+    "ring_pip",     "ring_dip",    "little_mcp_x", "little_mcp_y", "little_mcp_z", "little_pip",
+    "little_dip"};
+
+void write_number(std::ostream& out, double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.7g", v);
+  out << ',' << buf;
+}
+
+// The picking hand's columns, after the fretting hand's: pose, the pads that pluck, the plectrum.
+constexpr Joint kPluckingPads[4] = {thumb_tip, index_tip, middle_tip, ring_tip};
+
+void write_picking_header(std::ostream& out, const PickingTrack& picking) {
+  for (const char* n : pose_names) out << ",r_" << n;
+  for (Joint tip : kPluckingPads)
+    for (const char* axis : {"_x", "_y", "_z"})
+      out << ",r_" << joint_name(tip, SkeletonNaming::frethand) << axis;
+  if (picking.plectrum) out << ",plectrum_tip_x,plectrum_tip_y,plectrum_tip_z";
+}
+
+void write_picking_row(std::ostream& out, const Pose& pose, const PickingTrack& picking,
+                       const HandSkeleton& hand) {
+  for (double v : pose) write_number(out, v);
+  const HandFrames frames = picking_hand_frames(hand, pose);
+  for (Joint tip : kPluckingPads)
+    for (int i = 0; i < 3; ++i) write_number(out, frames.position[tip][i]);
+  if (!picking.plectrum) return;
+  // The tip is fixed in the wrist's frame; the wrist's frame is hand.hpp's FK in the picking frame.
+  const HandFrames own = forward_kinematics(hand, pose);
+  const Vec3 tip =
+      from_picking_frame(own.position[wrist] + own.rotation[wrist] * picking.plectrum_tip);
+  for (int i = 0; i < 3; ++i) write_number(out, tip[i]);
+}
+
+void write_fretting_header(std::ostream& out) {
   static const char* finger_names[kFingerCount] = {"index", "middle", "ring", "little"};
   out << "time";
   for (const char* n : pose_names) out << ',' << n;
@@ -21,16 +58,15 @@ void write_csv_header(std::ostream& out) {
   for (int s = 1; s <= kGoalStrings; ++s) out << ",goal_s" << s;
   for (int s = 1; s <= kGoalStrings; ++s) out << ",contact_s" << s;
   for (int s = 1; s <= kGoalStrings; ++s) out << ",goal_finger_s" << s;
-  out << ",hand_position\n";
+  out << ",hand_position";
 }
 
-void write_csv_row(std::ostream& out, double time, const Pose& pose, const FretSet& goals,
-                   const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand) {
+// A fretting-hand row without its line end.
+void write_fretting_row(std::ostream& out, double time, const Pose& pose, const FretSet& goals,
+                        const GoalFingers& fingers, const Fretboard& board,
+                        const HandSkeleton& hand) {
   char buf[32];
-  const auto num = [&](double v) {
-    std::snprintf(buf, sizeof buf, "%.7g", v);
-    out << ',' << buf;
-  };
+  const auto num = [&](double v) { write_number(out, v); };
   std::snprintf(buf, sizeof buf, "%.6f", time);
   out << buf;
   for (double v : pose) num(v);
@@ -43,17 +79,39 @@ void write_csv_row(std::ostream& out, double time, const Pose& pose, const FretS
   for (int s = 0; s < kGoalStrings; ++s) out << ',' << goals.fret[s];
   for (int s = 0; s < kGoalStrings; ++s) out << ',' << contacts.fret[s];
   for (int s = 0; s < kGoalStrings; ++s) out << ',' << fingers.finger[s];
-  out << ',' << fingers.position << '\n';
+  out << ',' << fingers.position;
+}
+
+} // namespace
+
+void write_csv_header(std::ostream& out) {
+  write_fretting_header(out);
+  out << '\n';
+}
+
+void write_csv_row(std::ostream& out, double time, const Pose& pose, const FretSet& goals,
+                   const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand) {
+  write_fretting_row(out, time, pose, goals, fingers, board, hand);
+  out << '\n';
 }
 
 void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, const Score& score,
-               const Fretboard& board, const HandSkeleton& hand) {
-  write_csv_header(out);
+               const Fretboard& board, const HandSkeleton& hand, const PickingTrack* picking) {
+  if (picking && picking->poses.size() != poses.size())
+    throw std::invalid_argument("write_csv: the picking hand has " +
+                                std::to_string(picking->poses.size()) +
+                                " frames, the fretting hand " + std::to_string(poses.size()));
+  write_fretting_header(out);
+  if (picking) write_picking_header(out, *picking);
+  out << '\n';
   const Fingering fingering = plan_fingering(score);
   const GoalTrack goals(score, fps, 0.0, &fingering);
-  for (std::size_t k = 0; k < poses.size(); ++k)
-    write_csv_row(out, static_cast<double>(k) / fps, poses[k], goals.at(k), goals.fingers_at(k),
-                  board, hand);
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    write_fretting_row(out, static_cast<double>(k) / fps, poses[k], goals.at(k),
+                       goals.fingers_at(k), board, hand);
+    if (picking) write_picking_row(out, picking->poses[k], *picking, hand);
+    out << '\n';
+  }
 }
 
 } // namespace frethand::io

@@ -1,10 +1,12 @@
-// glTF 2.0 exporter (.gltf + .bin, .glb): skeleton nodes + skin, one animation, the optional
-// skinned hand mesh and guitar, per-string goal/contact marker nodes (docs/skeleton.md).
+// glTF 2.0 exporter (.gltf + .bin, .glb): skeleton nodes + skin per hand (the fretting hand, and
+// the picking hand with its plectrum when given), one animation, the optional skinned hand
+// meshes and guitar, per-string goal/contact marker nodes (docs/skeleton.md).
 #include "animation_export.hpp"
 
 #include <frethand/core/engine_skeleton.hpp>
 #include <frethand/core/guitar_body.hpp>
 #include <frethand/core/hand_mesh.hpp>
+#include <frethand/core/picking_hand.hpp>
 #include <frethand/eval/metrics.hpp>
 #include <frethand/io/export.hpp>
 #include <frethand/plan/goals.hpp>
@@ -241,24 +243,35 @@ class GltfBuilder {
 public:
   GltfBuilder(const std::vector<Pose>& poses, double fps, const Score& score,
               const Fretboard& board, const HandSkeleton& hand,
-              const AnimationExportOptions& options)
+              const AnimationExportOptions& options, const PickingTrack* picking)
       : poses_(poses), fps_(fps), score_(score), board_(board), hand_(hand), options_(options),
-        offsets_(engine_bone_offsets(hand)) {}
+        picking_(picking), offsets_{engine_bone_offsets(hand, HandSide::fretting),
+                                    engine_bone_offsets(hand, HandSide::picking)} {}
 
   void build() {
     nodes_.push_back(Node{kNeckJointName, {}, Vec3(0.0), Quat(1, 0, 0, 0), Vec3(1.0), -1, -1});
-    skeleton();
-    nodes_[0].children.push_back(joint_node(wrist));
+    for (int s = 0; s < hand_count(); ++s) {
+      skeleton(static_cast<HandSide>(s));
+      nodes_[0].children.push_back(joint_node(static_cast<HandSide>(s), wrist));
+    }
+    if (picking_ && picking_->plectrum) plectrum();
     if (options_.gltf_fretboard_mesh) fretboard(), guitar();
     animation();
-    if (options_.gltf_hand_mesh) hand_mesh();
+    if (options_.gltf_hand_mesh)
+      for (int s = 0; s < hand_count(); ++s) hand_mesh(static_cast<HandSide>(s));
   }
 
   std::string json(const std::string& buffer_uri) const;
   const std::vector<unsigned char>& bin() const { return bin_; }
 
 private:
-  static int joint_node(int joint) { return 1 + joint; }
+  int hand_count() const { return picking_ ? 2 : 1; }
+  int joint_node(HandSide side, int joint) const {
+    return first_joint_node_[static_cast<int>(side)] + joint;
+  }
+  const std::vector<Pose>& hand_poses(HandSide side) const {
+    return side == HandSide::fretting ? poses_ : picking_->poses;
+  }
 
   // ---- binary data ----
   // A buffer view opens at the buffer's end, 4-byte aligned (every accessor's data is), the
@@ -322,53 +335,91 @@ private:
   }
 
   // ---- skeleton: joint nodes in the bind pose, inverse bind matrices ----
-  // The bind (and static node) pose: rest_pose()'s wrist placement, every finger angle zero
-  // (straight fingers, the thumb on its rest frame).
-  static Pose bind_pose() {
-    const Pose rest = rest_pose();
+  // The bind (and static node) pose: every finger angle zero (straight fingers, the thumb on its
+  // rest frame) at a wrist placement: rest_pose()'s for the fretting hand, the first frame's for
+  // the picking hand (its rest lies over the body).
+  Pose bind_pose(HandSide side) const {
+    const Pose wrist_from = side == HandSide::fretting ? rest_pose() : picking_->poses.front();
     Pose p{};
-    for (int i = 0; i < kWristDofs; ++i) p[i] = rest[i];
+    for (int i = 0; i < kWristDofs; ++i) p[i] = wrist_from[i];
     return p;
   }
 
-  void skeleton() {
-    const HandFrames bind = forward_kinematics(hand_, bind_pose());
-    const EngineLocalPose local = engine_local_pose(bind, offsets_);
+  void skeleton(HandSide side) {
+    const int s = static_cast<int>(side);
+    first_joint_node_[s] = static_cast<int>(nodes_.size());
+    const HandFrames bind = forward_kinematics(hand_, bind_pose(side));
+    const EngineLocalPose local = engine_local_pose(bind, offsets_[s], side);
     std::vector<double> ibm;
     for (int j = 0; j < kJointCount; ++j) {
       Node n;
-      n.name = joint_name(j, options_.naming);
+      n.name = joint_name(j, options_.naming, side);
       n.translation = local.translation[j];
       n.rotation = matrix_to_quat(local.rotation[j]);
       for (int c = j + 1; c < kJointCount; ++c)
-        if (kParent[c] == j) n.children.push_back(joint_node(c));
+        if (kParent[c] == j) n.children.push_back(joint_node(side, c));
       nodes_.push_back(n);
       // Inverse of the joint's world transform [R p; 0 1] is [R^T  -R^T p; 0 1].
-      bind_rotation_[j] = mirror_to_engine(bind.rotation[j]);
-      bind_position_[j] = mirror_to_engine(bind.position[j]);
-      const Mat3 rt = glm::transpose(bind_rotation_[j]);
-      const Vec3 t = -(rt * bind_position_[j]);
+      const Mat3 rt = glm::transpose(to_engine_frame(bind.rotation[j], side));
+      const Vec3 t = -(rt * to_engine_frame(bind.position[j], side));
       for (int col = 0; col < 3; ++col)
         ibm.insert(ibm.end(), {rt[col][0], rt[col][1], rt[col][2], 0.0});
       ibm.insert(ibm.end(), {t.x, t.y, t.z, 1.0});
     }
-    inverse_bind_ = floats(ibm, 16, "MAT4", 0, false);
+    inverse_bind_[s] = floats(ibm, 16, "MAT4", 0, false);
+  }
+
+  // The plectrum under the picking hand's wrist (it is rigid in the grip): a flat triangle from
+  // its grip centre to its tip, as thick as a medium pick, its faces across the hand's z (the
+  // line from the index's side to the thumb's pad).
+  void plectrum() {
+    const Vec3 reach = picking_->plectrum_tip - picking_->plectrum_grip;
+    const Vec3 along = glm::normalize(reach);
+    const Vec3 z(0, 0, 1);
+    const Vec3 face = glm::normalize(z - along * glm::dot(z, along));
+    const Vec3 side = glm::cross(along, face);
+    const double length = glm::length(reach), half = 0.5 * Plectrum{}.thickness;
+    const Vec3 corner[3] = {reach, -0.7 * length * along + 0.9 * length * side,
+                            -0.7 * length * along - 0.9 * length * side};
+    TriangleMesh m;
+    for (double h : {-half, half})
+      for (const Vec3& c : corner) m.positions.push_back(c + h * face);
+    const Vec3 inside = (corner[0] + corner[1] + corner[2]) / 3.0;
+    m.triangle(0, 1, 2, inside);
+    m.triangle(3, 4, 5, inside);
+    for (std::uint32_t k = 0; k < 3; ++k) {
+      const std::uint32_t next = (k + 1) % 3;
+      m.triangle(k, next, 3 + next, inside);
+      m.triangle(k, 3 + next, 3 + k, inside);
+    }
+    Node n;
+    n.name = kPlectrumName;
+    n.translation = picking_->plectrum_grip;
+    n.mesh =
+        mesh_index(kPlectrumName,
+                   {triangles(m, material({"plectrum", {0.95, 0.55, 0.1, 1}, 0.0, 0.4, false}))});
+    nodes_.push_back(n);
+    nodes_[joint_node(HandSide::picking, wrist)].children.push_back(
+        static_cast<int>(nodes_.size() - 1));
   }
 
   // ---- meshes ----
-  // The skinned hand (core/hand_mesh.hpp) in the bind pose: mirrored like every position, and
-  // each triangle reversed, since the mirror turns the winding round.
-  void hand_mesh() {
+  // The skinned hand (core/hand_mesh.hpp) in the bind pose, in the engine frame: the fretting
+  // hand's mirrored like every position, and each triangle reversed, since the mirror turns the
+  // winding round; the picking hand's as it is.
+  void hand_mesh(HandSide side) {
+    const int s = static_cast<int>(side);
     const HandMesh mesh = build_hand_mesh(hand_);
-    const SkinnedHandMesh bind = skin_hand_mesh(mesh, hand_, bind_pose());
+    const SkinnedHandMesh bind = skin_hand_mesh(mesh, hand_, bind_pose(side));
     std::vector<Vec3> positions, normals;
     for (std::size_t v = 0; v < mesh.position.size(); ++v) {
-      positions.push_back(mirror_to_engine(bind.position[v]));
-      normals.push_back(mirror_to_engine(bind.normal[v]));
+      positions.push_back(to_engine_frame(bind.position[v], side));
+      normals.push_back(to_engine_frame(bind.normal[v], side));
     }
     std::vector<std::uint32_t> triangles = mesh.index;
-    for (std::size_t t = 0; t < triangles.size(); t += 3)
-      std::swap(triangles[t + 1], triangles[t + 2]);
+    if (side == HandSide::fretting)
+      for (std::size_t t = 0; t < triangles.size(); t += 3)
+        std::swap(triangles[t + 1], triangles[t + 2]);
     Primitive p;
     p.attributes.push_back({"POSITION", vec3s(positions, kArrayBuffer, true)});
     p.attributes.push_back({"NORMAL", vec3s(normals, kArrayBuffer, false)});
@@ -392,14 +443,16 @@ private:
                                                           {}})});
     p.attributes.push_back({"WEIGHTS_0", floats(weights, 4, "VEC4", kArrayBuffer, false)});
     p.indices = indices(triangles);
-    p.material = material({"skin", {0.87, 0.67, 0.55, 1}, 0.0, 0.6, false});
+    if (skin_material_ < 0)
+      skin_material_ = material({"skin", {0.87, 0.67, 0.55, 1}, 0.0, 0.6, false});
+    p.material = skin_material_;
     // A skinned mesh node sits at the scene root without a transform: glTF ignores it.
     Node n;
-    n.name = "hand_mesh";
-    n.mesh = mesh_index("hand", {p});
-    n.skin = 0;
+    n.name = side == HandSide::fretting ? "hand_mesh" : "picking_hand_mesh";
+    n.mesh = mesh_index(side == HandSide::fretting ? "hand" : "picking_hand", {p});
+    n.skin = s;
     nodes_.push_back(n);
-    hand_mesh_node_ = static_cast<int>(nodes_.size() - 1);
+    hand_mesh_nodes_.push_back(static_cast<int>(nodes_.size() - 1));
   }
 
   // Board slab (top = the fretboard surface, as thick as the neck's board), fret wires (the nut
@@ -576,28 +629,19 @@ private:
     // One reservation for the keys (time, wrist, 21 rotations, 2 vec3 per marker), so the
     // buffer of a long take is not copied while it grows.
     const int strings = board_.string_count();
-    bin_.reserve(bin_.size() + 64 + poses_.size() * 4 * (1 + 3 + 4 * kJointCount + 12 * strings));
+    bin_.reserve(bin_.size() + 64 +
+                 poses_.size() * 4 * (1 + hand_count() * (3 + 4 * kJointCount) + 12 * strings));
     time_accessor_ = floats(times, 1, "SCALAR", 0, true);
     const char* joint_interpolation = options_.gltf_step ? "STEP" : "LINEAR";
 
     const std::size_t frames = poses_.size();
-    std::vector<Vec3> wrist_track(frames);
-    std::vector<std::vector<float>> rotation_track(kJointCount);
+    for (int s = 0; s < hand_count(); ++s)
+      joint_tracks(static_cast<HandSide>(s), joint_interpolation);
     std::vector<std::vector<Vec3>> marker_position(2 * strings, std::vector<Vec3>(frames));
     std::vector<std::vector<Vec3>> marker_scale(2 * strings, std::vector<Vec3>(frames));
     const GoalTrack goals(score_, fps_);
-    std::array<Quat, kJointCount> previous;
     for (std::size_t k = 0; k < frames; ++k) {
       const HandFrames frames_k = forward_kinematics(hand_, poses_[k]);
-      const EngineLocalPose local = engine_local_pose(frames_k, offsets_);
-      wrist_track[k] = local.translation[wrist];
-      for (int j = 0; j < kJointCount; ++j) {
-        Quat q = matrix_to_quat(local.rotation[j]);
-        // q and -q are one rotation; LINEAR interpolation needs the nearer of the two.
-        if (k > 0 && glm::dot(q, previous[j]) < 0) q = -q;
-        previous[j] = q;
-        for (double c : {q.x, q.y, q.z, q.w}) rotation_track[j].push_back(static_cast<float>(c));
-      }
       const FretSet contacts = detect_contacts(frames_k, board_, hand_);
       const FretSet* sets[2] = {&goals.at(k), &contacts};
       for (int kind = 0; kind < 2; ++kind)
@@ -611,12 +655,6 @@ private:
           marker_scale[m][k] = Vec3(fret > 0 ? 1.0 : 0.0);
         }
     }
-    channels_.push_back(Channel{sampler(vec3s(wrist_track, 0, false), joint_interpolation),
-                                joint_node(wrist), "translation"});
-    for (int j = 0; j < kJointCount; ++j)
-      channels_.push_back(
-          Channel{sampler(floats(rotation_track[j], 4, "VEC4", 0, false), joint_interpolation),
-                  joint_node(j), "rotation"});
     if (!options_.gltf_markers) return;
 
     const int goal_mesh = mesh_index(
@@ -642,6 +680,33 @@ private:
     }
   }
 
+  // One hand's channels: its wrist's translation and every joint's rotation.
+  void joint_tracks(HandSide side, const char* interpolation) {
+    const int s = static_cast<int>(side);
+    const std::vector<Pose>& poses = hand_poses(side);
+    std::vector<Vec3> wrist_track(poses.size());
+    std::vector<std::vector<float>> rotation_track(kJointCount);
+    std::array<Quat, kJointCount> previous;
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      const EngineLocalPose local =
+          engine_local_pose(forward_kinematics(hand_, poses[k]), offsets_[s], side);
+      wrist_track[k] = local.translation[wrist];
+      for (int j = 0; j < kJointCount; ++j) {
+        Quat q = matrix_to_quat(local.rotation[j]);
+        // q and -q are one rotation; LINEAR interpolation needs the nearer of the two.
+        if (k > 0 && glm::dot(q, previous[j]) < 0) q = -q;
+        previous[j] = q;
+        for (double c : {q.x, q.y, q.z, q.w}) rotation_track[j].push_back(static_cast<float>(c));
+      }
+    }
+    channels_.push_back(Channel{sampler(vec3s(wrist_track, 0, false), interpolation),
+                                joint_node(side, wrist), "translation"});
+    for (int j = 0; j < kJointCount; ++j)
+      channels_.push_back(
+          Channel{sampler(floats(rotation_track[j], 4, "VEC4", 0, false), interpolation),
+                  joint_node(side, j), "rotation"});
+  }
+
   void write_extras(JsonWriter& j) const;
 
   const std::vector<Pose>& poses_;
@@ -651,10 +716,11 @@ private:
   const GuitarBody body_{}; // the default body: its outline, bridge and depth are drawn
   const HandSkeleton& hand_;
   const AnimationExportOptions& options_;
-  std::array<Vec3, kJointCount> offsets_;
-  std::array<Mat3, kJointCount> bind_rotation_{};
-  std::array<Vec3, kJointCount> bind_position_{};
-  int inverse_bind_ = -1, time_accessor_ = -1, hand_mesh_node_ = -1;
+  const PickingTrack* picking_;
+  std::array<std::array<Vec3, kJointCount>, 2> offsets_; // per HandSide
+  std::array<int, 2> first_joint_node_{-1, -1}, inverse_bind_{-1, -1};
+  std::vector<int> hand_mesh_nodes_;
+  int time_accessor_ = -1, skin_material_ = -1;
 
   std::vector<unsigned char> bin_;
   std::vector<BufferView> views_;
@@ -675,6 +741,10 @@ void GltfBuilder::write_extras(JsonWriter& j) const {
       j.field("frames", poses_.size());
       j.field("strings", board_.string_count());
       j.field("skeleton", skeleton_naming_name(options_.naming));
+      if (picking_) {
+        j.field("picking_hand", joint_name(wrist, options_.naming, HandSide::picking));
+        if (picking_->plectrum) j.field("plectrum", kPlectrumName);
+      }
       j.field("frame", "engine: +x string 1 to string N, +y up from the fretboard, +z bridge "
                        "to nut (the fretboard frame with z negated)");
       if (!options_.gltf_markers) return;
@@ -703,7 +773,9 @@ std::string GltfBuilder::json(const std::string& buffer_uri) const {
   j.objects("scenes", one, [&](int) {
     j.field("name", "frethand");
     j.key("nodes");
-    j.numbers(hand_mesh_node_ >= 0 ? std::vector<int>{0, hand_mesh_node_} : std::vector<int>{0});
+    std::vector<int> roots{0};
+    roots.insert(roots.end(), hand_mesh_nodes_.begin(), hand_mesh_nodes_.end());
+    j.numbers(roots);
     write_extras(j);
   });
   j.objects("nodes", nodes_, [&](const Node& n) {
@@ -720,12 +792,13 @@ std::string GltfBuilder::json(const std::string& buffer_uri) const {
     j.key("rotation"), j.numbers(std::array<double, 4>{r.x, r.y, r.z, r.w});
     j.key("scale"), j.numbers(std::array<double, 3>{s.x, s.y, s.z});
   });
-  j.objects("skins", one, [&](int) {
-    j.field("name", "left_hand");
-    j.field("inverseBindMatrices", inverse_bind_);
+  const HandSide sides[2] = {HandSide::fretting, HandSide::picking};
+  j.objects("skins", std::vector<HandSide>(sides, sides + hand_count()), [&](HandSide side) {
+    j.field("name", side == HandSide::fretting ? "left_hand" : "right_hand");
+    j.field("inverseBindMatrices", inverse_bind_[static_cast<int>(side)]);
     j.field("skeleton", 0);
     std::vector<int> joints;
-    for (int k = 0; k < kJointCount; ++k) joints.push_back(joint_node(k));
+    for (int k = 0; k < kJointCount; ++k) joints.push_back(joint_node(side, k));
     j.key("joints"), j.numbers(joints);
   });
   if (!meshes_.empty()) {
@@ -846,8 +919,9 @@ void write_glb(const std::filesystem::path& path, const std::string& json,
 
 void write_gltf(const std::string& path, const std::vector<Pose>& poses, double fps,
                 const Score& score, const Fretboard& board, const HandSkeleton& hand,
-                const AnimationExportOptions& options) {
+                const AnimationExportOptions& options, const PickingTrack* picking) {
   detail::check_animation_input(poses, fps, "write_gltf");
+  detail::check_picking_track(poses, fps, picking, "write_gltf");
   std::filesystem::path file(path);
   std::string ext = file.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -856,7 +930,7 @@ void write_gltf(const std::string& path, const std::vector<Pose>& poses, double 
   if (board.string_count() < 1 || board.string_count() > kMaxStrings)
     throw std::invalid_argument("write_gltf: the fretboard must have 1.." +
                                 std::to_string(kMaxStrings) + " strings");
-  GltfBuilder builder(poses, fps, score, board, hand, options);
+  GltfBuilder builder(poses, fps, score, board, hand, options, picking);
   builder.build();
   if (ext == ".glb") {
     write_glb(file, builder.json(""), builder.bin());

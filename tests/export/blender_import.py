@@ -1,6 +1,7 @@
 # Runs inside Blender: imports a BVH or glTF/GLB with Blender's own importer and writes what it
-# built as JSON (bones, keyframes, world positions of the bone heads at three frames, and for a
-# glTF the skinned hand mesh: its parent, vertex groups and its vertices as Blender deforms them).
+# built as JSON (bones, keyframes, world positions of the bone heads and tails at three frames,
+# and for a glTF the skinned hand meshes: the fretting hand's parent, vertex groups and vertices
+# as Blender deforms them, and where the plectrum object is parented).
 # usage: blender -b --factory-startup --python-exit-code 1 --python blender_import.py -- IN OUT.json
 import builtins
 import json
@@ -44,8 +45,10 @@ keys = sorted({len(c.keyframe_points) for c in action.fcurves})
 frames = int(round(action.frame_range[1] - action.frame_range[0])) + 1
 # The skinned hand: the armature's child mesh that it deforms (the neck's static meshes and the
 # markers are its children too, undeformed).
-skinned = [o for o in scene.objects if o.type == "MESH" and o.parent == arm
-           and any(m.type == "ARMATURE" and m.object == arm for m in o.modifiers)]
+# The fretting hand's ("hand_mesh") first.
+skinned = sorted((o for o in scene.objects if o.type == "MESH" and o.parent == arm
+                  and any(m.type == "ARMATURE" and m.object == arm for m in o.modifiers)),
+                 key=lambda o: o.name != "hand_mesh")
 
 
 def deformed_vertices(obj):
@@ -59,15 +62,21 @@ def deformed_vertices(obj):
     return co.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
 
 
-heads, deformed = {}, {}
+heads, tails, deformed = {}, {}, {}
 for f in (0, frames // 2, frames - 1):
     scene.frame_set(first_frame + f)
     heads[f] = {pb.name: list(arm.matrix_world @ pb.head) for pb in arm.pose.bones}
+    tails[f] = {pb.name: list(arm.matrix_world @ pb.tail) for pb in arm.pose.bones}
     if skinned:
         deformed[f] = deformed_vertices(skinned[0])
 out = {"bones": len(arm.data.bones), "bone_names": [b.name for b in arm.data.bones],
        "keyframe_counts": keys, "frames": frames,
-       "fps": scene.render.fps / scene.render.fps_base, "heads": heads}
+       "fps": scene.render.fps / scene.render.fps_base, "heads": heads, "tails": tails,
+       "skinned_meshes": [o.name for o in skinned]}
+plectrum = scene.objects.get("plectrum")
+if plectrum is not None:
+    out["plectrum_object"] = {"parent": plectrum.parent.name if plectrum.parent else "",
+                              "parent_bone": plectrum.parent_bone}
 if skinned:
     mesh = skinned[0]
     first, middle = deformed[0], deformed[frames // 2]

@@ -7,10 +7,14 @@
       wrist/fingertip positions Blender computes against the CSV's (the fretboard frame); for the
       GLB also the hand mesh: a child of the armature with an armature modifier and vertex
       groups named after its bones, deformed by Blender between two frames and round the
-      fingertip pads (one pad radius from each fingertip joint).
+      fingertip pads (one pad radius from each fingertip joint). Then the same with both hands
+      (--hands both --picking pick): both hands' bones, the picking hand's wrist, pads and (BVH)
+      plectrum tip where the CSV's picking columns put them; the GLB's second skinned mesh and
+      the plectrum object under the picking hand's wrist.
       Exit 77 (skip) only when blender is absent or its Python has no numpy.
   check_exports.py gltf-validator --frethand BIN --tab TAB --workdir DIR --validator validate.mjs
-      plays TAB to .gltf (+ .bin) and .glb and runs the Khronos glTF-Validator: zero errors.
+      plays TAB to .gltf (+ .bin) and .glb, one hand and both, and runs the Khronos
+      glTF-Validator: zero errors.
 """
 import argparse
 import csv
@@ -31,11 +35,23 @@ def play(frethand, tab, out, *extra):
     subprocess.run([frethand, "play", tab, "-o", out, *extra], check=True)
 
 
+# The picking hand's pads in the CSV (r_<joint>_x ..).
+PICKING_PADS = ["thumb_tip", "index_tip", "middle_tip", "ring_tip"]
+
+
 def joint_names(naming):
     """Names of the joints the CSV has positions for, in engine_skeleton.hpp's tables."""
     if naming == "mixamo":
         return "LeftHand", ["LeftHandIndex4", "LeftHandMiddle4", "LeftHandRing4", "LeftHandPinky4"]
     return "LeftHand", ["LeftIndexTip", "LeftMiddleTip", "LeftRingTip", "LeftLittleTip"]  # unity
+
+
+def picking_joint_names(naming):
+    """The picking hand's wrist and the pads of PICKING_PADS, engine_skeleton.hpp's names."""
+    if naming == "mixamo":
+        return "RightHand", ["RightHandThumb4", "RightHandIndex4", "RightHandMiddle4",
+                             "RightHandRing4"]
+    return "RightHand", ["RightThumbTip", "RightIndexTip", "RightMiddleTip", "RightRingTip"]
 
 
 def blender_env():
@@ -65,7 +81,7 @@ def blender_lacks_numpy(blender, env):
     return None
 
 
-def check_blender(args, ext, naming, bones):
+def check_blender(args, ext, naming, bones, both_hands):
     """Blender imports the export; its bone count, frames and joint positions match the CSV."""
     blender = shutil.which("blender")
     if blender is None:
@@ -77,11 +93,13 @@ def check_blender(args, ext, naming, bones):
         print(f"SKIPPED: Blender's Python cannot import numpy, which its glTF importer and "
               f"blender_import.py need: {missing}")
         return SKIP
-    csv_path = os.path.join(args.workdir, "take.csv")
-    anim_path = os.path.join(args.workdir, "take" + ext)
-    json_path = os.path.join(args.workdir, "take_blender.json")
-    play(args.frethand, args.tab, csv_path)
-    play(args.frethand, args.tab, anim_path, "--skeleton", naming)
+    stem = "take_both" if both_hands else "take"
+    hands = ["--hands", "both", "--picking", "pick"] if both_hands else []
+    csv_path = os.path.join(args.workdir, stem + ".csv")
+    anim_path = os.path.join(args.workdir, stem + ext)
+    json_path = os.path.join(args.workdir, stem + "_blender.json")
+    play(args.frethand, args.tab, csv_path, *hands)
+    play(args.frethand, args.tab, anim_path, "--skeleton", naming, *hands)
     with open(csv_path, newline="") as f:
         rows = list(csv.DictReader(f))
     subprocess.run([blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
@@ -105,15 +123,29 @@ def check_blender(args, ext, naming, bones):
         want = {wrist: [float(row[k]) for k in ("wrist_x", "wrist_y", "wrist_z")]}
         for name, finger in zip(tips, FINGERS):
             want[name] = [float(row[f"{finger}_tip_{a}"]) for a in "xyz"]
+        got_at = dict(heads)
+        if both_hands:
+            # The picking hand's pose is in the picking frame (z negated); its pads in the
+            # fretboard frame; the BVH plectrum bone's tail is its End Site, the tip.
+            right_wrist, right_tips = picking_joint_names(naming)
+            x, y, z = (float(row[f"r_wrist_{a}"]) for a in "xyz")
+            want[right_wrist] = [x, y, -z]
+            for name, pad in zip(right_tips, PICKING_PADS):
+                want[name] = [float(row[f"r_{pad}_{a}"]) for a in "xyz"]
+            if ext == ".bvh":
+                want["plectrum_tip"] = [float(row[f"plectrum_tip_{a}"]) for a in "xyz"]
+                got_at["plectrum_tip"] = got["tails"][frame]["plectrum"]
         for name, (x, y, z) in want.items():
-            bx, by, bz = heads[name]
+            bx, by, bz = got_at[name]
             worst = max(worst, abs(bx - x), abs(by - z), abs(bz - y))
-    print(f"{ext}: {got['frames']} frames, {got['bones']} bones; largest Blender-vs-CSV joint "
-          f"difference {worst * 1000:.4f} mm")
+    print(f"{ext}{' (both hands)' if both_hands else ''}: {got['frames']} frames, {got['bones']} "
+          f"bones; largest Blender-vs-CSV joint difference {worst * 1000:.4f} mm")
     if worst > 1e-4:  # BVH keeps 6 decimals of metres and degrees, the CSV 7 digits
         failures.append(f"Blender's joint positions differ from frethand's by {worst} m")
     if ext == ".glb":
         failures += check_blender_mesh(got, tips)
+        if both_hands:
+            failures += check_blender_picking_hand(got, naming)
     for f in failures:
         print("FAIL:", f)
     return 1 if failures else 0
@@ -144,6 +176,20 @@ def check_blender_mesh(got, tips):
     return failures
 
 
+def check_blender_picking_hand(got, naming):
+    """The GLB's picking hand as Blender built it: its own skinned mesh, the plectrum on it."""
+    failures = []
+    if len(got["skinned_meshes"]) != 2:
+        failures.append(f"skinned meshes {got['skinned_meshes']}, expected the two hands'")
+    right_wrist, _ = picking_joint_names(naming)
+    plectrum = got.get("plectrum_object")
+    if plectrum is None or plectrum["parent_bone"] != right_wrist:
+        failures.append(f"the plectrum object is parented to {plectrum}, expected the bone "
+                        f"{right_wrist}")
+    print(f"skinned meshes {got['skinned_meshes']}; plectrum on {plectrum}")
+    return failures
+
+
 def check_gltf(args):
     node = shutil.which("node")
     if node is None:
@@ -154,7 +200,10 @@ def check_gltf(args):
     # Every --skeleton naming, .gltf and .glb: the mesh and its skin must be clean in each.
     for name, extra in (("take.gltf", []), ("take_unity.glb", ["--skeleton", "unity"]),
                         ("take_ue5.glb", ["--skeleton", "ue5"]),
-                        ("take_mixamo.gltf", ["--skeleton", "mixamo"])):
+                        ("take_mixamo.gltf", ["--skeleton", "mixamo"]),
+                        ("take_both.glb", ["--hands", "both", "--picking", "pick"]),
+                        ("take_both_fingers_ue5.gltf",
+                         ["--hands", "both", "--picking", "fingers", "--skeleton", "ue5"])):
         files.append(os.path.join(args.workdir, name))
         play(args.frethand, args.tab, files[-1], *extra)
     return subprocess.run([node, args.validator, *files]).returncode
@@ -169,10 +218,13 @@ def main():
     p.add_argument("--validator")
     args = p.parse_args()
     os.makedirs(args.workdir, exist_ok=True)
-    if args.check == "bvh-blender":  # neck + wrist + 4 thumb + 16 finger joints
-        return check_blender(args, ".bvh", "mixamo", 22)
+    # One hand, then both; the exit status is the worse of the two.
+    if args.check == "bvh-blender":  # neck + wrist + 4 thumb + 16 finger joints (+ hand, plectrum)
+        return max(check_blender(args, ".bvh", "mixamo", 22, False),
+                   check_blender(args, ".bvh", "mixamo", 22 + 21 + 1, True))
     if args.check == "gltf-blender":  # the neck becomes the armature object, not a bone
-        return check_blender(args, ".glb", "unity", 21)
+        return max(check_blender(args, ".glb", "unity", 21, False),
+                   check_blender(args, ".glb", "unity", 21 + 21, True))
     return check_gltf(args)
 
 

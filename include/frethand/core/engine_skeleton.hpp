@@ -53,11 +53,45 @@ constexpr const char* kJointNames[kSkeletonNamingCount][kJointCount] = {
      "LeftHandRing3",   "LeftHandRing4",   "LeftHandPinky1",  "LeftHandPinky2", "LeftHandPinky3",
      "LeftHandPinky4"}};
 
+// The picking (right) hand's names (picking_hand.hpp): the same joints, each engine's right-side
+// names; frethand's own take the suffix "_r". The two hands share one export under one root.
+constexpr const char* kPickingJointNames[kSkeletonNamingCount][kJointCount] = {
+    {"wrist_r",      "thumb_cmc_r",  "thumb_mcp_r", "thumb_ip_r",   "thumb_tip_r",  "index_mcp_r",
+     "index_pip_r",  "index_dip_r",  "index_tip_r", "middle_mcp_r", "middle_pip_r", "middle_dip_r",
+     "middle_tip_r", "ring_mcp_r",   "ring_pip_r",  "ring_dip_r",   "ring_tip_r",   "little_mcp_r",
+     "little_pip_r", "little_dip_r", "little_tip_r"},
+    {"RightHand",      "RightThumbProximal",  "RightThumbIntermediate",  "RightThumbDistal",
+     "RightThumbTip",  "RightIndexProximal",  "RightIndexIntermediate",  "RightIndexDistal",
+     "RightIndexTip",  "RightMiddleProximal", "RightMiddleIntermediate", "RightMiddleDistal",
+     "RightMiddleTip", "RightRingProximal",   "RightRingIntermediate",   "RightRingDistal",
+     "RightRingTip",   "RightLittleProximal", "RightLittleIntermediate", "RightLittleDistal",
+     "RightLittleTip"},
+    {"hand_r",       "thumb_01_r", "thumb_02_r",  "thumb_03_r",  "thumb_tip_r", "index_01_r",
+     "index_02_r",   "index_03_r", "index_tip_r", "middle_01_r", "middle_02_r", "middle_03_r",
+     "middle_tip_r", "ring_01_r",  "ring_02_r",   "ring_03_r",   "ring_tip_r",  "pinky_01_r",
+     "pinky_02_r",   "pinky_03_r", "pinky_tip_r"},
+    {"RightHand",        "RightHandThumb1",  "RightHandThumb2",  "RightHandThumb3",
+     "RightHandThumb4",  "RightHandIndex1",  "RightHandIndex2",  "RightHandIndex3",
+     "RightHandIndex4",  "RightHandMiddle1", "RightHandMiddle2", "RightHandMiddle3",
+     "RightHandMiddle4", "RightHandRing1",   "RightHandRing2",   "RightHandRing3",
+     "RightHandRing4",   "RightHandPinky1",  "RightHandPinky2",  "RightHandPinky3",
+     "RightHandPinky4"}};
+
+// The plectrum's node or joint in a two-hand export (a child of the picking hand's wrist).
+constexpr const char* kPlectrumName = "plectrum";
+
+// Which hand a joint belongs to. The fretting hand's FK lives in the fretboard frame and is
+// mirrored into the engine frame; the picking hand's lives in the picking frame, which is the
+// engine frame already (picking_hand.hpp), so its transforms are written as they are.
+enum class HandSide { fretting = 0, picking };
+
 constexpr const char* kSkeletonNamingNames[kSkeletonNamingCount] = {"frethand", "unity", "ue5",
                                                                     "mixamo"};
 
-inline const char* joint_name(int joint, SkeletonNaming naming) {
-  return kJointNames[static_cast<int>(naming)][joint];
+inline const char* joint_name(int joint, SkeletonNaming naming,
+                              HandSide side = HandSide::fretting) {
+  return (side == HandSide::fretting ? kJointNames
+                                     : kPickingJointNames)[static_cast<int>(naming)][joint];
 }
 inline const char* skeleton_naming_name(SkeletonNaming naming) {
   return kSkeletonNamingNames[static_cast<int>(naming)];
@@ -90,26 +124,40 @@ struct EngineLocalPose {
   std::array<Mat3, kJointCount> rotation{};
 };
 
+// A hand's joint quantities in the engine frame: mirrored for the fretting hand, as they are for
+// the picking hand.
+inline Vec3 to_engine_frame(const Vec3& v, HandSide side) {
+  return side == HandSide::fretting ? mirror_to_engine(v) : v;
+}
+inline Mat3 to_engine_frame(const Mat3& r, HandSide side) {
+  return side == HandSide::fretting ? mirror_to_engine(r) : r;
+}
+
 // Bone offsets (constant: the bones are rigid) in the parent joint's engine frame; the wrist's
 // entry is zero (its translation is animated).
-inline std::array<Vec3, kJointCount> engine_bone_offsets(const HandSkeleton& hand) {
+inline std::array<Vec3, kJointCount> engine_bone_offsets(const HandSkeleton& hand,
+                                                         HandSide side = HandSide::fretting) {
   // Read the offsets off FK so that the exporters can never disagree with hand.hpp.
   const HandFrames f = forward_kinematics(hand, Pose{});
   std::array<Vec3, kJointCount> offset{};
   for (int j = 1; j < kJointCount; ++j) {
     const int p = kParent[j];
-    offset[j] = mirror_to_engine(glm::transpose(f.rotation[p]) * (f.position[j] - f.position[p]));
+    offset[j] =
+        to_engine_frame(glm::transpose(f.rotation[p]) * (f.position[j] - f.position[p]), side);
   }
   return offset;
 }
 
+// frames: hand.hpp's FK of the hand's pose (fretboard frame for the fretting hand, picking frame
+// for the picking hand).
 inline EngineLocalPose engine_local_pose(const HandFrames& frames,
-                                         const std::array<Vec3, kJointCount>& offsets) {
+                                         const std::array<Vec3, kJointCount>& offsets,
+                                         HandSide side = HandSide::fretting) {
   EngineLocalPose out;
   out.translation = offsets;
-  out.translation[wrist] = mirror_to_engine(frames.position[wrist]);
+  out.translation[wrist] = to_engine_frame(frames.position[wrist], side);
   for (int j = 0; j < kJointCount; ++j)
-    out.rotation[j] = mirror_to_engine(frames.local_rotation[j]);
+    out.rotation[j] = to_engine_frame(frames.local_rotation[j], side);
   return out;
 }
 

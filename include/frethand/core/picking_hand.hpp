@@ -59,6 +59,13 @@ struct PlectrumPlacement {
   Vec3 tip{0.0};  // the point that plucks
 };
 
+// A fretboard-frame point in the wrist frame of a picking-hand pose (the plectrum's grip and tip
+// are constant there: it is rigid in the grip).
+inline Vec3 in_picking_wrist_frame(const Pose& pose, const Vec3& p) {
+  const Mat3 r = euler_to_matrix(euler_at(pose, pose_index::wrist_rotation));
+  return glm::transpose(r) * (to_picking_frame(p) - wrist_position(pose));
+}
+
 // IK for the thumb: its CMC's three angles and its "PIP" flexion (the "DIP" following at
 // `dip_per_pip`), by damped least squares from the pose's current thumb (bounded iterations, a
 // step of at most 0.3 rad per angle, so a start near the answer stays in its basin). The thumb

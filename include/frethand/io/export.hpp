@@ -13,13 +13,28 @@
 
 namespace frethand::io {
 
+// The picking (right) hand of a two-hand export (core/picking_hand.hpp, perform/picking.hpp): one
+// pose a frame in the picking frame (the engine frame), as many frames as the fretting hand's,
+// and the plectrum when it plays with one. The plectrum is a rigid body of the grip, so its grip
+// centre and tip are constant in the wrist's frame.
+struct PickingTrack {
+  std::vector<Pose> poses;
+  bool plectrum = false;
+  Vec3 plectrum_grip{0.0}; // in the picking hand's wrist frame, metres
+  Vec3 plectrum_tip{0.0};
+};
+
 // CSV, one row per frame (header row first):
 //   time | the 31 pose values (hand.hpp order) | fingertip pad centres of index..little (x,y,z)
 //   | goal fret per string 1..6 (0 = none) | contacted fret per string 1..6 (metrics.hpp)
 //   | finger the planner gave each goal, strings 1..6 (fingering.hpp; 0 = none) | the planner's
 //   hand position (goals.hpp GoalFingers: the fret under the index finger)
+// With a picking hand, after those: its 31 pose values (picking frame, columns "r_" + the left's
+// names), the pad centres of thumb, index, middle and ring (fretboard frame, r_thumb_tip_x ..
+// r_ring_tip_z) and, with a plectrum, its tip (plectrum_tip_x, _y, _z; fretboard frame).
 void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, const Score& score,
-               const Fretboard& board, const HandSkeleton& hand);
+               const Fretboard& board, const HandSkeleton& hand,
+               const PickingTrack* picking = nullptr);
 // The same CSV a frame at a time, for streams (`frethand live`): the header row, then one row per
 // frame from its pose, goal set and the planner's fingers for it (SynthFrame::goals and
 // goal_fingers).
@@ -42,18 +57,23 @@ struct AnimationExportOptions {
 };
 
 // BVH: ROOT neck (6 channels, always zero), wrist (position + rotation), every other joint
-// rotation only, Euler channels "Xrotation Yrotation Zrotation" in degrees. Throws
-// std::invalid_argument for fps <= 0, no poses or a non-finite pose value.
+// rotation only, Euler channels "Xrotation Yrotation Zrotation" in degrees. With a picking hand,
+// its wrist is the neck's second child (its joints named per HandSide::picking), and its
+// plectrum a joint under that wrist (three rotation channels, always zero; the End Site is the
+// tip). Throws std::invalid_argument for fps <= 0, no poses, a non-finite pose value, or a
+// picking track whose frame count differs.
 void write_bvh(std::ostream& out, const std::vector<Pose>& poses, double fps,
-               const HandSkeleton& hand, const AnimationExportOptions& options = {});
+               const HandSkeleton& hand, const AnimationExportOptions& options = {},
+               const PickingTrack* picking = nullptr);
 
 // glTF 2.0: PATH ending in .gltf (JSON + PATH's stem .bin beside it) or .glb (one binary file).
 // Nodes + skin for the 21 joints, one animation (wrist translation, every joint's rotation, and
-// the markers' translation/scale at the frame times). Throws std::invalid_argument for bad
-// arguments (as write_bvh, or another extension) and std::runtime_error when a file cannot be
-// written.
+// the markers' translation/scale at the frame times). With a picking hand: its 21 joint nodes
+// under the neck, their own skin and skinned mesh, their tracks, and a plectrum mesh node under
+// its wrist. Throws std::invalid_argument for bad arguments (as write_bvh, or another extension)
+// and std::runtime_error when a file cannot be written.
 void write_gltf(const std::string& path, const std::vector<Pose>& poses, double fps,
                 const Score& score, const Fretboard& board, const HandSkeleton& hand,
-                const AnimationExportOptions& options = {});
+                const AnimationExportOptions& options = {}, const PickingTrack* picking = nullptr);
 
 } // namespace frethand::io

@@ -11,6 +11,7 @@
 #include <frethand/eval/metrics.hpp>
 #include <frethand/io/reader.hpp>
 #include <frethand/perform/initial_pose.hpp>
+#include <frethand/perform/picking.hpp>
 #include <frethand/perform/procedural.hpp>
 #include <frethand/perform/synthesizer.hpp>
 #include <frethand/plan/played_order.hpp>
@@ -916,4 +917,84 @@ TEST_CASE("models load with half-precision weights; a flag that names nothing is
   CHECK(frethand_model_load_memory_with(bytes.data(), bytes.size(), 0x80000001u, &none) ==
         FRETHAND_ERROR_INVALID_ARGUMENT);
   CHECK(none == nullptr);
+}
+
+TEST_CASE("the picking hand through the C ABI: PickingHand's frames, engine-frame rotations and "
+          "plectrum, no allocation per frame") {
+  frethand_tab* tab = read_demo_tab();
+  const Score score = played_order(io::read_score(kDemoTab));
+  Fretboard board;
+  board.tuning = score.tuning;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  const std::array<Vec3, kJointCount> offsets = engine_bone_offsets(hand, HandSide::picking);
+  for (const int mode : {FRETHAND_PICKING_PICK, FRETHAND_PICKING_FINGERS}) {
+    CAPTURE(mode);
+    PickingOptions po;
+    po.mode = static_cast<PickingMode>(mode);
+    const PickingHand cpp(score, board, hand, po);
+    frethand_picking* picking = nullptr;
+    REQUIRE(frethand_picking_create(tab, mode, 60, 0.193, &picking) == FRETHAND_OK);
+    CHECK(frethand_picking_mode_of(picking) == mode);
+    REQUIRE(frethand_picking_frame_count(picking) == cpp.frame_count());
+    float pose[FRETHAND_POSE_SIZE], rot[FRETHAND_ROTATION_FLOATS],
+        plectrum[FRETHAND_PLECTRUM_FLOATS];
+    const long before = counting_new::allocations.load();
+    double worst_rotation = 0, worst_plectrum = 0;
+    bool poses_equal = true;
+    for (std::size_t k = 0; k < cpp.frame_count(); k += 7) {
+      REQUIRE(frethand_picking_frame(picking, k, pose, FRETHAND_POSE_SIZE, rot,
+                                     FRETHAND_ROTATION_FLOATS, plectrum,
+                                     FRETHAND_PLECTRUM_FLOATS) == FRETHAND_OK);
+      Pose p;
+      RightHandFrame seen;
+      cpp.frame(k, p, &seen);
+      for (int i = 0; i < kPoseSize; ++i) poses_equal &= pose[i] == static_cast<float>(p[i]);
+      // The picking frame is the engine frame: the rotations are FK's own local ones.
+      const EngineLocalPose local =
+          engine_local_pose(forward_kinematics(hand, p), offsets, HandSide::picking);
+      for (int j = 0; j < kJointCount; ++j) {
+        const Quat q = matrix_to_quat(local.rotation[j]);
+        const double d = std::abs(q.x * rot[4 * j] + q.y * rot[4 * j + 1] + q.z * rot[4 * j + 2] +
+                                  q.w * rot[4 * j + 3]);
+        worst_rotation = std::max(worst_rotation, 1 - d); // |<q, c>| = 1: the same rotation
+      }
+      if (mode == FRETHAND_PICKING_PICK) {
+        const Vec3 grip = mirror_to_engine(seen.plectrum_grip),
+                   tip = mirror_to_engine(seen.plectrum_tip);
+        for (int i = 0; i < 3; ++i)
+          worst_plectrum = std::max({worst_plectrum, std::abs(plectrum[i] - grip[i]),
+                                     std::abs(plectrum[3 + i] - tip[i])});
+        // The plectrum turns with the wrist: its rotation carries the wrist's frame.
+        const Quat w = matrix_to_quat(local.rotation[wrist]);
+        CHECK(std::abs(w.x * plectrum[6] + w.y * plectrum[7] + w.z * plectrum[8] +
+                       w.w * plectrum[9]) == doctest::Approx(1).epsilon(1e-6));
+      } else {
+        CHECK(plectrum[0] == 0.0f);
+        CHECK(plectrum[9] == 1.0f);
+      }
+    }
+    CHECK(counting_new::allocations.load() == before);
+    CHECK(poses_equal);
+    CHECK(worst_rotation < 1e-6);
+    CHECK(worst_plectrum < 1e-6);
+    float offs[FRETHAND_BONE_OFFSET_FLOATS];
+    REQUIRE(frethand_picking_bone_offsets(picking, offs, FRETHAND_BONE_OFFSET_FLOATS) ==
+            FRETHAND_OK);
+    for (int j = 0; j < kJointCount; ++j)
+      for (int i = 0; i < 3; ++i) CHECK(offs[3 * j + i] == static_cast<float>(offsets[j][i]));
+    CHECK(frethand_picking_frame(picking, 0, pose, 3, nullptr, 0, nullptr, 0) ==
+          FRETHAND_ERROR_BUFFER_SIZE);
+    frethand_picking_destroy(picking);
+  }
+  CHECK(std::string(frethand_picking_joint_name(0, FRETHAND_NAMING_UNITY)) == "RightHand");
+  CHECK(std::string(frethand_picking_joint_name(5, FRETHAND_NAMING_UE5)) == "index_01_r");
+  CHECK(frethand_picking_joint_name(21, 0) == nullptr);
+  frethand_picking* none = nullptr;
+  CHECK(frethand_picking_create(tab, 3, 60, 0.193, &none) == FRETHAND_ERROR_INVALID_ARGUMENT);
+  CHECK(frethand_picking_create(nullptr, 0, 60, 0.193, &none) == FRETHAND_ERROR_NULL_ARGUMENT);
+  CHECK(none == nullptr);
+  CHECK(frethand_picking_frame(nullptr, 0, nullptr, 0, nullptr, 0, nullptr, 0) ==
+        FRETHAND_ERROR_NULL_ARGUMENT);
+  CHECK(frethand_picking_mode_of(nullptr) == -1);
+  frethand_tab_destroy(tab);
 }

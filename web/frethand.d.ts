@@ -85,7 +85,7 @@ export class Frethand {
   readTab(bytes: Uint8Array | ArrayBuffer, name: string, options?: ReadTabOptions): Tab;
   frameCount(seconds: number, fps: number): number;
   /** The 21 joints' names, wrist first (the glTF export's node names). */
-  jointNames(naming?: 'frethand' | 'unity' | 'ue5' | 'mixamo'): string[];
+  jointNames(naming?: 'frethand' | 'unity' | 'ue5' | 'mixamo', hand?: 'fretting' | 'picking'): string[];
 }
 
 export class Model {
@@ -104,6 +104,28 @@ export class Tab {
   /** The take as binary glTF (`frethand play -o TAKE.glb`). */
   toGlb(poses: Float32Array, fps: number,
         options?: { handLength?: number; naming?: 'frethand' | 'unity' | 'ue5' | 'mixamo' }): Uint8Array;
+  /** The picking (right) hand for this tab: procedural, any frame on demand. */
+  picking(options?: { mode?: 'pick' | 'fingers' | 'auto'; fps?: number; handLength?: number }): Picking;
+  free(): void;
+}
+
+export interface PickingFrame {
+  /** 31 values in the picking frame, which is the engine frame. */
+  pose: Float32Array;
+  /** 21 joints' local rotations x, y, z, w (engine frame). */
+  rotations: Float32Array;
+  /** grip x, y, z, tip x, y, z, rotation x, y, z, w (engine frame); zeros with the fingers. */
+  plectrum: Float32Array;
+}
+
+export class Picking {
+  readonly fps: number;
+  /** The mode it plays, auto resolved. */
+  readonly mode: 'pick' | 'fingers';
+  readonly frameCount: number;
+  /** The returned frame and its arrays are overwritten by the next call. */
+  frame(k: number): PickingFrame;
+  boneOffsets(): Float32Array;
   free(): void;
 }
 

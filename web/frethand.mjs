@@ -8,11 +8,13 @@ import createFrethandModule from './frethand_wasm.mjs';
 const POSE_SIZE = 31;
 const ROTATION_FLOATS = 84;
 const FINGERTIP_FLOATS = 12;
+const PLECTRUM_FLOATS = 10; // grip x, y, z, tip x, y, z, rotation x, y, z, w
 const JOINT_COUNT = 21;
 const NOTE_BYTES = 32; // frethand_note: onset, duration (double); string, fret, finger, track (int32)
 const EVALUATION_BYTES = 72; // frethand_evaluation: eight doubles, one int32 (+ padding)
 const LOAD_AS_WRITTEN = 1;
 const NAMINGS = ['frethand', 'unity', 'ue5', 'mixamo'];
+const PICKING_MODES = ['pick', 'fingers', 'auto'];
 
 export class FrethandError extends Error {
   constructor(status, message) {
@@ -141,10 +143,12 @@ export class Frethand {
 
   // The 21 joints' names, hand.hpp order (wrist first), in a naming set: 'frethand', 'unity',
   // 'ue5' or 'mixamo' (the names the glTF export gives its nodes).
-  jointNames(naming = 'frethand') {
+  // hand: 'fretting' or 'picking' (the right hand's names: Right*, *_r, RightHand*).
+  jointNames(naming = 'frethand', hand = 'fretting') {
     const set = NAMINGS.indexOf(naming);
     if (set < 0) throw new TypeError(`jointNames: ${naming}: not one of ${NAMINGS.join(', ')}`);
-    return Array.from({ length: JOINT_COUNT }, (_, j) => this.wasm.UTF8ToString(this.wasm._frethand_joint_name(j, set)));
+    const name = hand === 'picking' ? this.wasm._frethand_picking_joint_name : this.wasm._frethand_joint_name;
+    return Array.from({ length: JOINT_COUNT }, (_, j) => this.wasm.UTF8ToString(name(j, set)));
   }
 
   // How many frames `frethand play` renders for `seconds` at `fps` (frame k at k / fps).
@@ -162,6 +166,17 @@ class Handle {
   live(what) {
     if (!this.pointer) throw new FrethandError('FRETHAND_ERROR_STATE', `${what}: used after free()`);
     return this.pointer;
+  }
+  // The 21 x 3 bone offsets a C ABI function writes for this handle.
+  offsetsFrom(write) {
+    const w = this.wasm;
+    const p = w._malloc(4 * 63);
+    try {
+      this.heap.check(write(this.live('boneOffsets'), p, 63));
+      return this.heap.f32(p, 63).slice();
+    } finally {
+      w._free(p);
+    }
   }
 }
 
@@ -233,6 +248,16 @@ export class Tab extends Handle {
     return bytes;
   }
 
+  // The picking (right) hand for this tab (procedural). options: mode ('pick', 'fingers',
+  // 'auto': the default), fps (60), handLength (0.193 m).
+  picking(options = {}) {
+    const mode = PICKING_MODES.indexOf(options.mode ?? 'auto');
+    if (mode < 0) throw new TypeError(`picking: mode ${options.mode}: not one of ${PICKING_MODES.join(', ')}`);
+    const fps = options.fps ?? 60, handLength = options.handLength ?? 0.193;
+    return new Picking(this.heap, this.heap.handle((out) =>
+      this.wasm._frethand_picking_create(this.live('picking'), mode, fps, handLength, out)), fps);
+  }
+
   #withPoses(poses, body) {
     if (!(poses instanceof Float32Array) || poses.length % POSE_SIZE)
       throw new TypeError(`poses: a Float32Array of frames x ${POSE_SIZE} values`);
@@ -242,6 +267,47 @@ export class Tab extends Handle {
 
   free() {
     if (this.pointer) this.wasm._frethand_tab_destroy(this.pointer);
+    this.pointer = 0;
+  }
+}
+
+export class Picking extends Handle {
+  constructor(heap, pointer, fps) {
+    super(heap, pointer);
+    this.fps = fps;
+    this.mode = PICKING_MODES[this.wasm._frethand_picking_mode_of(pointer)];
+    this.frameCount = this.wasm._frethand_picking_frame_count(pointer);
+    const floats = POSE_SIZE + ROTATION_FLOATS + PLECTRUM_FLOATS;
+    this.out = this.wasm._malloc(4 * floats);
+    this.result = { pose: null, rotations: null, plectrum: null };
+    this.views = null;
+  }
+
+  // Frame k: { pose (31, the picking frame = the engine frame), rotations (21 joints x, y, z, w,
+  // engine frame), plectrum (grip x, y, z, tip x, y, z, rotation x, y, z, w; zeros with the
+  // fingers) }. The object and its arrays are reused by the next call.
+  frame(k) {
+    const w = this.wasm, o = this.out;
+    this.heap.check(w._frethand_picking_frame(this.live('frame'), k, o, POSE_SIZE, o + 4 * POSE_SIZE,
+      ROTATION_FLOATS, o + 4 * (POSE_SIZE + ROTATION_FLOATS), PLECTRUM_FLOATS));
+    if (this.views !== w.HEAPF32.buffer) {
+      this.views = w.HEAPF32.buffer;
+      this.result.pose = this.heap.f32(o, POSE_SIZE);
+      this.result.rotations = this.heap.f32(o + 4 * POSE_SIZE, ROTATION_FLOATS);
+      this.result.plectrum = this.heap.f32(o + 4 * (POSE_SIZE + ROTATION_FLOATS), PLECTRUM_FLOATS);
+    }
+    return this.result;
+  }
+
+  // Each joint's offset from its parent in the parent's engine frame (21 x 3 floats).
+  boneOffsets() {
+    return this.offsetsFrom(this.wasm._frethand_picking_bone_offsets);
+  }
+
+  free() {
+    if (!this.pointer) return;
+    this.wasm._frethand_picking_destroy(this.pointer);
+    this.wasm._free(this.out);
     this.pointer = 0;
   }
 }
@@ -316,14 +382,7 @@ export class Synth extends Handle {
 
   // Each joint's offset from its parent in the parent's engine frame (21 x 3 floats).
   boneOffsets() {
-    const w = this.wasm;
-    const p = w._malloc(4 * 63);
-    try {
-      this.heap.check(w._frethand_synth_bone_offsets(this.live('boneOffsets'), p, 63));
-      return this.heap.f32(p, 63).slice();
-    } finally {
-      w._free(p);
-    }
+    return this.offsetsFrom(this.wasm._frethand_synth_bone_offsets);
   }
 
   free() {

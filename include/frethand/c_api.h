@@ -77,6 +77,7 @@ extern "C" {
 #define FRETHAND_FINGERTIP_FLOATS 12 /* index, middle, ring, little: x, y, z each */
 #define FRETHAND_BONE_OFFSET_FLOATS (3 * FRETHAND_JOINT_COUNT)
 #define FRETHAND_MAX_STRINGS 8
+#define FRETHAND_PLECTRUM_FLOATS 10 /* grip x, y, z, tip x, y, z, rotation x, y, z, w */
 
 /* Incremented when a function, a struct or a meaning changes incompatibly. */
 #define FRETHAND_C_ABI_VERSION 1
@@ -105,8 +106,16 @@ typedef enum frethand_naming {
   FRETHAND_NAMING_MIXAMO = 3
 } frethand_naming;
 
+/* How the picking hand plays (perform/picking.hpp; `frethand play --picking`). */
+typedef enum frethand_picking_mode {
+  FRETHAND_PICKING_PICK = 0,    /* a plectrum: alternate picking, strums, hybrid picking */
+  FRETHAND_PICKING_FINGERS = 1, /* thumb on the bass, index, middle and ring on the treble */
+  FRETHAND_PICKING_AUTO = 2     /* fingers for independent voices or a sustained bass, else pick */
+} frethand_picking_mode;
+
 typedef struct frethand_model frethand_model;
 typedef struct frethand_synth frethand_synth;
+typedef struct frethand_picking frethand_picking;
 
 typedef struct frethand_synth_options {
   double fps;             /* frames per second, 1..1000; default 60 */
@@ -326,6 +335,41 @@ FRETHAND_C_EXPORT const char* frethand_joint_name(int joint, int naming);
  * the wrist's entry is 0: its translation is animated), for the synthesizer's hand size. */
 FRETHAND_C_EXPORT frethand_status frethand_synth_bone_offsets(const frethand_synth* synth,
                                                               float* offsets, size_t count);
+
+/* ---- the picking (right) hand (perform/picking.hpp, docs/skeleton.md §6) ----
+ * Procedural, no model: it plans the tab's plucks at creation (allocating) and computes any frame
+ * on demand without allocating. Its pose is in the picking frame, which is the engine frame, so
+ * nothing is mirrored: the 21 joints, pose layout and bone hierarchy are the fretting hand's, the
+ * names frethand_picking_joint_name's. Put its wrist under the same neck root as the fretting
+ * hand's. One handle per thread at a time (frethand_picking_frame keeps the last rotations). */
+/* For a loaded tab: mode a frethand_picking_mode, fps 1..1000, hand_length 0.12..0.26 m. */
+FRETHAND_C_EXPORT frethand_status frethand_picking_create(const frethand_tab* tab, int32_t mode,
+                                                          double fps, double hand_length,
+                                                          frethand_picking** out);
+/* NULL is allowed. */
+FRETHAND_C_EXPORT void frethand_picking_destroy(frethand_picking* picking);
+/* The mode it plays: FRETHAND_PICKING_PICK or _FINGERS (auto resolved); -1 for NULL. */
+FRETHAND_C_EXPORT int32_t frethand_picking_mode_of(const frethand_picking* picking);
+/* Frames up to the tab's end + 0.5 s, as `frethand play` renders (0 for NULL); later frames hold
+ * the hand at rest. */
+FRETHAND_C_EXPORT size_t frethand_picking_frame_count(const frethand_picking* picking);
+/* Frame k (time k / fps). Each output may be NULL; a non-NULL one's count is its capacity in
+ * floats: pose FRETHAND_POSE_SIZE (hand.hpp's layout in the picking frame: [0..2] is the wrist's
+ * engine-frame position), rotations FRETHAND_ROTATION_FLOATS (every joint's local rotation in the
+ * engine frame, x y z w, the sign nearest the previous call's), plectrum FRETHAND_PLECTRUM_FLOATS
+ * (its grip centre and tip and its rotation, the wrist's, in the engine frame; zeros and the
+ * identity when the hand plays with its fingers). Neither allocates nor fails on a valid call. */
+FRETHAND_C_EXPORT frethand_status frethand_picking_frame(frethand_picking* picking, size_t frame,
+                                                         float* pose, size_t pose_count,
+                                                         float* rotations, size_t rotation_count,
+                                                         float* plectrum, size_t plectrum_count);
+/* A picking-hand joint's name in a naming set (Unity Right*, UE5 *_r, Mixamo RightHand*,
+ * frethand's *_r); NULL if either is out of range. Static storage. */
+FRETHAND_C_EXPORT const char* frethand_picking_joint_name(int joint, int naming);
+/* Its joints' constant offsets from their parents in the engine frame, as
+ * frethand_synth_bone_offsets gives the fretting hand's. */
+FRETHAND_C_EXPORT frethand_status frethand_picking_bone_offsets(const frethand_picking* picking,
+                                                                float* offsets, size_t count);
 
 #ifdef __cplusplus
 }

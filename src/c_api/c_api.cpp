@@ -6,6 +6,7 @@
 #include <frethand/core/engine_skeleton.hpp>
 #include <frethand/eval/metrics.hpp>
 #include <frethand/perform/initial_pose.hpp>
+#include <frethand/perform/picking.hpp>
 #include <frethand/perform/procedural.hpp>
 #include <frethand/perform/synthesizer.hpp>
 #include <frethand/plan/played_order.hpp>
@@ -58,7 +59,18 @@ struct frethand_synth {
   bool has_last = false;
 };
 
+struct frethand_picking {
+  Fretboard board;
+  HandSkeleton hand;
+  std::optional<PickingHand> picker; // reads board and hand: built in place after them
+  std::array<std::array<float, 4>, kJointCount> last_rotation{};
+  bool has_last = false;
+};
+
 // The header's sizes are the library's (hand.hpp, goals.hpp).
+static_assert(FRETHAND_PICKING_PICK == static_cast<int>(PickingMode::pick) &&
+              FRETHAND_PICKING_FINGERS == static_cast<int>(PickingMode::fingers) &&
+              FRETHAND_PICKING_AUTO == static_cast<int>(PickingMode::automatic));
 static_assert(FRETHAND_POSE_SIZE == kPoseSize && FRETHAND_JOINT_COUNT == kJointCount &&
               FRETHAND_FINGERTIP_FLOATS == kFingertipCoords && FRETHAND_MAX_STRINGS == kMaxStrings);
 
@@ -129,8 +141,11 @@ bool valid_options(const frethand_synth_options& o) {
 // quaternion (w, x, y, z) M R M is (w, -x, -y, z) (the axis becomes -M a). q and -q are the same
 // rotation; the sign nearest the previous frame's keeps engines' interpolation on the short arc
 // (as the glTF exporter does, docs/skeleton.md §5).
-void engine_quaternion(const Quat& q, std::array<float, 4>& last, bool has_last, float* xyzw) {
-  std::array<float, 4> e = {static_cast<float>(-q.x), static_cast<float>(-q.y),
+// The picking hand's rotations are in the engine frame already (mirror = false).
+void engine_quaternion(const Quat& q, std::array<float, 4>& last, bool has_last, float* xyzw,
+                       bool mirror = true) {
+  const float sign = mirror ? -1.0f : 1.0f;
+  std::array<float, 4> e = {sign * static_cast<float>(q.x), sign * static_cast<float>(q.y),
                             static_cast<float>(q.z), static_cast<float>(q.w)};
   if (has_last && e[0] * last[0] + e[1] * last[1] + e[2] * last[2] + e[3] * last[3] < 0)
     for (float& v : e) v = -v;
@@ -712,23 +727,116 @@ int frethand_joint_parent(int joint) {
   return kParent[joint];
 }
 
-const char* frethand_joint_name(int joint, int naming) {
+namespace {
+const char* side_joint_name(int joint, int naming, HandSide side) {
   if (joint < 0 || joint >= kJointCount || naming < 0 || naming >= kSkeletonNamingCount)
     return nullptr;
-  return frethand::joint_name(joint, static_cast<SkeletonNaming>(naming));
+  return frethand::joint_name(joint, static_cast<SkeletonNaming>(naming), side);
+}
+
+frethand_status bone_offsets(const char* where, const void* handle, const HandSkeleton& hand,
+                             HandSide side, float* offsets, size_t count) {
+  if (!handle) return null_argument(where, side == HandSide::fretting ? "synth" : "picking");
+  if (!offsets) return null_argument(where, "offsets");
+  if (count < FRETHAND_BONE_OFFSET_FLOATS)
+    return buffer_size(where, "offsets", count, FRETHAND_BONE_OFFSET_FLOATS);
+  const std::array<Vec3, kJointCount> o = engine_bone_offsets(hand, side);
+  for (int j = 0; j < kJointCount; ++j)
+    for (int i = 0; i < 3; ++i) offsets[3 * j + i] = static_cast<float>(o[j][i]);
+  return FRETHAND_OK;
+}
+} // namespace
+
+const char* frethand_joint_name(int joint, int naming) {
+  return side_joint_name(joint, naming, HandSide::fretting);
 }
 
 frethand_status frethand_synth_bone_offsets(const frethand_synth* synth, float* offsets,
                                             size_t count) {
-  constexpr const char* where = "frethand_synth_bone_offsets";
-  if (!synth) return null_argument(where, "synth");
-  if (!offsets) return null_argument(where, "offsets");
-  if (count < FRETHAND_BONE_OFFSET_FLOATS)
-    return buffer_size(where, "offsets", count, FRETHAND_BONE_OFFSET_FLOATS);
-  const std::array<Vec3, kJointCount> o = engine_bone_offsets(synth->hand);
-  for (int j = 0; j < kJointCount; ++j)
-    for (int i = 0; i < 3; ++i) offsets[3 * j + i] = static_cast<float>(o[j][i]);
+  return bone_offsets("frethand_synth_bone_offsets", synth, synth ? synth->hand : HandSkeleton{},
+                      HandSide::fretting, offsets, count);
+}
+
+frethand_status frethand_picking_create(const frethand_tab* tab, int32_t mode, double fps,
+                                        double hand_length, frethand_picking** out) {
+  constexpr const char* where = "frethand_picking_create";
+  if (!tab) return null_argument(where, "tab");
+  if (!out) return null_argument(where, "out");
+  if (mode < FRETHAND_PICKING_PICK || mode > FRETHAND_PICKING_AUTO || !(fps >= 1 && fps <= 1000) ||
+      !(hand_length >= 0.12 && hand_length <= 0.26))
+    return fail(FRETHAND_ERROR_INVALID_ARGUMENT,
+                "%s: mode %d (allowed 0..2), fps %g (1..1000), hand_length %g (0.12..0.26 m)",
+                where, static_cast<int>(mode), fps, hand_length);
+  return guarded(where, [&] {
+    auto p = std::make_unique<frethand_picking>();
+    p->board.tuning = tab->score.tuning;
+    p->hand = HandSkeleton::from_hand_length(hand_length);
+    PickingOptions po;
+    po.mode = static_cast<PickingMode>(mode);
+    po.fps = fps;
+    p->picker.emplace(tab->score, p->board, p->hand, po);
+    *out = p.release();
+    return FRETHAND_OK;
+  });
+}
+
+void frethand_picking_destroy(frethand_picking* picking) { delete picking; }
+
+int32_t frethand_picking_mode_of(const frethand_picking* picking) {
+  return picking ? static_cast<int32_t>(picking->picker->mode()) : -1;
+}
+
+size_t frethand_picking_frame_count(const frethand_picking* picking) {
+  return picking ? picking->picker->frame_count() : 0;
+}
+
+frethand_status frethand_picking_frame(frethand_picking* picking, size_t frame, float* pose,
+                                       size_t pose_count, float* rotations, size_t rotation_count,
+                                       float* plectrum, size_t plectrum_count) {
+  constexpr const char* where = "frethand_picking_frame";
+  if (!picking) return null_argument(where, "picking");
+  if (too_small(pose, pose_count, FRETHAND_POSE_SIZE))
+    return buffer_size(where, "pose", pose_count, FRETHAND_POSE_SIZE);
+  if (too_small(rotations, rotation_count, FRETHAND_ROTATION_FLOATS))
+    return buffer_size(where, "rotations", rotation_count, FRETHAND_ROTATION_FLOATS);
+  if (too_small(plectrum, plectrum_count, FRETHAND_PLECTRUM_FLOATS))
+    return buffer_size(where, "plectrum", plectrum_count, FRETHAND_PLECTRUM_FLOATS);
+  // PickingHand::frame neither allocates nor throws: no try block (see frethand_synth_step).
+  Pose p;
+  RightHandFrame seen;
+  picking->picker->frame(frame, p, &seen);
+  if (pose)
+    for (int i = 0; i < kPoseSize; ++i) pose[i] = static_cast<float>(p[i]);
+  if (rotations) {
+    const HandFrames f = forward_kinematics(picking->hand, p);
+    for (int j = 0; j < kJointCount; ++j)
+      engine_quaternion(matrix_to_quat(f.local_rotation[j]), picking->last_rotation[j],
+                        picking->has_last, rotations + 4 * j, false);
+    picking->has_last = true;
+  }
+  if (plectrum) {
+    std::fill(plectrum, plectrum + FRETHAND_PLECTRUM_FLOATS, 0.0f);
+    plectrum[9] = 1.0f;
+    if (seen.has_plectrum) {
+      engine_point(seen.plectrum_grip, plectrum);
+      engine_point(seen.plectrum_tip, plectrum + 3);
+      const Quat q = matrix_to_quat(euler_to_matrix(euler_at(p, pose_index::wrist_rotation)));
+      const float xyzw[4] = {static_cast<float>(q.x), static_cast<float>(q.y),
+                             static_cast<float>(q.z), static_cast<float>(q.w)};
+      std::copy(xyzw, xyzw + 4, plectrum + 6);
+    }
+  }
   return FRETHAND_OK;
+}
+
+const char* frethand_picking_joint_name(int joint, int naming) {
+  return side_joint_name(joint, naming, HandSide::picking);
+}
+
+frethand_status frethand_picking_bone_offsets(const frethand_picking* picking, float* offsets,
+                                              size_t count) {
+  return bone_offsets("frethand_picking_bone_offsets", picking,
+                      picking ? picking->hand : HandSkeleton{}, HandSide::picking, offsets, count);
 }
 
 } // extern "C"

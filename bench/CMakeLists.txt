@@ -9,6 +9,13 @@ target_compile_definitions(frethand_bench PRIVATE
   FRETHAND_SHIPPED_MODELS="${PROJECT_SOURCE_DIR}/weights_tool/models")
 frethand_warnings(frethand_bench)
 
+# The picking hand's frame against the fretting hand's full frame: build/bin/frethand_picking_bench.
+add_executable(frethand_picking_bench picking_frame_bench.cpp)
+target_link_libraries(frethand_picking_bench PRIVATE frethand::frethand benchmark::benchmark)
+target_compile_definitions(frethand_picking_bench PRIVATE
+  FRETHAND_SHIPPED_MODELS="${PROJECT_SOURCE_DIR}/weights_tool/models")
+frethand_warnings(frethand_picking_bench)
+
 option(FRETHAND_BENCH_TORCH "Compare with libtorch (Debian libtorch-dev) in frethand_bench" ON)
 if(FRETHAND_BENCH_TORCH)
   find_package(Torch QUIET)

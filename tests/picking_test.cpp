@@ -5,6 +5,7 @@
 #include <frethand/core/picking_hand.hpp>
 #include <frethand/data/repertoire.hpp>
 #include <frethand/eval/pluck.hpp>
+#include <frethand/io/notes_json.hpp>
 #include <frethand/io/reader.hpp>
 #include <frethand/perform/picking.hpp>
 #include <frethand/plan/played_order.hpp>
@@ -14,6 +15,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -246,4 +248,110 @@ TEST_CASE("corpus files: pluck F1, timing, limits and intrusion in both modes" *
     for (PickingMode mode : {PickingMode::pick, PickingMode::fingers})
       check_targets(measure(s, mode), file);
   }
+}
+
+namespace {
+
+Score read_text(const std::string& name, const std::string& text) {
+  return io::read_score_from_bytes(name, std::vector<std::uint8_t>(text.begin(), text.end()));
+}
+
+} // namespace
+
+TEST_CASE("the right hand's marks: alphaTex su/sd/bu and rf, MusicXML pluck and bows, notes JSON") {
+  // alphaTex: pick strokes up and down, a brush down, right-hand fingers 1 (p) .. 5 (c).
+  const Score tex = read_text("marks.atex", "\\tuning E4 B3 G3 D3 A2 E2 . :8 "
+                                            "0.1{rf 2}{su} 0.2{rf 3}{sd} (0.3 0.4){bd} "
+                                            "3.6{rf 1} 0.1{rf 4} 0.1{rf 5} 0.2");
+  REQUIRE(tex.notes.size() == 8);
+  CHECK(tex.notes[0].pick_stroke == PickStroke::up);
+  CHECK(tex.notes[0].right_finger == 1);
+  CHECK(tex.notes[1].pick_stroke == PickStroke::down);
+  CHECK(tex.notes[1].right_finger == 2);
+  CHECK(tex.notes[2].pick_stroke == PickStroke::down); // the brush
+  CHECK(tex.notes[3].pick_stroke == PickStroke::down);
+  CHECK_FALSE(tex.notes[2].right_finger);
+  CHECK(tex.notes[4].right_finger == 0);
+  CHECK(tex.notes[5].right_finger == 3);
+  CHECK(tex.notes[6].right_finger == 4);
+  CHECK(tex.notes[7].pick_stroke == PickStroke::none);
+  // The notes JSON writes them where set and reads them back.
+  const std::string json = io::notes_json(tex);
+  CHECK(json.find("\"right_finger\":1,\"pick_stroke\":\"up\"") != std::string::npos);
+  const Score back = read_text("marks.notes.json", json);
+  REQUIRE(back.notes.size() == tex.notes.size());
+  for (std::size_t i = 0; i < back.notes.size(); ++i) {
+    CHECK(back.notes[i].pick_stroke == tex.notes[i].pick_stroke);
+    CHECK(back.notes[i].right_finger == tex.notes[i].right_finger);
+  }
+  std::string bad = json;
+  bad.replace(bad.find("\"up\""), 4, "\"sideways\"");
+  CHECK_THROWS_WITH_AS(read_text("bad.notes.json", bad),
+                       doctest::Contains("\"pick_stroke\" must be \"down\", \"up\" or \"none\""),
+                       io::ParseError);
+  // MusicXML: <pluck> a, <up-bow/>.
+  const Score xml = read_text(
+      "marks.musicxml",
+      "<?xml version=\"1.0\"?><score-partwise version=\"3.1\"><part-list><score-part id=\"P1\">"
+      "<part-name>G</part-name></score-part></part-list><part id=\"P1\"><measure number=\"1\">"
+      "<attributes><divisions>1</divisions><staff-details><staff-lines>6</staff-lines>"
+      "</staff-details></attributes><note><pitch><step>E</step><octave>4</octave></pitch>"
+      "<duration>1</duration><notations><technical><up-bow/><pluck>a</pluck><string>1</string>"
+      "<fret>0</fret></technical></notations></note></measure></part></score-partwise>");
+  REQUIRE(xml.notes.size() == 1);
+  CHECK(xml.notes[0].pick_stroke == PickStroke::up);
+  CHECK(xml.notes[0].right_finger == 3);
+}
+
+TEST_CASE("written pick strokes set the stroke direction; written fingers pluck") {
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  // Eighths on string 3, all written up strokes, where alternate picking would go down first.
+  Score line;
+  for (int k = 0; k < 4; ++k) {
+    line.notes.push_back(tab_note(3, 2 + k, 0.25 * k, 0.25));
+    line.notes.back().pick_stroke = PickStroke::up;
+  }
+  line.notes[2].pick_stroke = PickStroke::down;
+  PickingOptions o;
+  o.mode = PickingMode::pick;
+  const PickingHand up_picker(line, board, hand, o);
+  const auto& picks = up_picker.plan().strokes[plectrum_element];
+  REQUIRE(picks.size() == 4);
+  CHECK(picks[0].direction == 1);
+  CHECK(picks[1].direction == 1);
+  CHECK(picks[2].direction == -1);
+  CHECK(picks[3].direction == 1);
+  CHECK(measure(line, PickingMode::pick).pluck.f1 == 1.0);
+  // Written fingers: the thumb on string 2 (the treble: the ring's by default), the ring on
+  // string 4 (the thumb's), index and middle repeated on string 1; auto chooses the fingers.
+  Score fingers;
+  const int strings[5] = {2, 4, 1, 1, 1}, written[5] = {0, 3, 1, 1, 2};
+  for (int k = 0; k < 5; ++k) {
+    fingers.notes.push_back(tab_note(strings[k], 0, 0.3 * k, 0.3));
+    fingers.notes.back().right_finger = written[k];
+  }
+  const PickingHand picker(fingers, board, hand);
+  CHECK(picker.mode() == PickingMode::fingers);
+  const auto& plan = picker.plan().strokes;
+  CHECK(plan[thumb_element].size() == 1);
+  CHECK(plan[index_element].size() == 2);
+  CHECK(plan[middle_element].size() == 1);
+  REQUIRE(plan[ring_element].size() == 1);
+  CHECK(plan[ring_element][0].t_first() == doctest::Approx(0.3));
+  CHECK(plan[thumb_element][0].x_first() ==
+        doctest::Approx(board.string_x(2, picker.element_target(thumb_element, 0).z)));
+  const Measured m = measure(fingers, PickingMode::automatic);
+  CHECK(m.pluck.f1 == 1.0);
+  CHECK(m.violations == 0);
+  // In pick mode a written m plucks with the middle finger (hybrid picking), the rest the pick.
+  Score hybrid;
+  for (int string : {5, 4, 2}) hybrid.notes.push_back(tab_note(string, 2, 0.5, 0.5));
+  hybrid.notes[2].right_finger = 2;
+  hybrid.sort_notes();
+  const PickingHand mixed(hybrid, board, hand, o);
+  CHECK(mixed.plan().strokes[middle_element].size() == 1);
+  CHECK(mixed.plan().strokes[plectrum_element].size() == 1);
+  CHECK(mixed.plan().strokes[plectrum_element][0].crossings == 2);
+  CHECK(measure(hybrid, PickingMode::pick).pluck.f1 == 1.0);
 }

@@ -619,6 +619,8 @@ private:
       for (auto& p : properties()) props.push_back(std::move(p));
     }
     {
+      PickStroke stroke = PickStroke::none;
+      bool picked = false; // a pick stroke written, which a brush does not override
       for (const auto& [name, args] : props) {
         if (name == "d")
           dots = 1;
@@ -631,8 +633,14 @@ private:
           b.grace = (kind == "onbeat" || kind == "ob") ? Grace::on_beat : Grace::before_beat;
         } else if (name == "tempo" && !args.empty() && args[0].kind == Value::number) {
           b.tempo = bpm(args[0], at);
+        } else if (name == "su" || name == "sd" || name == "bu" || name == "bd") {
+          // Pick strokes up and down; a brush (strum) up or down where no pick stroke is written.
+          const bool pick = name[0] == 's';
+          if (pick || !picked) stroke = name[1] == 'u' ? PickStroke::up : PickStroke::down;
+          picked = picked || pick;
         }
       }
+      for (TexNote& n : b.notes) n.note.pick_stroke = stroke;
     }
     long ticks = duration_ticks(duration_);
     if (dots == 1) ticks += ticks / 2;
@@ -697,7 +705,8 @@ private:
     skip_space();
     if (peek('{')) {
       for (auto& [name, args] : properties()) {
-        if (name == "d" || name == "dd" || name == "tu" || name == "gr" || name == "tempo")
+        if (name == "d" || name == "dd" || name == "tu" || name == "gr" || name == "tempo" ||
+            name == "su" || name == "sd" || name == "bu" || name == "bd")
           pending_beat_props_.push_back({std::move(name), std::move(args)});
         else
           note_property(n, name, args);
@@ -739,10 +748,12 @@ private:
       note.techniques |= Technique::tapped;
     else if (name == "b" || name == "be")
       bend(note, name == "be", args);
-    else if (name == "lf" && !args.empty()) {
-      // alphaTex left finger: 1 thumb, 2 index, 3 middle, 4 ring, 5 little → ours 0..4.
+    else if ((name == "lf" || name == "rf") && !args.empty()) {
+      // alphaTex fingers: 1 thumb (p), 2 index (i), 3 middle (m), 4 ring (a), 5 little (c) → ours
+      // 0..4.
       const long f = static_cast<long>(args[0].number_value);
-      if (f >= 1 && f <= 5) note.finger = static_cast<int>(f - 1);
+      if (f >= 1 && f <= 5)
+        (name == "lf" ? note.finger : note.right_finger) = static_cast<int>(f - 1);
     }
   }
 

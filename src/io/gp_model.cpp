@@ -429,6 +429,8 @@ Score build_score(GpSong song) {
               out.onset = tempo.seconds_at(static_cast<double>(onset));
               out.duration = tempo.seconds_at(static_cast<double>(end)) - out.onset;
               if (n.finger >= 0 && n.finger <= 4) out.finger = n.finger;
+              if (n.right_finger >= 0 && n.right_finger <= 4) out.right_finger = n.right_finger;
+              out.pick_stroke = x.pick_stroke;
               out.track = static_cast<int>(t);
               out.voice = static_cast<int>(v);
               out.techniques = tech;

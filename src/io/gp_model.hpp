@@ -43,7 +43,8 @@ enum class SlideOut { none, shift, legato };
 struct GpNote {
   int string = 1; // 1 = highest-pitched string of the staff
   int fret = 0;
-  int finger = -1; // left hand: -1 none, 0 thumb .. 4 little
+  int finger = -1;       // left hand: -1 none, 0 thumb .. 4 little
+  int right_finger = -1; // right hand: -1 none, 0 thumb (p) .. 4 little (c)
   bool tie_destination = false;
   bool dead = false;
   bool hopo_origin = false; // hammer-on or pull-off to the next note on the string
@@ -63,7 +64,8 @@ struct GpBeat {
   bool whole = false;                    // written as a whole note: a lone whole rest fills its bar
   bool empty = false; // an "empty" beat (not even a rest): its notes do not sound
   Grace grace = Grace::none;
-  Technique techniques = Technique::none; // applied to every note of the beat (vibrato, tap)
+  Technique techniques = Technique::none;    // applied to every note of the beat (vibrato, tap)
+  PickStroke pick_stroke = PickStroke::none; // the pick stroke mark, else the brush's direction
   int tempo_slot = -1; // index into its master bar's tempo list, placed at this beat's onset
   std::vector<GpNote> notes;
 };

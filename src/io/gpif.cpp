@@ -318,6 +318,16 @@ private:
     const std::string grace = node.child_value("GraceNotes");
     if (grace == "OnBeat") beat.grace = gp::Grace::on_beat;
     if (grace == "BeforeBeat") beat.grace = gp::Grace::before_beat;
+    // A pick stroke mark, else a brush, gives the beat's stroke direction (as alphaTab: anything
+    // but Direction "Up" is down).
+    bool picked = false;
+    for (const pugi::xml_node& p : node.child("Properties").children("Property")) {
+      const std::string name = p.attribute("name").value();
+      if ((name != "PickStroke" && name != "Brush") || (name == "Brush" && picked)) continue;
+      picked = picked || name == "PickStroke";
+      beat.pick_stroke =
+          std::strcmp(p.child_value("Direction"), "Up") == 0 ? PickStroke::up : PickStroke::down;
+    }
     for (const std::string& nid : split(node.child_value("Notes"))) {
       if (nid == "-1") continue;
       if (beat.notes.size() == kMaxBeatNotes)
@@ -396,6 +406,7 @@ private:
                                 std::strcmp(c.child_value(), "Wide") == 0))
         n.techniques |= Technique::vibrato;
       if (name == "LeftFingering") n.finger = finger_letter(c.child_value());
+      if (name == "RightFingering") n.right_finger = finger_letter(c.child_value());
     }
     return n;
   }

@@ -297,8 +297,19 @@ private:
       if (version_ < 400) in_.skip(4, "tremolo bar");
     }
     if (flags2 & 0x04) skip_points("tremolo bar");
-    if (flags & 0x40) in_.skip(2, "stroke");
-    if (flags2 & 0x02) in_.skip(1, "pick stroke");
+    if (flags & 0x40) {
+      // The brush (strum) speeds, up and down (GP3-4 write them the other way round): a brush
+      // is a stroke in its direction unless a pick stroke says otherwise.
+      const std::uint8_t first = in_.u8("stroke"), second = in_.u8("stroke");
+      const std::uint8_t up = version_ >= 500 ? first : second;
+      const std::uint8_t down = version_ >= 500 ? second : first;
+      if (up > 0 || down > 0) beat.pick_stroke = up > 0 ? PickStroke::up : PickStroke::down;
+    }
+    if (flags2 & 0x02) {
+      const std::int8_t stroke = in_.i8("pick stroke"); // 0 none, 1 up, 2 down
+      if (stroke == 1) beat.pick_stroke = PickStroke::up;
+      if (stroke == 2) beat.pick_stroke = PickStroke::down;
+    }
     if (version_ < 400) {
       natural_harmonics = (flags & 0x04) != 0;
       artificial_harmonics = (flags & 0x08) != 0;
@@ -358,7 +369,7 @@ private:
     if (flags & 0x20) note.fret = in_.i8("fret");
     if (flags & 0x80) {
       note.finger = in_.i8("left-hand finger");
-      in_.skip(1, "right-hand finger");
+      note.right_finger = in_.i8("right-hand finger");
     }
     if (version_ >= 500) {
       if (flags & 0x01) in_.skip(8, "note duration percent");

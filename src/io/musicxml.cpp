@@ -686,6 +686,17 @@ private:
         note.finger = 0;
       break;
     }
+    // Right hand: <pluck> p i m a c (t for the thumb, 1..5 thumb..little, as alphaTab reads
+    // them); <up-bow>/<down-bow> are the picking strokes.
+    if (const pugi::xml_node pluck = technical.child("pluck")) {
+      const std::string text = ascii_lower(pluck.child_value());
+      static const char* letters[] = {"p", "i", "m", "a", "c"};
+      for (int i = 0; i < 5; ++i)
+        if (text == letters[i] || text == std::to_string(i + 1)) note.right_finger = i;
+      if (text == "t") note.right_finger = 0;
+    }
+    if (technical.child("down-bow")) note.pick_stroke = PickStroke::down;
+    if (technical.child("up-bow")) note.pick_stroke = PickStroke::up;
   }
 
   // <bend><bend-alter>semitones</bend-alter>[<pre-bend/>|<release/>]</bend>, one element per

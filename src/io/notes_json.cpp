@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <iterator>
 
 namespace frethand::io {
 namespace {
@@ -69,8 +70,12 @@ std::string notes_json(const Score& score) {
     out += ",\"duration\":";
     append_number(out, n.duration);
     out += ",\"finger\":" + (n.finger ? std::to_string(*n.finger) : std::string("null")) +
-           ",\"track\":" + std::to_string(n.track) + ",\"bar\":" + std::to_string(n.bar) +
-           ",\"techniques\":[";
+           ",\"track\":" + std::to_string(n.track) + ",\"bar\":" + std::to_string(n.bar);
+    // The right hand's marks only where written, so files without them read as before.
+    if (n.right_finger) out += ",\"right_finger\":" + std::to_string(*n.right_finger);
+    if (n.pick_stroke != PickStroke::none)
+      out += ",\"pick_stroke\":\"" + std::string(pick_stroke_name(n.pick_stroke)) + '"';
+    out += ",\"techniques\":[";
     bool first = true;
     for (const char* name : technique_names(n.techniques)) {
       out += first ? "\"" : ",\"";
@@ -207,6 +212,18 @@ Score read_notes_json(const std::string& path, const Bytes& bytes, const ReadOpt
     if (!finger) doc.fail(o, "missing \"finger\"");
     if (finger->kind != Kind::null) n.finger = doc.integer(*finger, 0, 4, "\"finger\" (or null)");
     n.bar = doc.integer(doc.member(o, "bar", Kind::number, "a number"), -1, kMaxIndex, "\"bar\"");
+    if (const JsonValue* right = doc.optional_member(o, "right_finger", Kind::number, "a number"))
+      n.right_finger = doc.integer(*right, 0, 4, "\"right_finger\"");
+    if (const JsonValue* stroke =
+            doc.optional_member(o, "pick_stroke", Kind::string, "\"down\", \"up\" or \"none\"")) {
+      const PickStroke strokes[] = {PickStroke::none, PickStroke::down, PickStroke::up};
+      const auto known = std::find_if(std::begin(strokes), std::end(strokes), [&](PickStroke k) {
+        return stroke->string == pick_stroke_name(k);
+      });
+      if (known == std::end(strokes))
+        doc.fail(*stroke, "\"pick_stroke\" must be \"down\", \"up\" or \"none\"");
+      n.pick_stroke = *known;
+    }
     for (const JsonValue& t : doc.member(o, "techniques", Kind::array, "an array").items)
       n.techniques |= doc.technique(t);
     score.notes.push_back(n);

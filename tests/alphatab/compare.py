@@ -51,6 +51,11 @@ def compare(ours, theirs, fingers=True):
             diffs.append(f"{where}: duration {a['duration']:.6f} vs {b['duration']:.6f}")
         if fingers and b["finger"] is not None and a["finger"] != b["finger"]:
             diffs.append(f"{where}: finger {a['finger']} vs {b['finger']}")
+        # The right hand's marks (absent from our JSON where not written).
+        if a.get("right_finger") != b["right_finger"]:
+            diffs.append(f"{where}: right-hand finger {a.get('right_finger')} vs {b['right_finger']}")
+        if a.get("pick_stroke", "none") != b["pick_stroke"]:
+            diffs.append(f"{where}: pick stroke {a.get('pick_stroke', 'none')} vs {b['pick_stroke']}")
         if len(diffs) > 12:
             diffs.append("...")
             break

@@ -132,6 +132,11 @@ function addNote(note, beat, barStart, track, string, fret) {
   // alphaTab#2826: MusicXML <fingering>1</fingering> (index) is read as Thumb.
   if (isMusicXml && finger !== null) finger = finger + 1 <= 4 ? finger + 1 : null;
   const onset = seconds(start);
+  // The right hand: the beat's pick stroke, else its brush's direction (as frethand reads them).
+  const stroke = beat.pickStroke === alphaTab.model.PickStroke.Up ? "up"
+    : beat.pickStroke === alphaTab.model.PickStroke.Down ? "down"
+    : beat.brushType === alphaTab.model.BrushType.BrushUp ? "up"
+    : beat.brushType === alphaTab.model.BrushType.BrushDown ? "down" : "none";
   notes.push({
     string,
     fret,
@@ -139,6 +144,8 @@ function addNote(note, beat, barStart, track, string, fret) {
     onset,
     duration: seconds(end) - onset,
     finger,
+    right_finger: note.rightHandFinger >= 0 ? note.rightHandFinger : null,
+    pick_stroke: stroke,
     track: track.index,
     techniques: techniques(note),
   });

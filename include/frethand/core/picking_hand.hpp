@@ -66,6 +66,20 @@ inline Vec3 in_picking_wrist_frame(const Pose& pose, const Vec3& p) {
   return glm::transpose(r) * (to_picking_frame(p) - wrist_position(pose));
 }
 
+// The thumb's pad centre of `pose`, whose wrist is at `wrist_pos` rotated by `wrist_rot`:
+// forward_kinematics' thumb chain alone, in its arithmetic (the same point), for the thumb's
+// IK and grid, which evaluate it many times.
+inline Vec3 thumb_tip_position(const HandSkeleton& s, const Pose& p, const Vec3& wrist_pos,
+                               const Mat3& wrist_rot) {
+  Mat3 chain = s.thumb_rest * euler_to_matrix(euler_at(p, pose_index::thumb_base));
+  Vec3 pos = s.thumb_cmc_offset + chain * Vec3(s.bone[0][0], 0, 0);
+  chain = chain * axis_rotation(1, p[pose_index::thumb_pip]);
+  pos += chain * Vec3(s.bone[0][1], 0, 0);
+  chain = chain * axis_rotation(1, p[pose_index::thumb_dip]);
+  pos += chain * Vec3(s.bone[0][2], 0, 0);
+  return wrist_pos + wrist_rot * pos;
+}
+
 // IK for the thumb: its CMC's three angles and its "PIP" flexion (the "DIP" following at
 // `dip_per_pip`), by damped least squares from the pose's current thumb (bounded iterations, a
 // step of at most 0.3 rad per angle, so a start near the answer stays in its basin). The thumb
@@ -80,10 +94,12 @@ inline double solve_thumb_ik(const HandSkeleton& hand, Pose& pose, const Vec3& t
     p[pose_index::thumb_pip] = q[3];
     p[pose_index::thumb_dip] = dip_per_pip * q[3];
   };
+  const Mat3 wrist_rot = euler_to_matrix(euler_at(pose, pose_index::wrist_rotation));
+  const Vec3 wrist_pos = wrist_position(pose);
   const auto tip = [&](const double q[kVars]) {
     Pose p = pose;
     set(p, q);
-    return forward_kinematics(hand, p).position[thumb_tip];
+    return thumb_tip_position(hand, p, wrist_pos, wrist_rot);
   };
   double q[kVars] = {pose[pose_index::thumb_base], pose[pose_index::thumb_base + 1],
                      pose[pose_index::thumb_base + 2], pose[pose_index::thumb_pip]};
@@ -129,6 +145,8 @@ inline double solve_thumb_ik(const HandSkeleton& hand, Pose& pose, const Vec3& t
 inline double place_thumb_on_grid(const HandSkeleton& hand, Pose& pose, const Vec3& target) {
   double best = 1e300;
   Vec3 best_euler(0.0);
+  const Mat3 wrist_rot = euler_to_matrix(euler_at(pose, pose_index::wrist_rotation));
+  const Vec3 wrist_pos = wrist_position(pose);
   constexpr int steps = 13;
   for (int a = 0; a < steps; ++a)
     for (int b = 0; b < steps; ++b)
@@ -137,7 +155,7 @@ inline double place_thumb_on_grid(const HandSkeleton& hand, Pose& pose, const Ve
                      -kPi + 2 * kPi * c / (steps - 1));
         Pose p = pose;
         for (int i = 0; i < 3; ++i) p[pose_index::thumb_base + i] = e[i];
-        const double d = glm::length(forward_kinematics(hand, p).position[thumb_tip] - target);
+        const double d = glm::length(thumb_tip_position(hand, p, wrist_pos, wrist_rot) - target);
         if (d < best) best = d, best_euler = e;
       }
   for (int i = 0; i < 3; ++i) pose[pose_index::thumb_base + i] = best_euler[i];

@@ -113,6 +113,9 @@ struct Stroke {
 struct PickingPlan {
   PickingMode mode = PickingMode::pick; // as resolved
   std::array<std::vector<Stroke>, kPickingElementCount> strokes;
+  // Per element, the strings (bit s) a written right-hand finger gives it: the fingers' wrist
+  // reaches them too.
+  std::array<std::uint32_t, kPickingElementCount> written_strings{};
 };
 
 namespace detail {
@@ -141,6 +144,7 @@ inline bool wants_fingers(const Score& score, const std::vector<bool>& plucked) 
   for (std::size_t i = 0; i < score.notes.size(); ++i) {
     if (!plucked[i]) continue;
     const Note& n = score.notes[i];
+    if (n.right_finger) return true; // the file writes the fingers
     const auto v = std::make_pair(n.track, n.voice);
     if (std::find(voices.begin(), voices.end(), v) == voices.end()) voices.push_back(v);
     if (n.string > half) {
@@ -154,6 +158,12 @@ inline bool wants_fingers(const Score& score, const std::vector<bool>& plucked) 
     for (std::size_t b = a + 1; b < voices.size(); ++b)
       if (voices[a].first == voices[b].first) return true;
   return treble > 0 && over_bass * 5 >= treble;
+}
+
+// The element that plays a written right-hand finger (0 p .. 4 c); the little finger's notes go
+// to the ring, as the hand has no little-finger stroke.
+inline int right_finger_element(int finger) {
+  return finger <= 0 ? thumb_element : std::min(thumb_element + finger, int(ring_element));
 }
 
 } // namespace detail
@@ -176,6 +186,9 @@ inline PickingPlan plan_picking(const Score& score, const Fretboard& board, cons
     int direction = 0;                        // of a written strum, 0 while a chord
     int lowest = 0, highest = 0;              // string numbers so far
     double latest = 0;                        // the latest onset so far
+    // Written marks: the stroke (of any of its notes) and each string's element (-1: none).
+    PickStroke stroke = PickStroke::none;
+    std::array<int, kMaxStrings + 1> element;
   };
   std::vector<Event> events;
   for (std::size_t i = 0; i < score.notes.size(); ++i) {
@@ -192,12 +205,18 @@ inline PickingPlan plan_picking(const Score& score, const Fretboard& board, cons
       if (joins && !chord) e.direction = way;
     }
     if (!joins) {
-      Event e{n.onset, {}, 0, n.string, n.string, n.onset};
+      Event e{n.onset, {}, 0, n.string, n.string, n.onset, PickStroke::none, {}};
       e.time.fill(-1.0);
+      e.element.fill(-1);
       events.push_back(e);
     }
     Event& e = events.back();
     e.time[n.string] = n.onset;
+    if (n.pick_stroke != PickStroke::none) e.stroke = n.pick_stroke;
+    if (n.right_finger) {
+      e.element[n.string] = detail::right_finger_element(*n.right_finger);
+      plan.written_strings[e.element[n.string]] |= 1u << n.string;
+    }
     e.latest = n.onset;
     e.lowest = std::min(e.lowest, n.string), e.highest = std::max(e.highest, n.string);
   }
@@ -229,6 +248,13 @@ inline PickingPlan plan_picking(const Score& score, const Fretboard& board, cons
     }
     plan.strokes[element].push_back(s);
   };
+  // One element through `played` (any order) in `direction`, a string every thumb_strum_step.
+  const auto sweep = [&](int element, int direction, std::vector<int> played, const Event& e) {
+    std::sort(played.begin(), played.end());
+    if (direction < 0) std::reverse(played.begin(), played.end());
+    add(element, direction, played, e,
+        std::min(o.thumb_strum_step * double(played.size() - 1), max_spread_frames * frame));
+  };
   int previous_direction = 1;
   double previous_quarter = -1e9;
   // Fingers: the last treble single note (string, finger, onset) and each finger's last onset.
@@ -252,19 +278,36 @@ inline PickingPlan plan_picking(const Score& score, const Fretboard& board, cons
       int direction = -previous_direction;
       if (e.direction != 0)
         direction = e.direction; // a written strum goes its own way
+      else if (e.stroke != PickStroke::none)
+        direction = e.stroke == PickStroke::down ? -1 : 1;
       else if (u >= 1.0)
         direction = -1;
       else if (std::abs(index - std::round(index)) < 0.1)
         direction = static_cast<long long>(std::llround(index)) % 2 == 0 ? -1 : 1;
       previous_direction = direction;
       previous_quarter = q;
+      // A written m, a or c: that finger plucks the string (hybrid picking); p and i hold the
+      // plectrum.
+      std::vector<int> free_fingers = {middle_element, ring_element};
+      for (int element : {middle_element, ring_element}) {
+        std::vector<int> own;
+        for (int string : set)
+          if (e.element[string] == element) own.push_back(string);
+        if (own.empty()) continue;
+        sweep(element, 1, own, e);
+        free_fingers.erase(std::find(free_fingers.begin(), free_fingers.end(), element));
+        set.erase(std::remove_if(set.begin(), set.end(),
+                                 [&](int string) { return e.element[string] == element; }),
+                  set.end());
+      }
+      if (set.empty()) continue;
       // Hybrid picking: a chord with a gap gives the strings above its lowest run to the middle
       // and ring fingers (one each), which the plectrum could not skip.
       std::size_t run = 1;
       while (run < set.size() && set[run] == set[run - 1] - 1) ++run;
-      if (run < set.size() && set.size() - run <= 2) {
-        const int fingers[2] = {middle_element, ring_element};
-        for (std::size_t k = run; k < set.size(); ++k) add(fingers[k - run], 1, {set[k]}, e, 0.0);
+      if (run < set.size() && set.size() - run <= free_fingers.size()) {
+        for (std::size_t k = run; k < set.size(); ++k)
+          add(free_fingers[k - run], 1, {set[k]}, e, 0.0);
         set.resize(run);
       }
       // A down stroke crosses the lowest-pitched string first.
@@ -272,12 +315,22 @@ inline PickingPlan plan_picking(const Score& score, const Fretboard& board, cons
       add(plectrum_element, direction, set, e, set.size() > 1 ? chord_spread : 0.0);
       continue;
     }
-    // Fingers: bass (lower half) to the thumb, the rest from the highest to ring, middle, index.
+    // Fingers: a written finger plucks its strings; of the others, the bass (lower half) goes
+    // to the thumb, the rest from the highest to the free ones of ring, middle, index.
     const int half = strings / 2;
+    const int written_way = e.stroke == PickStroke::none   ? 0
+                            : e.stroke == PickStroke::down ? -1
+                                                           : 1;
+    std::array<std::vector<int>, kPickingElementCount> own;
     std::vector<int> thumb, treble; // treble: highest first
-    for (int s : set) (s > half ? thumb : treble).push_back(s);
+    for (int s : set)
+      (e.element[s] >= 0 ? own[e.element[s]] : s > half ? thumb : treble).push_back(s);
+    std::vector<int> free_fingers; // highest string's first
+    for (int f : {ring_element, middle_element, index_element})
+      if (own[f].empty()) free_fingers.push_back(f);
+    const std::size_t fingers_left = free_fingers.size();
     std::reverse(treble.begin(), treble.end());
-    while (treble.size() > 3) {
+    while (treble.size() > fingers_left) {
       thumb.push_back(treble.back()); // the lowest treble strings join the thumb
       treble.pop_back();
     }
@@ -285,19 +338,24 @@ inline PickingPlan plan_picking(const Score& score, const Fretboard& board, cons
     // A gap in the thumb's strings: the strings above its lowest run go to free fingers.
     std::size_t run = 1;
     while (run < thumb.size() && thumb[run] == thumb[run - 1] - 1) ++run;
-    if (run < thumb.size() && treble.size() + thumb.size() - run <= 3) {
+    if (run < thumb.size() && treble.size() + thumb.size() - run <= fingers_left) {
       treble.insert(treble.end(), thumb.begin() + static_cast<std::ptrdiff_t>(run), thumb.end());
       std::sort(treble.begin(), treble.end());
       thumb.resize(run);
     }
+    thumb.insert(thumb.end(), own[thumb_element].begin(), own[thumb_element].end());
     if (!thumb.empty()) {
-      // The thumb sweeps down, or up where a written strum goes up.
-      const int way = e.direction > 0 ? 1 : -1;
-      if (way > 0) std::reverse(thumb.begin(), thumb.end());
-      add(thumb_element, way, thumb, e,
-          std::min(o.thumb_strum_step * double(thumb.size() - 1), max_spread_frames * frame));
+      // The thumb sweeps down, or up where a written strum or stroke goes up.
+      sweep(thumb_element, e.direction > 0 || (e.direction == 0 && written_way > 0) ? 1 : -1, thumb,
+            e);
       last_onset[thumb_element] = e.onset;
     }
+    // Written fingers: towards the palm (+x) unless a stroke is written.
+    for (int f : {index_element, middle_element, ring_element})
+      if (!own[f].empty()) {
+        sweep(f, written_way != 0 ? written_way : 1, own[f], e);
+        last_onset[f] = e.onset;
+      }
     const auto busy = [&](int f) { return e.onset - last_onset[f] < 0.09; };
     std::vector<int> fingers;
     if (treble.size() == 1) {
@@ -305,14 +363,16 @@ inline PickingPlan plan_picking(const Score& score, const Fretboard& board, cons
       int f = s == 1 ? ring_element : s == 2 ? middle_element : index_element;
       if (s == last_treble_string && e.onset - last_treble_onset < 0.5)
         f = last_treble_finger == index_element ? middle_element : index_element;
+      const auto usable = [&](int g) { return own[g].empty(); };
       for (int alt : {index_element, middle_element, ring_element})
-        if (busy(f) && !busy(alt)) f = alt;
+        if ((busy(f) || !usable(f)) && !busy(alt) && usable(alt)) f = alt;
+      if (!usable(f)) f = free_fingers.back();
       fingers.push_back(f);
       last_treble_string = s, last_treble_finger = f, last_treble_onset = e.onset;
-    } else if (treble.size() == 2) {
-      fingers = {middle_element, index_element};
-    } else if (treble.size() == 3) {
-      fingers = {ring_element, middle_element, index_element};
+    } else {
+      // Two or three: the lowest free fingers, the highest string to the highest finger.
+      fingers.assign(free_fingers.end() - static_cast<std::ptrdiff_t>(treble.size()),
+                     free_fingers.end());
     }
     for (std::size_t k = 0; k < fingers.size(); ++k) {
       add(fingers[k], 1, {treble[k]}, e, 0.0);
@@ -470,6 +530,8 @@ public:
     } else {
       place_fingers_wrist();
     }
+    base_wrist_ = wrist_frame(base_);
+    if (plan_.mode != PickingMode::pick) fill_reach_tables();
   }
 
   PickingMode mode() const { return plan_.mode; }
@@ -491,16 +553,26 @@ public:
     if (plan_.mode == PickingMode::pick) {
       const Vec3 tip = to_picking_frame(element_target(plectrum_element, t));
       set_wrist(pose, tip - rotation_ * tip_in_hand_);
-      if (hybrid_)
+      if (hybrid_) {
+        const WristFrame wrist = wrist_frame(pose);
         for (int f = 2; f <= 3; ++f)
-          solve_finger_ik(hand_, limits_, pose, f,
+          solve_finger_ik(hand_, limits_, wrist, pose, f,
                           to_picking_frame(element_target(thumb_element + f, t)), 1e-4,
                           IkSearch::closest);
+      }
     } else {
-      for (int f = 1; f <= 3; ++f)
-        solve_finger_ik(hand_, limits_, pose, f,
-                        to_picking_frame(element_target(thumb_element + f, t)), 1e-4,
-                        IkSearch::closest);
+      // The wrist rests (its frame is the base pose's). A finger's solve starts from its reach
+      // table's nearest solution: a target out of reach refines that one start, near the
+      // answer, instead of searching the whole limit box.
+      for (int f = 1; f <= 3; ++f) {
+        const Vec3 target = element_target(thumb_element + f, t);
+        const std::array<double, 3>& q = reach_[f - 1].nearest(target.x, target.y);
+        pose[pose_index::mcp(f) + 1] = q[0];
+        pose[pose_index::mcp(f) + 2] = q[1];
+        pose[pose_index::pip(f)] = q[2];
+        solve_finger_ik(hand_, limits_, base_wrist_, pose, f, to_picking_frame(target), 1e-4,
+                        IkSearch::local);
+      }
       solve_thumb_ik(hand_, pose, to_picking_frame(element_target(thumb_element, t)), 0.8, 20);
     }
     clamp_pose(pose, limits_);
@@ -542,6 +614,44 @@ public:
   double grip_error() const { return grip_error_; }
 
 private:
+  // A finger's IK solutions over its element's plane (x across the strings, y from below its
+  // low to above its high, fretboard frame): abduction, flexion and PIP, solved once by the
+  // closest search from the base pose.
+  struct ReachTable {
+    double x0 = 0, y0 = 0, step_x = 0.002, step_y = 0.0025;
+    int nx = 0, ny = 0;
+    std::vector<std::array<double, 3>> q;
+    const std::array<double, 3>& nearest(double x, double y) const {
+      const auto index = [](double v, double from, double step, int n) {
+        return std::clamp(static_cast<int>(std::lround((v - from) / step)), 0, n - 1);
+      };
+      return q[static_cast<std::size_t>(index(y, y0, step_y, ny) * nx + index(x, x0, step_x, nx))];
+    }
+  };
+  void fill_reach_tables() {
+    const double margin = 0.012; // past the outer strings: approach and follow-through
+    for (int f = 1; f <= 3; ++f) {
+      const double z = z_[thumb_element + f];
+      const double x1 = board_.string_x(1, z), xn = board_.string_x(board_.string_count(), z);
+      ReachTable& r = reach_[static_cast<std::size_t>(f - 1)];
+      r.x0 = std::min(x1, xn) - margin;
+      r.y0 = low_[thumb_element + f] - r.step_y;
+      r.nx = static_cast<int>(std::ceil((std::abs(xn - x1) + 2 * margin) / r.step_x)) + 1;
+      r.ny = static_cast<int>(
+                 std::ceil((high_[thumb_element + f] - low_[thumb_element + f]) / r.step_y)) +
+             3;
+      r.q.resize(static_cast<std::size_t>(r.nx * r.ny));
+      for (int j = 0; j < r.ny; ++j)
+        for (int i = 0; i < r.nx; ++i) {
+          Pose p = base_;
+          solve_finger_ik(hand_, limits_, base_wrist_, p, f,
+                          to_picking_frame(Vec3(r.x0 + i * r.step_x, r.y0 + j * r.step_y, z)));
+          r.q[static_cast<std::size_t>(j * r.nx + i)] = {
+              p[pose_index::mcp(f) + 1], p[pose_index::mcp(f) + 2], p[pose_index::pip(f)]};
+        }
+    }
+  }
+
   void set_wrist(Pose& p, const Vec3& w) const {
     for (int i = 0; i < 3; ++i) p[pose_index::wrist_position + i] = w[i];
   }
@@ -619,8 +729,11 @@ private:
       set_wrist(p, at);
       double sum = 0;
       for (int e = thumb_element; e <= ring_element; ++e) {
-        const int lo = e == thumb_element ? std::max(1, half) : 1;
-        const int hi = e == thumb_element ? strings : std::max(1, half);
+        int lo = e == thumb_element ? std::max(1, half) : 1;
+        int hi = e == thumb_element ? strings : std::max(1, half);
+        for (int string = 1; string <= strings; ++string)
+          if ((plan_.written_strings[e] >> string) & 1u)
+            lo = std::min(lo, string), hi = std::max(hi, string);
         for (int string : {lo, hi})
           for (double y : {low_[e], high_[e]})
             for (double side : {-o_.approach, o_.follow}) {
@@ -682,6 +795,8 @@ private:
   std::size_t frames_ = 0;
   std::array<double, kPickingElementCount> z_{}, low_{}, high_{};
   Pose base_{};
+  WristFrame base_wrist_;
+  std::array<ReachTable, 3> reach_; // fingers mode: index, middle, ring
   Mat3 rotation_{1.0};
   Vec3 grip_in_hand_{0.0}, tip_in_hand_{0.0};
   double grip_error_ = 0;

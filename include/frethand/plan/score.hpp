@@ -73,6 +73,14 @@ inline const char* technique_name(Technique t) {
   }
 }
 
+// A written pick stroke (a beat's up or down picking mark, or its brush): down runs towards
+// string 1, as a downstroke does.
+enum class PickStroke { none = 0, down, up };
+
+inline const char* pick_stroke_name(PickStroke s) {
+  return s == PickStroke::down ? "down" : s == PickStroke::up ? "up" : "none";
+}
+
 // One point of a bend curve: time as a fraction of the note's duration (0..1), pitch offset in
 // semitones (a full-step bend is 2.0).
 struct BendPoint {
@@ -99,6 +107,10 @@ struct Note {
   // for tabbed notes read_score() fills it from the track's tuning (tab_pitch()). Last, so that
   // aggregate initialisers written before it existed keep their meaning.
   int pitch = -1;
+  // The right hand's marks where the file writes them: the beat's pick stroke, and the plucking
+  // finger (0 thumb p, 1 index i, 2 middle m, 3 ring a, 4 little c).
+  PickStroke pick_stroke = PickStroke::none;
+  std::optional<int> right_finger;
 
   bool has_tab() const { return string > 0; }
 

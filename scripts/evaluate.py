@@ -47,14 +47,15 @@ def configs(models=MODELS):
         ("Baseline+IK", ["--performer", "neural", "--model", base]),
         ("Notes Only", ["--performer", "neural", "--model", notes, "--no-ik"]),
         ("Notes Only+IK", ["--performer", "neural", "--model", notes]),
-        # Without the synthesizer's centred wrist average (SynthesizerOptions::wrist_smoothing):
-        # the network's own wrist, as the paper's runtime shows it.
-        ("Notes Only, own wrist", ["--performer", "neural", "--model", notes, "--no-ik",
-                                   "--wrist-smoothing", "0"]),
-        ("Notes Only+IK, own wrist", ["--performer", "neural", "--model", notes,
-                                      "--wrist-smoothing", "0"]),
-        ("Procedural", ["--performer", "procedural"]),
-    ]
+    ] + [
+        # Without the synthesizer's centred average of the shown wrist
+        # (SynthesizerOptions::wrist_smoothing): the wrist of the network and the IK refinement,
+        # as the paper's runtime shows it.
+        (f"{name}{suffix}, own wrist",
+         ["--performer", "neural", "--model", model, "--wrist-smoothing", "0"] + ik)
+        for name, model in (("Baseline", base), ("Notes Only", notes))
+        for suffix, ik in (("", ["--no-ik"]), ("+IK", []))
+    ] + [("Procedural", ["--performer", "procedural"])]
 
 
 def evaluate(cli, tab, tempo, args):

@@ -244,8 +244,7 @@ TEST_CASE("the synthesizer plays the live planner's fingering, without allocatin
     for (auto& v : inputs) v.resize(synth.goal_inputs().size());
     const long before = counting_new::allocations.load();
     const std::size_t refused = run_live_synthesizer(
-        synth, score, live, plan, frames, worst_schedule,
-        [&](std::size_t k, const SynthFrame& f) {
+        synth, score, live, plan, frames, worst_schedule, [&](std::size_t k, const SynthFrame& f) {
           std::copy(synth.goal_inputs().begin(), synth.goal_inputs().end(), inputs[k].begin());
           fingers[k] = f.goal_fingers;
         });
@@ -264,8 +263,9 @@ TEST_CASE("the synthesizer plays the live planner's fingering, without allocatin
       const GoalFingers want = track.fingers_at(k);
       other_fingers += want.finger != fingers[k].finger || want.position != fingers[k].position;
       for (int j = 0; j < a.n_goal_frames; ++j) {
-        track.frame_features(k + static_cast<std::size_t>(j), board, expected.data(),
-                             a.goal_encoding);
+        // The latest pass is for the frame network_lead() ahead of the one shown.
+        track.frame_features(k + static_cast<std::size_t>(synth.network_lead() + j), board,
+                             expected.data(), a.goal_encoding);
         for (int i = 0; i < a.goal_features; ++i)
           worst =
               std::max(worst, static_cast<double>(std::abs(

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 using namespace frethand;
 
@@ -227,4 +228,79 @@ TEST_CASE("a model without pose history shows a centred average of its wrist, wi
   CHECK(worst_wrist < 1e-9);
   CHECK(worst_fingers == 0.0);
   CHECK(moved > 1e-4); // the average does change the wrist
+}
+
+TEST_CASE("with IK, the shown wrist is the centred average of the refined wrists; fingers stay on "
+          "their goals") {
+  // Network and refinement run network_lead() frames ahead, and the refined poses feed the
+  // history whether the wrist shown is averaged or not, so a synthesizer without the average
+  // gives the refined pose of every frame. With it, frame k's wrist rotation must be those poses'
+  // Gaussian average over k - lead .. k + lead (its position too, but for where the neck is
+  // cleared once more), the notes must be played as well, and the wrist jerk must fall.
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  repertoire::RepertoireOptions ro;
+  ro.seed = 13;
+  Score score;
+  for (const repertoire::TakeSpec& take : repertoire::build_repertoire(ro))
+    if (take.split == repertoire::Split::test && take.kind == "chords") {
+      score = take.score;
+      break;
+    }
+  REQUIRE(score.notes.size() > 20);
+  const auto frames = static_cast<std::size_t>(score.end_time() * 60.0) + 30;
+  for (const std::string file : {"baseline.fhm", "notes_only.fhm"}) {
+    INFO(file);
+    const Model model = shipped_model(file);
+    SynthesizerOptions raw_options, smooth_options;
+    raw_options.wrist_smoothing = 0.0;
+    Synthesizer raw(model, board, hand, raw_options), smooth(model, board, hand, smooth_options);
+    CHECK(raw.network_lead() == 0);
+    const int lead = smooth.network_lead();
+    CHECK(lead == 9); // ceil(3 sigma), sigma = 3 frames
+    const Pose initial = initial_pose(score, board, hand);
+    for (Synthesizer* s : {&raw, &smooth}) {
+      REQUIRE(s->schedule(score) == 0);
+      s->start(initial);
+    }
+    std::vector<Pose> refined, shown;
+    shown.reserve(frames);
+    for (std::size_t k = 0; k < frames + static_cast<std::size_t>(lead); ++k)
+      refined.push_back(raw.step().pose);
+    const long before = counting_new::allocations.load();
+    for (std::size_t k = 0; k < frames; ++k) shown.push_back(smooth.step().pose);
+    CHECK(counting_new::allocations.load() == before);
+    double worst_rotation = 0, worst_position = 0;
+    for (std::size_t k = 0; k < frames; ++k) {
+      std::array<double, kWristDofs> sum{};
+      double total = 0;
+      for (int d = -lead; d <= lead; ++d) {
+        const double w = std::exp(-0.5 * d * d / 9.0);
+        const Pose& q =
+            refined[static_cast<std::size_t>(std::max<long>(0, static_cast<long>(k) + d))];
+        for (int i = 0; i < kWristDofs; ++i) sum[static_cast<std::size_t>(i)] += w * q[i];
+        total += w;
+      }
+      for (int i = 0; i < kWristDofs; ++i) {
+        const double error = std::abs(shown[k][i] - sum[static_cast<std::size_t>(i)] / total);
+        double& worst = i < pose_index::wrist_position + 3 ? worst_position : worst_rotation;
+        worst = std::max(worst, error);
+      }
+    }
+    refined.resize(frames);
+    const JointLimits limits = table2_limits();
+    const EvaluationResult plain = evaluate_poses(refined, 60.0, score, board, hand, limits);
+    const EvaluationResult smoothed = evaluate_poses(shown, 60.0, score, board, hand, limits);
+    MESSAGE(file << ": F1 " << plain.accuracy.f1() << " -> " << smoothed.accuracy.f1()
+                 << ", wrist jerk " << plain.wrist_jerk << " -> " << smoothed.wrist_jerk
+                 << " m/s^3, penetration " << plain.max_penetration * 1e3 << " -> "
+                 << smoothed.max_penetration * 1e3 << " mm, wrist position off the average "
+                 << worst_position * 1e3 << " mm");
+    CHECK(worst_rotation < 1e-9);
+    CHECK(worst_position < 0.01);
+    CHECK(smoothed.accuracy.f1() > plain.accuracy.f1() - 0.01);
+    CHECK(smoothed.wrist_jerk < plain.wrist_jerk / 5);
+    CHECK(smoothed.max_penetration < 0.001);
+    CHECK(smoothed.joint_limit_violations == 0);
+  }
 }

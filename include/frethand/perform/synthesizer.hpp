@@ -8,18 +8,20 @@
 //                                      -> IK refinement -> FK; no allocation, lock or exception;
 //                                      SynthFrame::network reports a failed forward pass
 //
-// The history holds the poses the hand actually showed (after IK refinement when it is on): the
-// network continues from what was displayed, which stays near the teacher's poses it was trained
-// on. Measured on the Table 4 scales with an in-training Baseline, this halved the frame errors
-// against feeding back the raw network output (see docs/evaluation.md for the shipped numbers).
-// Frame k is at time k / fps; goal features of frame t + j for j = 0..N_g-1 come from the notes
-// sounding then (goals.hpp), so other frame rates resample the goal track.
+// The history holds the refined poses (after IK refinement when it is on): the network continues
+// from poses on the goals, which stay near the teacher's poses it was trained on. Measured on the
+// Table 4 scales with an in-training Baseline, this halved the frame errors against feeding back
+// the raw network output (see docs/evaluation.md for the shipped numbers). Frame k is at time
+// k / fps; goal features of frame t + j for j = 0..N_g-1 come from the notes sounding then
+// (goals.hpp), so other frame rates resample the goal track.
 //
-// A model without pose history (Notes Only) maps each goal window to a pose on its own, so
-// consecutive frames jitter (its wrist jerk is many times the teacher's). Its output depends on
-// nothing but the notes, so the synthesizer can run it `network_lead()` frames ahead and show a
-// centred (zero-lag) Gaussian average of the wrist over the frames around t
-// (SynthesizerOptions::wrist_smoothing); the fingers are the network's own, which IK refines.
+// The shown wrist is smoothed without lag. A network's consecutive outputs jitter (Notes Only maps
+// each goal window to a pose on its own, the Baseline feeds its own output back), and the IK's
+// wrist correction moves in steps where a goal is out of reach; both make a wrist jerk many times
+// the teacher's. The notes are known ahead, so the synthesizer runs the network and the IK
+// refinement `network_lead()` frames ahead of the frame shown and shows a centred Gaussian average
+// of the refined wrist over the frames around it (SynthesizerOptions::wrist_smoothing); fingertips
+// that hold or approach a goal are placed again, with that wrist, where the refinement put them.
 //
 // Live notes (schedule(note)) are fingered as they arrive by the planner's fixed-lag form
 // (live_fingering.hpp): a note's finger and hand position may change while later notes arrive,
@@ -44,9 +46,8 @@ namespace frethand {
 struct SynthesizerOptions {
   double fps = 60.0;
   bool ik = true; // IK refinement (--no-ik gives the paper's "before IK" numbers)
-  // Standard deviation, in frames, of the centred wrist average for models without pose history
-  // (0: off; models with history ignore it, their next frame needs the one shown before). The
-  // network then runs ceil(3 sigma) frames ahead of the frame shown.
+  // Standard deviation, in frames, of the centred average of the shown wrist (0: off). The network
+  // and the refinement then run ceil(3 sigma) frames ahead of the frame shown.
   double wrist_smoothing = 3.0;
   std::size_t note_capacity = 4096; // notes scheduled and not yet over, at most
   IkRefineOptions refine;
@@ -79,19 +80,19 @@ public:
   Synthesizer(const Model& model, const Fretboard& board, const HandSkeleton& hand,
               const SynthesizerOptions& options = {})
       : model_(&model), board_(board), hand_(hand), limits_(limits_from(model)), opt_(options),
-        workspace_(model, 1), refiner_(options.refine), live_(live_options(options.live, board)) {
+        workspace_(model, 1), refiner_(options.refine), shown_clearance_(options.refine.clear_neck),
+        live_(live_options(options.live, board)) {
     const Architecture& a = model.architecture();
     ng_ = a.n_goal_frames;
     nm_ = a.n_motion_frames;
-    if (!a.baseline() && opt_.wrist_smoothing > 0.0)
-      lead_ = static_cast<int>(std::ceil(3.0 * opt_.wrist_smoothing));
+    if (opt_.wrist_smoothing > 0.0) lead_ = static_cast<int>(std::ceil(3.0 * opt_.wrist_smoothing));
     wrist_kernel_.assign(static_cast<std::size_t>(lead_) + 1, 1.0);
     for (int d = 1; d <= lead_; ++d)
       wrist_kernel_[static_cast<std::size_t>(d)] =
           std::exp(-0.5 * d * d / (opt_.wrist_smoothing * opt_.wrist_smoothing));
-    ahead_.assign(2 * static_cast<std::size_t>(lead_) + 1, Pose{});
+    ahead_.assign(2 * static_cast<std::size_t>(lead_) + 1, AheadFrame{});
     goals_.assign(static_cast<std::size_t>(ng_) * static_cast<std::size_t>(a.goal_features), 0.0f);
-    lookahead_.assign(static_cast<std::size_t>(std::max(lead_ + ng_, opt_.refine.blend_frames + 1)),
+    lookahead_.assign(static_cast<std::size_t>(lead_ + std::max(ng_, opt_.refine.blend_frames + 1)),
                       FretSet{});
     lookahead_fingers_.assign(lookahead_.size(), GoalFingers{});
     wrist_.assign(static_cast<std::size_t>(std::max(nm_, 1)) * kWristDofs, 0.0f);
@@ -114,7 +115,7 @@ public:
     return lookahead_frames() +
            static_cast<std::size_t>(std::ceil(std::max(0.0, opt_.live_planning) * opt_.fps));
   }
-  // The frames each step reads ahead, its own first (N_g + network_lead(), at least the
+  // The frames each step reads ahead, its own first (network_lead() + N_g, at least the
   // refinement's blend + 1): a live note's fingering is final once they reach it.
   std::size_t lookahead_frames() const { return lookahead_.size(); }
 
@@ -160,15 +161,14 @@ public:
     Pose p = initial;
     clamp_pose(p, limits_);
     for (int k = 0; k < nm_; ++k) write_history(k, p);
-    previous_ = p;
-    const HandFrames frames = forward_kinematics(hand_, p);
-    for (int f = 1; f <= kFingerCount; ++f)
-      frame_out_.fingertip[f - 1] = frames.position[fingertip_joint(f)];
+    start_ = AheadFrame{p, p, fingertips_of(p), {}};
+    frame_out_.fingertip = start_.fingertip;
     refiner_.reset();
+    shown_clearance_.reset();
   }
 
   // The next frame. Never allocates, locks or throws; the first step of a lead runs the network
-  // network_lead() + 1 times, every later step once.
+  // and the refinement network_lead() + 1 times, every later step once.
   const SynthFrame& step() {
     const double t = static_cast<double>(frame_) / opt_.fps;
     live_.commit_before_frame(frame_ + lookahead_.size(), opt_.fps,
@@ -178,18 +178,32 @@ public:
     frame_out_.network = ForwardStatus{};
     while (computed_ <= frame_ + static_cast<std::size_t>(lead_)) run_network(computed_++);
 
-    Pose p = ahead(frame_);
-    if (lead_ > 0) p = smoothed_wrist(p);
+    const AheadFrame& now = ahead(frame_);
     frame_out_.time = t;
-    frame_out_.network_pose = p;
+    frame_out_.network_pose = smoothed_wrist(now.network, &AheadFrame::network);
     frame_out_.goals = lookahead_[0];
     frame_out_.goal_fingers = lookahead_fingers_[0];
-    if (opt_.ik)
-      refiner_.refine(p, lookahead_.data(), static_cast<int>(lookahead_.size()), board_, hand_,
-                      limits_);
-    clamp_pose(p, limits_);
-    push_history(p);
-    previous_ = p;
+    Pose p = now.refined;
+    if (lead_ > 0) {
+      // The wrist moved a little: the fingertips on (or blending to) goals, and any the move put
+      // into the neck, go back to where the refinement placed them; where a finger still meets
+      // the neck's edge, the wrist backs away as in the refinement.
+      const Pose smoothed = smoothed_wrist(p, &AheadFrame::refined);
+      shown_clearance_.clear([&](const Vec3& clearance) {
+        p = smoothed;
+        for (int i = 0; i < 3; ++i) p[pose_index::wrist_position + i] += clearance[i];
+        double deepest = 0;
+        for (int f = 1; f <= kFingerCount; ++f) {
+          double pen = finger_penetration(p, f, board_, hand_);
+          if (now.placed[f - 1] || pen >= 1e-4)
+            pen = place_fingertip(hand_, board_, limits_, p, f, now.fingertip[f - 1],
+                                  IkSearch::local);
+          deepest = std::max(deepest, pen);
+        }
+        return deepest;
+      });
+      clamp_pose(p, limits_);
+    }
     frame_out_.pose = p;
     const HandFrames frames = forward_kinematics(hand_, p);
     for (int j = 0; j < kJointCount; ++j)
@@ -271,42 +285,69 @@ private:
     return l;
   }
 
-  // The clamped network output of frame f >= frame_ (f - frame_ <= lead_), into ahead_; a failed
-  // pass repeats the frame before.
+  // Frame f of the look-ahead: the clamped network output, the refined pose (the history's) and
+  // its fingertips, which of them the refinement placed on a goal.
+  struct AheadFrame {
+    Pose network{}, refined{};
+    std::array<Vec3, kFingerCount> fingertip{};
+    std::array<bool, kFingerCount> placed{};
+  };
+
+  std::array<Vec3, kFingerCount> fingertips_of(const Pose& p) const {
+    const HandFrames frames = forward_kinematics(hand_, p);
+    std::array<Vec3, kFingerCount> tips{};
+    for (int f = 1; f <= kFingerCount; ++f) tips[f - 1] = frames.position[fingertip_joint(f)];
+    return tips;
+  }
+
+  // Frame f >= frame_ (f - frame_ <= lead_) into ahead_: the network's pass (a failed pass
+  // repeats the frame before), clamped, then refined on the goals of frame f and pushed to the
+  // history.
   void run_network(std::size_t f) {
     encode_network_goals(static_cast<int>(f - frame_));
     Inputs in;
     in.goals = goals_.data();
     std::array<float, kFingertipCoords> tips{};
+    const AheadFrame& before = f == 0 ? start_ : ahead(f - 1);
     if (model_->architecture().baseline()) {
-      // Fingertips at t-1: the previous step's (or start's) FK of previous_.
+      // Fingertips at t-1: those of the refined pose before (or start's).
       for (int k = 0; k < kFingerCount; ++k)
-        for (int i = 0; i < 3; ++i)
-          tips[k * 3 + i] = static_cast<float>(frame_out_.fingertip[k][i]);
+        for (int i = 0; i < 3; ++i) tips[k * 3 + i] = static_cast<float>(before.fingertip[k][i]);
       in.tips = tips.data();
       in.wrist = wrist_.data();
       in.fingers = fingers_.data();
     }
     std::array<float, kPoseSize> out{};
-    Pose p = f == frame_ ? previous_ : ahead(f - 1);
+    AheadFrame& a = ahead_[f % ahead_.size()];
+    a.network = before.refined;
     if (const ForwardStatus status = model_->forward(in, workspace_, out.data()))
-      for (int i = 0; i < kPoseSize; ++i) p[i] = out[i];
+      for (int i = 0; i < kPoseSize; ++i) a.network[i] = out[i];
     else
       frame_out_.network = status;
-    clamp_pose(p, limits_);
-    ahead_[f % ahead_.size()] = p;
+    clamp_pose(a.network, limits_);
+    a.refined = a.network;
+    const std::size_t k = f - frame_;
+    if (opt_.ik)
+      refiner_.refine(a.refined, lookahead_.data() + k, static_cast<int>(lookahead_.size() - k),
+                      board_, hand_, limits_);
+    clamp_pose(a.refined, limits_);
+    a.fingertip = fingertips_of(a.refined);
+    for (int finger = 1; finger <= kFingerCount; ++finger)
+      a.placed[finger - 1] = opt_.ik && refiner_.holds_goal(finger);
+    push_history(a.refined);
   }
-  const Pose& ahead(std::size_t f) const { return ahead_[f % ahead_.size()]; }
+  const AheadFrame& ahead(std::size_t f) const { return ahead_[f % ahead_.size()]; }
 
-  // `p` (the output of frame_) with its wrist averaged over frames frame_ - lead_ .. frame_ +
-  // lead_ (before frame 0: frame 0's). An average of clamped poses stays within the limits.
-  Pose smoothed_wrist(Pose p) const {
+  // `p` (a pose of frame_) with its wrist averaged over `member` of frames frame_ - lead_ ..
+  // frame_ + lead_ (before frame 0: frame 0's). An average of clamped poses stays within the
+  // limits.
+  Pose smoothed_wrist(Pose p, Pose AheadFrame::*member) const {
     std::array<double, kWristDofs> sum{};
     double total = 0;
     for (int d = -lead_; d <= lead_; ++d) {
       const std::ptrdiff_t f = std::max<std::ptrdiff_t>(0, static_cast<std::ptrdiff_t>(frame_) + d);
       const double w = wrist_kernel_[static_cast<std::size_t>(std::abs(d))];
-      const Pose& q = ahead(static_cast<std::size_t>(f));
+      const Pose& q = ahead(static_cast<std::size_t>(f)).*member;
       for (int i = 0; i < kWristDofs; ++i) sum[static_cast<std::size_t>(i)] += w * q[i];
       total += w;
     }
@@ -384,19 +425,20 @@ private:
   SynthesizerOptions opt_;
   Workspace workspace_;
   IkRefiner refiner_;
+  NeckClearance shown_clearance_; // the shown pose's, after the wrist average
   int ng_ = 0, nm_ = 0;
   int lead_ = 0; // network_lead()
   std::vector<ScheduledNote> notes_;
   std::vector<float> goals_, wrist_, fingers_;
   std::vector<FretSet> lookahead_;
   std::vector<GoalFingers> lookahead_fingers_;
-  std::vector<Pose> ahead_;          // clamped network outputs of frames t - lead .. t + lead
+  std::vector<AheadFrame> ahead_;    // frames t - lead .. t + lead
+  AheadFrame start_;                 // the pose start() was given, as frame -1
   std::vector<double> wrist_kernel_; // Gaussian weight of a frame d away, d = 0..lead
   std::size_t computed_ = 0;         // frames 0 .. computed_ - 1 have a network output
   int position_ = 0;                 // hand position of the latest note begun (fill_lookahead)
   LiveFingering live_;               // fingers the live notes
   int next_live_id_ = 0;
-  Pose previous_ = rest_pose();
   SynthFrame frame_out_;
   std::size_t frame_ = 0;
 };

@@ -24,7 +24,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 TOLERANCE_S = 1e-3
 # Files whose fingers differ on purpose (docs/reader_differences.md): not compared there.
 FINGERS_DIFFER = {
-    "32a-Notations.xml": "several <fingering> on a note: frethand reads the first, alphaTab the last",
+    "32a-Notations.xml": "several <fingering> or <pluck> on a note: frethand reads the first, alphaTab the last",
 }
 
 
@@ -52,7 +52,7 @@ def compare(ours, theirs, fingers=True):
         if fingers and b["finger"] is not None and a["finger"] != b["finger"]:
             diffs.append(f"{where}: finger {a['finger']} vs {b['finger']}")
         # The right hand's marks (absent from our JSON where not written).
-        if a.get("right_finger") != b["right_finger"]:
+        if fingers and a.get("right_finger") != b["right_finger"]:
             diffs.append(f"{where}: right-hand finger {a.get('right_finger')} vs {b['right_finger']}")
         if a.get("pick_stroke", "none") != b["pick_stroke"]:
             diffs.append(f"{where}: pick stroke {a.get('pick_stroke', 'none')} vs {b['pick_stroke']}")

@@ -1,7 +1,8 @@
 // The full frame a user pays for: Synthesizer::step = network forward + clamp + IK refinement
 // (paper §5.5) + FK, batch 1, with the shipped Baseline on a looping G major scale, and the same
 // without IK for the difference; the same on two-note chords, where the refinement works hardest
-// (two fingers placed per frame, goals often beyond the predicted hand's reach). Then many hands
+// (two fingers placed per frame, goals often beyond the predicted hand's reach), and on open and
+// barre chords (up to four fingers placed, barres on one finger). Then many hands
 // on a HandPool: 256 Synthesizers on the scale, each from its own point of the loop, stepped on
 // 1 and 2 threads (hands per second of wall-clock time). Stable names: frame/full/batch:1,
 // frame/full_no_ik/batch:1, pool/hands:256/threads:1, pool/hands:256/threads:2.
@@ -32,7 +33,7 @@ const frethand::Model& shipped_baseline() {
   return model;
 }
 
-enum class Piece { scale, two_note_chords };
+enum class Piece { scale, two_note_chords, strummed_chords };
 
 frethand::Score piece(Piece which) {
   std::vector<rep::Event> events;
@@ -42,9 +43,14 @@ frethand::Score piece(Piece which) {
         events,
         rep::up_and_down(rep::major_scale_in_position(key, rep::first_scale_position(key, 2), 2)),
         0.5);
-  } else {
+  } else if (which == Piece::two_note_chords) {
     frethand::Rng rng(3);
     events = rep::two_note_chords(rng, 24);
+  } else {
+    frethand::Rng rng(3);
+    events = rep::chord_progression(rng, 12, false);
+    const std::vector<rep::Event> barre = rep::chord_progression(rng, 12, true);
+    events.insert(events.end(), barre.begin(), barre.end());
   }
   return rep::make_score(events, 120);
 }
@@ -134,5 +140,9 @@ BENCHMARK_CAPTURE(full_frame, chords_ik, Piece::two_note_chords, true)
     ->Name("frame/full_chords/batch:1");
 BENCHMARK_CAPTURE(full_frame, chords_no_ik, Piece::two_note_chords, false)
     ->Name("frame/full_chords_no_ik/batch:1");
+BENCHMARK_CAPTURE(full_frame, strummed_ik, Piece::strummed_chords, true)
+    ->Name("frame/full_strummed/batch:1");
+BENCHMARK_CAPTURE(full_frame, strummed_no_ik, Piece::strummed_chords, false)
+    ->Name("frame/full_strummed_no_ik/batch:1");
 BENCHMARK_CAPTURE(pool, 1, 1)->Name("pool/hands:256/threads:1")->UseRealTime();
 BENCHMARK_CAPTURE(pool, 2, 2)->Name("pool/hands:256/threads:2")->UseRealTime();

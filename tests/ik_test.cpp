@@ -195,3 +195,50 @@ TEST_CASE("local search: never worse than the closed form, keeps the basin it st
     CHECK(broken_angles(s, finger, local, 0.0) == 0);
   }
 }
+
+TEST_CASE(
+    "warm start: a target moving frame by frame out of reach, solved from the last solution") {
+  const HandSkeleton s = HandSkeleton::from_hand_length();
+  const JointLimits l = table2_limits();
+  Sampler r;
+  int paths_out_of_reach = 0, steps = 0, same_optimum = 0;
+  double worst_gain = 0; // how much worse warm is than the three-seed local search, m
+  for (int n = 0; n < 200; ++n) {
+    const int finger = 1 + n % 4;
+    const Vec3 mcp = s.mcp_offset[finger - 1];
+    // A path of 30 frames, up to 0.5 mm a frame, starting beyond the finger's reach.
+    Vec3 target =
+        mcp + glm::normalize(Vec3(r.uniform(0.5, 1), r.uniform(-1, 1), r.uniform(-1, 1))) *
+                  r.uniform(0.09, 0.14);
+    const Vec3 velocity(r.uniform(-5e-4, 5e-4), r.uniform(-5e-4, 5e-4), r.uniform(-5e-4, 5e-4));
+    IkWarmStart warm;
+    double start[3] = {0.0, 0.3, 0.3};
+    bool unreached = false;
+    for (int k = 0; k < 30; ++k, target += velocity) {
+      const FingerIkResult closed =
+          solve_finger_ik_hand(s, l, finger, target, 0.0, 1e-4, IkSearch::closed_form);
+      const FingerIkResult cold =
+          solve_finger_ik_hand(s, l, finger, target, 0.0, 1e-4, IkSearch::local, start);
+      const FingerIkResult hot =
+          solve_finger_ik_hand(s, l, finger, target, 0.0, 1e-4, IkSearch::local, start, &warm);
+      REQUIRE(warm.valid);
+      CHECK(warm.q[0] == hot.mcp_euler.y);
+      CHECK(warm.q[2] == hot.pip);
+      const double e_hot = fk_error(s, finger, hot, target);
+      CHECK(e_hot <= fk_error(s, finger, closed, target) + 1e-12);
+      CHECK(hot.reached == (e_hot <= 1e-4));
+      CHECK(broken_angles(s, finger, hot, 0.0) == 0);
+      const double gain = e_hot - fk_error(s, finger, cold, target);
+      worst_gain = std::max(worst_gain, gain);
+      same_optimum += gain <= 1e-6;
+      unreached |= !hot.reached;
+      ++steps;
+      start[0] = hot.mcp_euler.y, start[1] = hot.mcp_euler.z, start[2] = hot.pip;
+    }
+    paths_out_of_reach += unreached;
+  }
+  MESSAGE("warm start: " << same_optimum << " of " << steps << " solves within 1 um of the "
+                         << "three-seed local search; worst " << worst_gain * 1000 << " mm");
+  CHECK(paths_out_of_reach > 100);
+  CHECK(same_optimum >= 0.98 * steps);
+}

@@ -75,19 +75,30 @@ inline Vec3 tip_from_angles(const HandSkeleton& s, int finger, const Mat3& twist
 
 } // namespace detail
 
+// A finger's latest solution (abduction, flexion, PIP), kept by a caller that solves the same
+// finger for the same goal frame after frame (IkRefiner): the target moves little between two
+// solves, so the local search's fallback starts from this solution alone instead of three seeds,
+// and converges in a few steps. solve_finger_ik_hand writes every solution back into it.
+struct IkWarmStart {
+  bool valid = false;
+  double q[3] = {0.0, 0.0, 0.0};
+};
+
 // target: the fingertip (pad centre) target in the HAND frame. twist: the MCP twist to keep.
 // IkSearch::closest finds the closest reachable point when the target is out of reach;
 // IkSearch::closed_form stops at the clamped closed form (much cheaper, for cost functions that
 // only need to know how far off a target is); IkSearch::local refines the closed form and the
 // finger's current angles `start` (abduction, flexion, PIP) without the global grid: the nearest
-// local optimum, which also keeps a frame-to-frame refinement in one basin (no jumps).
+// local optimum, which also keeps a frame-to-frame refinement in one basin (no jumps); with a
+// valid `warm` start it refines that one instead of the closed form and `start`.
 enum class IkSearch { closest, closed_form, local };
 
 inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLimits& limits,
                                            int finger, const Vec3& target, double twist,
                                            double tolerance = 1e-4,
                                            IkSearch search = IkSearch::closest,
-                                           const double* start = nullptr) {
+                                           const double* start = nullptr,
+                                           IkWarmStart* warm = nullptr) {
   using detail::FingerBox;
   const FingerBox box = detail::finger_box(s, limits, finger);
   const Vec3 mcp = s.mcp_offset[finger - 1];
@@ -205,9 +216,13 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
   // 3. Closest reachable point under the limits. The problem is not convex: add the three best
   //    cells of a coarse grid over the limit box as seeds (or, local, the start angles), refine
   //    every seed, keep the best.
-  if (search == IkSearch::local && start && seed_err2[best] > tolerance * tolerance) {
+  // A warm start leaves the closed-form seeds unrefined: they stay candidates as they are.
+  const bool warm_started = search == IkSearch::local && warm && warm->valid;
+  const int first_refined = warm_started ? seeds : 0;
+  const double* local_start = warm_started ? warm->q : start;
+  if (search == IkSearch::local && local_start && seed_err2[best] > tolerance * tolerance) {
     double* c = seed[seeds];
-    for (int i = 0; i < 3; ++i) c[i] = std::clamp(start[i], box.lo[i], box.hi[i]);
+    for (int i = 0; i < 3; ++i) c[i] = std::clamp(local_start[i], box.lo[i], box.hi[i]);
     ++seeds;
   }
   if (search == IkSearch::closest && seed_err2[best] > tolerance * tolerance) {
@@ -243,12 +258,16 @@ inline FingerIkResult solve_finger_ik_hand(const HandSkeleton& s, const JointLim
     }
   }
   if (search != IkSearch::closed_form && seed_err2[best] > tolerance * tolerance) {
-    for (int k = 0; k < seeds; ++k) seed_err2[k] = refine(seed[k]);
+    for (int k = first_refined; k < seeds; ++k) seed_err2[k] = refine(seed[k]);
     for (int k = 0; k < seeds; ++k)
       if (seed_err2[k] < seed_err2[best]) best = k;
   }
   const double* q = seed[best];
   const double err2 = seed_err2[best];
+  if (warm) {
+    std::copy(q, q + 3, warm->q);
+    warm->valid = true;
+  }
 
   FingerIkResult res;
   res.mcp_euler = Vec3(twist, q[0], q[1]);
@@ -276,14 +295,15 @@ inline WristFrame wrist_frame(const Pose& p) {
 inline FingerIkResult solve_finger_ik(const HandSkeleton& s, const JointLimits& limits,
                                       const WristFrame& wrist, Pose& pose, int finger,
                                       const Vec3& target, double tolerance = 1e-4,
-                                      IkSearch search = IkSearch::closest) {
+                                      IkSearch search = IkSearch::closest,
+                                      IkWarmStart* warm = nullptr) {
   const Mat3& wrist_rot = wrist.rotation;
   const Vec3& wrist_pos = wrist.position;
   const Vec3 local_target = glm::transpose(wrist_rot) * (target - wrist_pos);
   const int m = pose_index::mcp(finger);
   const double start[3] = {pose[m + 1], pose[m + 2], pose[pose_index::pip(finger)]};
-  FingerIkResult r =
-      solve_finger_ik_hand(s, limits, finger, local_target, pose[m + 0], tolerance, search, start);
+  FingerIkResult r = solve_finger_ik_hand(s, limits, finger, local_target, pose[m + 0], tolerance,
+                                          search, start, warm);
   pose[m + 1] = r.mcp_euler.y;
   pose[m + 2] = r.mcp_euler.z;
   pose[pose_index::pip(finger)] = r.pip;

@@ -35,14 +35,16 @@ inline double solved_penetration(const HandSkeleton& hand, const Fretboard& boar
 
 // Solve a finger's IK to `target` and, if the result enters the neck (an unreachable target's
 // closest point can), raise the target and solve again; bounded retries. Returns how deep the
-// finger still is in the neck, m. `wrist` is wrist_frame(pose).
+// finger still is in the neck, m. `wrist` is wrist_frame(pose). A `warm` start (IkWarmStart)
+// seeds the local search and each retry starts from the solve before it.
 inline double place_fingertip(const HandSkeleton& hand, const Fretboard& board,
                               const JointLimits& limits, const WristFrame& wrist, Pose& pose,
-                              int finger, Vec3 target, IkSearch search = IkSearch::closest) {
+                              int finger, Vec3 target, IkSearch search = IkSearch::closest,
+                              IkWarmStart* warm = nullptr) {
   const auto solve = [&] {
     return detail::solved_penetration(
         hand, board, wrist, finger,
-        solve_finger_ik(hand, limits, wrist, pose, finger, target, 1e-4, search));
+        solve_finger_ik(hand, limits, wrist, pose, finger, target, 1e-4, search, warm));
   };
   double pen = solve();
   for (int retry = 0; retry < 4 && pen >= 1e-4; ++retry) {
@@ -80,6 +82,7 @@ public:
 
   void reset() {
     assigned_.fill(Assignment{});
+    warm_.fill(IkWarmStart{});
     weight_.fill(0.0);
     wrist_offset_ = Vec3(0.0);
     clearance_.reset();
@@ -146,6 +149,11 @@ public:
       target_[f] = goal;
       kept[f] = Assignment{goals[g].string, goals[g].fret};
     }
+    // A finger's last solution seeds its next solve while it keeps its goal.
+    for (int f = 1; f <= kFingerCount; ++f)
+      if (kept[f].string != assigned_[f].string || kept[f].fret != assigned_[f].fret ||
+          kept[f].string == 0)
+        warm_[f].valid = false;
     assigned_ = kept;
 
     // 2. Blend weights: towards 1 while assigned, back to 0 when released.
@@ -207,8 +215,9 @@ public:
           else if (finger_penetration(wrist.position, wrist.rotation, chain[f], board, hand) < 1e-4)
             continue;
         }
-        deepest = std::max(
-            deepest, place_fingertip(hand, board, limits, wrist, out, f, target, IkSearch::local));
+        deepest = std::max(deepest,
+                           place_fingertip(hand, board, limits, wrist, out, f, target,
+                                           IkSearch::local, finger_goal[f] ? &warm_[f] : nullptr));
       }
       return deepest;
     });
@@ -227,6 +236,7 @@ private:
     int string = 0, fret = 0; // the goal a finger is assigned to; 0 = none
   };
   std::array<Assignment, kFingerCount + 1> assigned_{};
+  std::array<IkWarmStart, kFingerCount + 1> warm_{};
   std::array<double, kFingerCount + 1> weight_{};
   std::array<Vec3, kFingerCount + 1> target_{};
   Vec3 wrist_offset_{0.0};

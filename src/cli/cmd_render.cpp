@@ -60,12 +60,12 @@ int run_render(const Args& args) {
   if (const int rc = parse_viewer_options(args, "render", own, request, help);
       rc != kExitOk || help) {
     if (help)
-      std::printf(
-          "usage: frethand render FILE --at SECONDS[,SECONDS...] -o DIR [options]\n%s%s%s"
-          "  --size WxH         image size in pixels (default 1280x720, at least 640x360)\n"
-          "  --camera VIEW      player (default: the guitarist's look down at the neck) or\n"
-          "                     audience (from the front)\n",
-          kPerformOptionsUsage, kPlacementUsage, kViewerOptionsUsage);
+      std::printf("usage: frethand render FILE --at SECONDS[,SECONDS...] -o DIR [options]\n%s%s%s"
+                  "  --size WxH         image size in pixels (default 1280x720, at least 640x360)\n"
+                  "  --camera VIEW      player (default: the guitarist's look down at the neck),\n"
+                  "                     audience (from the front) or guitar (from the front, both\n"
+                  "                     hands in the picture)\n",
+                  kPerformOptionsUsage, kPlacementUsage, kViewerOptionsUsage);
     return rc;
   }
   std::vector<double> times;
@@ -82,8 +82,8 @@ int run_render(const Args& args) {
     return kExitUsage;
   }
   const std::string camera = own["--camera"];
-  if (camera != "player" && camera != "audience") {
-    std::fputs("frethand render: --camera takes player or audience\n", stderr);
+  if (camera != "player" && camera != "audience" && camera != "guitar") {
+    std::fputs("frethand render: --camera takes player, audience or guitar\n", stderr);
     return kExitUsage;
   }
   const std::string out_dir = request.perform.output;

@@ -1,6 +1,6 @@
 // frethand viewer: plays one or two glTF takes of `frethand play` over one clock, with the tab
 // scrolling underneath. Query: ?a=URL[&la=LABEL][&b=URL&lb=LABEL][&tab=URL][&title=T][&t=SECONDS]
-// [&paused=1][&speed=X][&camera=player|audience][&cam=X,Y,Z[,UX,UY,UZ]][&bones=1]; &live=URL
+// [&paused=1][&speed=X][&camera=player|audience|guitar][&cam=X,Y,Z[,UX,UY,UZ]][&bones=1]; &live=URL
 // (`frethand live --view`): take a's bones follow the frames of that Server-Sent Events stream.
 // window.frethandViewer is the page's API for `frethand render` and tests.
 import * as THREE from 'three';
@@ -27,11 +27,11 @@ const tabStrip = new TabStrip($('tab'));
 
 const state = { takes: [], worlds: [], time: 0, playing: false, renders: 0, bones: false };
 
-const view = { name: 'player', offset: new THREE.Vector3(), aim: new THREE.Vector3(), up: new THREE.Vector3() };
+const view = { name: 'player', offset: new THREE.Vector3(), aim: new THREE.Vector3(), up: new THREE.Vector3(), allHands: false };
 const followed = new THREE.Vector3();
 
 function frameCamera() {
-  const centre = state.takes[0].handCentre().add(view.aim);
+  const centre = state.takes[0].handCentre(undefined, view.allHands).add(view.aim);
   camera.up.copy(view.up);
   // OrbitControls fixes its orbit's up when it is made, so a new view gets new controls.
   controls.dispose();
@@ -43,8 +43,9 @@ function frameCamera() {
 }
 
 function setCamera(name, custom) {
-  if (!CAMERAS[name]) throw new Error(`camera ${name}: not player or audience`);
+  if (!CAMERAS[name]) throw new Error(`camera ${name}: not ${Object.keys(CAMERAS).join(', ')}`);
   view.name = name;
+  view.allHands = Boolean(CAMERAS[name].allHands);
   view.offset.copy(CAMERAS[name].offset);
   view.aim.copy(CAMERAS[name].aim);
   view.up.copy(CAMERAS[name].up);
@@ -64,7 +65,7 @@ function setBones(on) {
 // Follow the hand along the neck (z) only; `snap` jumps there (seek), else it eases.
 function follow(dt, snap) {
   if (!ui.follow.checked || !state.takes.length) return;
-  const centre = state.takes[0].handCentre();
+  const centre = state.takes[0].handCentre(undefined, view.allHands);
   const k = snap ? 1 : 1 - Math.exp(-dt * 4);
   const dz = (centre.z - followed.z) * k;
   followed.z += dz;
@@ -213,7 +214,10 @@ ui.stage.addEventListener('drop', (e) => {
 window.addEventListener('keydown', (e) => {
   if (e.target instanceof HTMLInputElement && e.target.type !== 'checkbox') return;
   if (e.code === 'Space') setPlaying(!state.playing), e.preventDefault();
-  if (e.code === 'KeyC') setCamera(view.name === 'player' ? 'audience' : 'player');
+  if (e.code === 'KeyC') {
+    const names = Object.keys(CAMERAS);
+    setCamera(names[(names.indexOf(view.name) + 1) % names.length]);
+  }
   if (e.code === 'KeyB') setBones(!state.bones);
   if (e.code === 'ArrowRight' || e.code === 'ArrowLeft') {
     setPlaying(false);
@@ -233,7 +237,16 @@ const api = {
   tab: () => tabStrip.tab,
   // Live mode: frames received, the latest one, and a joint's position in the neck's frame.
   live: () => ({ frames: live.frames, time: live.last?.time ?? null, goals: live.goals, error: live.error }),
-  joint: (name) => state.takes[0].jointInNeck(name),
+  joint: (name, take = 0) => state.takes[take].jointInNeck(name),
+  // A take's hands: skinned meshes, bones per hand, whether it holds a plectrum.
+  hands: (take = 0) => {
+    const t = state.takes[take];
+    return { skins: t.skins.length, bones: t.hands.map((h) => h.length), plectrum: Boolean(t.plectrum) };
+  },
+  showPickingHand: (take, on) => {
+    state.takes[take].showPickingHand(on);
+    render();
+  },
   state: () => ({
     time: state.time, frame: frameAt(state.time), playing: state.playing, renders: state.renders,
     frames: state.takes[0]?.frames || 0, fps: fps(), duration: duration(), takes: state.takes.length,

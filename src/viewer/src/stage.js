@@ -23,6 +23,8 @@ export function world(take) {
 //   audience: from the front, a little below and towards the body, the low string's side up:
 //     the back of the hand under the neck, the fingers coming over the high e, the nut right;
 //     aimed below the joints' centre so that the palm under the neck is in the picture.
+//   guitar: from the front as far as the guitar from the neck to the bridge needs, aimed at the
+//     centre of every hand's joints, so a take with both hands shows the picking hand too.
 // ?cam=x,y,z[,ux,uy,uz] overrides the chosen view's offset (and up).
 export const CAMERAS = {
   player: {
@@ -32,5 +34,9 @@ export const CAMERAS = {
   audience: {
     offset: new THREE.Vector3(-0.05, 0.31, -0.08), aim: new THREE.Vector3(-0.025, 0, 0),
     up: new THREE.Vector3(1, 0, 0),
+  },
+  guitar: {
+    offset: new THREE.Vector3(-0.05, 0.8, 0), aim: new THREE.Vector3(0, 0, 0),
+    up: new THREE.Vector3(1, 0, 0), allHands: true,
   },
 };

@@ -1,6 +1,7 @@
 // One animation ("take") loaded from a glTF written by `frethand play` / `frethand view`
-// (docs/skeleton.md): the scene, its mixer, the goal/contact marker nodes, the hand's skinned
-// mesh and bones, and a bone view (sticks and balls on the joints) to show instead of the skin.
+// (docs/skeleton.md): the scene, its mixer, the goal/contact marker nodes, the hands' skinned
+// meshes and bones (the fretting hand's, and the picking hand's with its plectrum when the take
+// has both), and a bone view (sticks and balls on the joints) to show instead of the skin.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 
@@ -62,16 +63,24 @@ export class Take {
           o.material.transparent = true;
           o.renderOrder = order;
         });
-    // Joints: the skin's bones, else every node under the neck's wrist child (no hand mesh).
-    let skinned = null;
+    // Joints: each skin's bones, else every node under the neck's wrist children (no hand mesh).
+    // The fretting hand's skin comes first (skins[0]); the camera follows it.
+    this.skins = [];
     this.scene.traverse((o) => {
-      if (o.isSkinnedMesh && !skinned) skinned = o;
+      if (o.isSkinnedMesh) this.skins.push(o);
     });
     const neck = this.scene.getObjectByName('neck');
-    const wrist = neck?.children.find((c) => !GUITAR.has(c.name) && !MARKER.test(c.name));
-    this.skin = skinned;
-    this.bones = skinned ? skinned.skeleton.bones : [];
-    if (!this.bones.length && wrist) wrist.traverse((o) => this.bones.push(o));
+    const wrists = neck?.children.filter((c) => !GUITAR.has(c.name) && !MARKER.test(c.name)) ?? [];
+    this.skin = this.skins[0] ?? null;
+    this.hands = this.skins.length
+      ? this.skins.map((skin) => skin.skeleton.bones)
+      : wrists.map((w) => {
+          const bones = [];
+          w.traverse((o) => o.name !== info.plectrum && bones.push(o));
+          return bones;
+        });
+    this.bones = this.hands[0] ?? [];
+    this.plectrum = info.plectrum ? this.scene.getObjectByName(info.plectrum) : null;
     this.boneView = this.makeBoneView();
     this.fretboard = this.scene.getObjectByName('fretboard');
     this.addInlays();
@@ -80,11 +89,11 @@ export class Take {
   // A stick from every joint to each child joint and a ball on every joint, parented to the
   // joints so the animation carries them; drawn through the neck (the thumb behind it shows).
   makeBoneView() {
-    const joints = new Set(this.bones);
+    const joints = new Set(this.hands.flat());
     const material = new THREE.MeshBasicMaterial({ color: 0xffc640, depthTest: false, transparent: true });
     const ball = new THREE.SphereGeometry(0.0025, 12, 8);
     const parts = [];
-    for (const joint of this.bones) {
+    for (const joint of joints) {
       const b = new THREE.Mesh(ball, material);
       parts.push(b);
       joint.add(b);
@@ -105,12 +114,19 @@ export class Take {
   // Bones on: the sticks show and the skin turns translucent round them; off: the skin alone.
   showBones(on) {
     for (const p of this.boneView) p.visible = on;
-    if (!this.skin) return;
-    const m = this.skin.material;
-    m.transparent = on;
-    m.opacity = on ? 0.3 : 1;
-    m.depthWrite = !on;
-    m.needsUpdate = true;
+    // The two hands share one skin material.
+    for (const m of new Set(this.skins.map((s) => s.material))) {
+      m.transparent = on;
+      m.opacity = on ? 0.3 : 1;
+      m.depthWrite = !on;
+      m.needsUpdate = true;
+    }
+  }
+
+  // The picking hand's skin and plectrum shown or hidden (the fretting hand stays).
+  showPickingHand(on) {
+    if (this.skins[1]) this.skins[1].visible = on;
+    if (this.plectrum) this.plectrum.visible = on;
   }
 
   // Position dots on the board (3, 5, 7, 9, 12, ... as on most guitars) to read positions by,
@@ -167,12 +183,13 @@ export class Take {
     return neck.worldToLocal(p).toArray();
   }
 
-  // Centre of the hand's joints in world space (for the camera to follow).
-  handCentre(out = new THREE.Vector3()) {
+  // Centre of the fretting hand's joints (or every hand's) in world space (for the camera).
+  handCentre(out = new THREE.Vector3(), allHands = false) {
+    const bones = allHands ? this.hands.flat() : this.bones;
     out.set(0, 0, 0);
     const p = new THREE.Vector3();
-    for (const b of this.bones) out.add(b.getWorldPosition(p));
-    return this.bones.length ? out.multiplyScalar(1 / this.bones.length) : out;
+    for (const b of bones) out.add(b.getWorldPosition(p));
+    return bones.length ? out.multiplyScalar(1 / bones.length) : out;
   }
 
   // A tab from the goal markers alone, for a glTF opened without its tab: every run of frames

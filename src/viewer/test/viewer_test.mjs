@@ -3,9 +3,12 @@
 // be blank and must show the goal (blue) and contact (red) spheres of a chord, the skinned hand
 // mesh (its pixels change when the bone view turns it translucent), a different picture at
 // another time, and both cameras (player, audience; key C) must draw it; the server must refuse
-// paths outside its folders; `frethand render --at 1.0,2.5` must write two PNGs of at least
-// 640x360, and `--camera audience` a different one. Exit 77 (skipped) when chromium or
-// node_modules are missing.
+// paths outside its folders; the compared take, written with both hands, must hold both skinned
+// hands and the plectrum, their joints where the GLB's own nodes and keys put them;
+// `frethand render --at 1.0,2.5` must write two PNGs of at least 640x360, `--camera audience` a
+// different one, and `--camera guitar --hands both` another than `--hands left`; the two-hand
+// take alone from the guitar view must change when its picking hand is hidden. Exit 77
+// (skipped) when chromium or node_modules are missing.
 //   node viewer_test.mjs --frethand BIN --tab FILE --workdir DIR
 import { spawn, execFile } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
@@ -53,11 +56,49 @@ function rawRequest(port, text) {
   });
 }
 
-// A take for the side-by-side half, written by `frethand play`.
-const other = join(args.workdir, 'other.glb');
-await promisify(execFile)(args.frethand, ['play', args.tab, '--performer', 'procedural', '--fps', '30', '-o', other]);
+// A take for the side-by-side half, written by `frethand play` with both hands and a pick.
+const otherGlb = join(args.workdir, 'other.glb');
+await promisify(execFile)(args.frethand, ['play', args.tab, '--performer', 'procedural', '--fps', '30',
+  '--hands', 'both', '--picking', 'pick', '-o', otherGlb]);
 
-const server = spawn(args.frethand, ['view', args.tab, '--performer', 'procedural', '--port', '0', '--compare', other],
+// A node's position in the neck's frame at frame k, read from the GLB alone: the nodes' static
+// translation and rotation, replaced by the animation's key k (keys lie at the frame times),
+// composed from the node up to the neck (the root, identity).
+function glbPositionAt(file, name, k) {
+  const glb = readFileSync(file);
+  const jsonLength = glb.readUInt32LE(12);
+  const gltf = JSON.parse(glb.subarray(20, 20 + jsonLength).toString());
+  const bin = 20 + jsonLength + 8;
+  const floats = (accessor) => {
+    const view = gltf.bufferViews[gltf.accessors[accessor].bufferView];
+    const start = glb.byteOffset + bin + view.byteOffset;
+    return new Float32Array(glb.buffer.slice(start, start + view.byteLength));
+  };
+  const nodes = gltf.nodes.map((n) => ({ translation: n.translation ?? [0, 0, 0], rotation: n.rotation ?? [0, 0, 0, 1] }));
+  const animation = gltf.animations[0];
+  for (const c of animation.channels) {
+    if (c.target.path === 'scale') continue;
+    const n = c.target.path === 'rotation' ? 4 : 3;
+    nodes[c.target.node][c.target.path] = Array.from(floats(animation.samplers[c.sampler].output).slice(n * k, n * k + n));
+  }
+  const parent = [];
+  gltf.nodes.forEach((n, i) => (n.children ?? []).forEach((c) => (parent[c] = i)));
+  // v' = q v q* for a unit quaternion (x, y, z, w).
+  const rotate = ([x, y, z, w], v) => {
+    const t = [2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])];
+    return [v[0] + w * t[0] + y * t[2] - z * t[1], v[1] + w * t[1] + z * t[0] - x * t[2], v[2] + w * t[2] + x * t[1] - y * t[0]];
+  };
+  let node = gltf.nodes.findIndex((n) => n.name === name);
+  if (node < 0) throw new Error(`${file}: no node ${name}`);
+  let p = [0, 0, 0];
+  for (; gltf.nodes[node].name !== 'neck'; node = parent[node]) {
+    const r = rotate(nodes[node].rotation, p);
+    p = r.map((v, i) => v + nodes[node].translation[i]);
+  }
+  return p;
+}
+
+const server = spawn(args.frethand, ['view', args.tab, '--performer', 'procedural', '--port', '0', '--compare', otherGlb],
   { stdio: ['ignore', 'pipe', 'inherit'] });
 const url = await new Promise((resolve, reject) => {
   let out = '';
@@ -157,6 +198,34 @@ try {
   await page.screenshot({ path: join(args.workdir, 'viewer-audience-bones.png') });
   await page.evaluate(() => { window.frethandViewer.bones(false); window.frethandViewer.camera('player'); });
 
+  // The compared take has both hands: two skinned meshes of 21 bones each and the plectrum,
+  // every one where the GLB puts it at a frame (take b is written at 30 fps).
+  const hands = await page.evaluate(() => window.frethandViewer.hands(1));
+  check(hands.skins === 2 && hands.bones.join() === '21,21' && hands.plectrum,
+    `the two-hand take shows both skinned hands and the plectrum (${JSON.stringify(hands)})`);
+  const k = 45;
+  await page.evaluate((t) => window.frethandViewer.seek(t), k / 30);
+  await settle(page);
+  let worst = 0;
+  for (const name of ['wrist', 'index_tip', 'wrist_r', 'thumb_tip_r', 'index_tip_r', 'ring_tip_r', 'plectrum']) {
+    const shown = await page.evaluate((n) => window.frethandViewer.joint(n, 1), name);
+    const stored = glbPositionAt(otherGlb, name, k);
+    worst = Math.max(worst, Math.hypot(...shown.map((v, i) => v - stored[i])));
+  }
+  check(worst < 1e-5, `both hands' joints and the plectrum lie where the GLB puts them at frame ${k}: worst ${(worst * 1e3).toFixed(5)} mm`);
+  // The picking hand is on the screen: the two-hand take alone from the guitar view, whose
+  // picture changes when its skin and the plectrum are hidden.
+  const pair = await browser.newPage({ viewport: { width: 1280, height: 720 } });
+  await pair.goto(`${url.split('?')[0]}?a=data/b.glb&paused=1&t=1.5&camera=guitar`);
+  await viewerReady(pair);
+  await settle(pair);
+  await canvasShot(pair, 'view', 'both-hands');
+  await pair.evaluate(() => window.frethandViewer.showPickingHand(0, false));
+  await settle(pair);
+  await canvasShot(pair, 'view', 'fretting-hand');
+  const picking = await differing(pair, 'both-hands', 'fretting-hand');
+  check(picking > 0.002, `the picking hand is drawn: ${(100 * picking).toFixed(2)} % of the pixels change without it`);
+
   // Without its tab file the strip is rebuilt from the goal markers: every fretted note of the
   // tab (`frethand notes --json`, served beside the take) must lie inside a marker note of the
   // same string and fret (repeated notes merge while the goal stays shown).
@@ -202,8 +271,18 @@ check(audience.isPng && audience.w >= 640 && !audience.png.equals(player.png),
   `render --camera audience wrote another picture (${audience.w}x${audience.h})`);
 const bad = await promisify(execFile)(args.frethand, ['render', args.tab, '--at', '1.0', '--camera', 'sideways', '-o', front])
   .then(() => ({ code: 0, stderr: '' }), (e) => ({ code: e.code, stderr: e.stderr }));
-check(bad.code === 1 && /--camera takes player or audience/.test(bad.stderr),
+check(bad.code === 1 && /--camera takes player, audience or guitar/.test(bad.stderr),
   `render --camera sideways is refused (exit ${bad.code}: ${bad.stderr.trim()})`);
+// --camera guitar --hands both: the picking hand is drawn too, so the picture differs from the
+// fretting hand's alone from the same view.
+const shots = {};
+for (const hands of ['left', 'both']) {
+  const dir = join(args.workdir, `render-guitar-${hands}`);
+  await promisify(execFile)(args.frethand, ['render', args.tab, '--performer', 'procedural', '--at', '1.0', '--camera', 'guitar', '--hands', hands, '-o', dir]);
+  shots[hands] = readPng(join(dir, `${stem}-1.00s.png`));
+}
+check(shots.both.isPng && shots.left.isPng && !shots.both.png.equals(shots.left.png),
+  `render --camera guitar --hands both wrote another picture than the fretting hand's alone (${shots.both.w}x${shots.both.h})`);
 
 console.log(`${checks - failures} passed, ${failures} failed`);
 process.exit(failures ? 1 : 0);

@@ -19,7 +19,14 @@
 // (x, -y, -z, w), giving Unity coordinates relative to a "neck" transform whose -x runs across
 // the neck and whose z runs from the bridge towards the nut.
 //
-// Step() writes into arrays this object owns: no managed allocation per frame.
+// The picking (right) hand: Frethand.Picking over a Frethand.Tab, any frame on demand, its
+// joints named by Picking.JointName (Unity's Right*); its pose is in the engine frame already.
+//
+//   var tab = Frethand.Tab.Read(File.ReadAllBytes(path), Path.GetFileName(path));
+//   var right = new Frethand.Picking(tab, Frethand.PickingMode.Auto);
+//   right.Frame(k);  bone.localRotation = right.JointRotationUnity(j);
+//
+// Step() and Frame() write into arrays their object owns: no managed allocation per frame.
 using System;
 using System.Runtime.InteropServices;
 #if UNITY_2017_1_OR_NEWER
@@ -36,6 +43,8 @@ namespace Frethand
     }
 
     public enum Naming { Frethand = 0, Unity = 1, Ue5 = 2, Mixamo = 3 }
+
+    public enum PickingMode { Pick = 0, Fingers = 1, Auto = 2 }
 
     // frethand_synth_options, field for field.
     [StructLayout(LayoutKind.Sequential)]
@@ -87,6 +96,17 @@ namespace Frethand
         [DllImport(Lib)] public static extern int frethand_joint_parent(int joint);
         [DllImport(Lib)] public static extern IntPtr frethand_joint_name(int joint, int naming);
         [DllImport(Lib)] public static extern Status frethand_synth_bone_offsets(IntPtr synth, [Out] float[] offsets, UIntPtr count);
+        [DllImport(Lib)] public static extern Status frethand_tab_read_memory(byte[] data, UIntPtr size, [MarshalAs(Utf8)] string name, double tempoBpm, int track, uint flags, out IntPtr tab);
+        [DllImport(Lib)] public static extern void frethand_tab_destroy(IntPtr tab);
+        [DllImport(Lib)] public static extern Status frethand_picking_create(IntPtr tab, int mode, double fps, double handLength, out IntPtr picking);
+        [DllImport(Lib)] public static extern void frethand_picking_destroy(IntPtr picking);
+        [DllImport(Lib)] public static extern int frethand_picking_mode_of(IntPtr picking);
+        [DllImport(Lib)] public static extern UIntPtr frethand_picking_frame_count(IntPtr picking);
+        [DllImport(Lib)] public static extern Status frethand_picking_frame(IntPtr picking, UIntPtr frame,
+            [Out] float[] pose, UIntPtr poseCount, [Out] float[] rotations, UIntPtr rotationCount,
+            [Out] float[] plectrum, UIntPtr plectrumCount);
+        [DllImport(Lib)] public static extern IntPtr frethand_picking_joint_name(int joint, int naming);
+        [DllImport(Lib)] public static extern Status frethand_picking_bone_offsets(IntPtr picking, [Out] float[] offsets, UIntPtr count);
 
         public static string Text(IntPtr p) { return p == IntPtr.Zero ? null : Marshal.PtrToStringAnsi(p); }
 
@@ -200,5 +220,74 @@ namespace Frethand
 
         public void Dispose() { Native.frethand_synth_destroy(handle); handle = IntPtr.Zero; GC.SuppressFinalize(this); }
         ~Synth() { Native.frethand_synth_destroy(handle); }
+    }
+
+    // A tab read from its bytes (any format frethand reads; name: the file's, a format hint).
+    public sealed class Tab : IDisposable
+    {
+        internal IntPtr Handle;
+        Tab(IntPtr h) { Handle = h; }
+
+        public static Tab Read(byte[] bytes, string name, double tempoBpm = 0, int track = -1)
+        {
+            IntPtr h;
+            Native.Check(Native.frethand_tab_read_memory(bytes, (UIntPtr)bytes.Length, name, tempoBpm, track, 0u, out h));
+            return new Tab(h);
+        }
+
+        public void Dispose() { Native.frethand_tab_destroy(Handle); Handle = IntPtr.Zero; GC.SuppressFinalize(this); }
+        ~Tab() { Native.frethand_tab_destroy(Handle); }
+    }
+
+    // The picking (right) hand of a tab (procedural). Pose and Rotations are in the engine frame
+    // (the picking frame is that frame: nothing is mirrored); Plectrum holds its grip centre and
+    // tip (x, y, z each) and its rotation (x, y, z, w), zeros and the identity with the fingers.
+    public sealed class Picking : IDisposable
+    {
+        public const int PlectrumFloats = 10;
+        public readonly float[] Pose = new float[Synth.PoseSize];
+        public readonly float[] Rotations = new float[4 * Synth.JointCount];
+        public readonly float[] Plectrum = new float[PlectrumFloats];
+        public readonly PickingMode Mode; // Pick or Fingers (Auto resolved)
+        public readonly int FrameCount;   // to the tab's end + 0.5 s
+        IntPtr handle;
+
+        public Picking(Tab tab, PickingMode mode, double fps = 60, double handLength = 0.193)
+        {
+            Native.Check(Native.frethand_picking_create(tab.Handle, (int)mode, fps, handLength, out handle));
+            Mode = (PickingMode)Native.frethand_picking_mode_of(handle);
+            FrameCount = (int)Native.frethand_picking_frame_count(handle);
+        }
+
+        // Frame k (time k / fps) into Pose, Rotations and Plectrum.
+        public void Frame(int k)
+        {
+            Native.Check(Native.frethand_picking_frame(handle, (UIntPtr)k, Pose, (UIntPtr)Pose.Length,
+                Rotations, (UIntPtr)Rotations.Length, Plectrum, (UIntPtr)Plectrum.Length));
+        }
+
+        public float[] BoneOffsets()
+        {
+            var o = new float[3 * Synth.JointCount];
+            Native.Check(Native.frethand_picking_bone_offsets(handle, o, (UIntPtr)o.Length));
+            return o;
+        }
+
+        // The right hand's names: Unity's RightHand, RightThumbProximal, ...
+        public static string JointName(int joint, Naming naming) { return Native.Text(Native.frethand_picking_joint_name(joint, (int)naming)); }
+
+#if UNITY_2017_1_OR_NEWER
+        public Quaternion JointRotationUnity(int joint)
+        {
+            int i = 4 * joint;
+            return new Quaternion(Rotations[i], -Rotations[i + 1], -Rotations[i + 2], Rotations[i + 3]);
+        }
+        // The pose is in the engine frame already: only x is mirrored for Unity.
+        public Vector3 WristPositionUnity { get { return new Vector3(-Pose[0], Pose[1], Pose[2]); } }
+        public Vector3 PlectrumTipUnity { get { return new Vector3(-Plectrum[3], Plectrum[4], Plectrum[5]); } }
+#endif
+
+        public void Dispose() { Native.frethand_picking_destroy(handle); handle = IntPtr.Zero; GC.SuppressFinalize(this); }
+        ~Picking() { Native.frethand_picking_destroy(handle); }
     }
 }

@@ -1,6 +1,7 @@
 // Checks examples/unity/Frethand.cs against the C example: plays TAB through the P/Invoke binding
 // (libfrethand_c.so) and compares every value with the C example's CSV of the same tab, which
-// prints floats with 9 significant digits (an exact round trip).
+// prints floats with 9 significant digits (an exact round trip); then the picking hand of the
+// same tab through the binding.
 //   mono FrethandSmoke.exe MODEL TAB EXAMPLE_CSV
 using System;
 using System.Globalization;
@@ -41,6 +42,17 @@ static class FrethandSmoke
             }
         }
         if (Frethand.Synth.JointName(5, Frethand.Naming.Unity) != "LeftIndexProximal") ++mismatches;
+        // The picking hand through the binding: its frames come, the plectrum turns with the
+        // wrist (a unit rotation), its joints carry the right hand's names.
+        using (var tab = Frethand.Tab.Read(File.ReadAllBytes(args[1]), Path.GetFileName(args[1])))
+        using (var right = new Frethand.Picking(tab, Frethand.PickingMode.Pick))
+        {
+            if (right.Mode != Frethand.PickingMode.Pick || right.FrameCount < frames) ++mismatches;
+            right.Frame(right.FrameCount / 2);
+            var q = right.Plectrum;
+            if (Math.Abs(q[6] * q[6] + q[7] * q[7] + q[8] * q[8] + q[9] * q[9] - 1) > 1e-5) ++mismatches;
+            if (Frethand.Picking.JointName(5, Frethand.Naming.Unity) != "RightIndexProximal") ++mismatches;
+        }
         Console.WriteLine("{0} frames, {1} mismatches (frethand {2})", frames, mismatches, Frethand.Library.Version);
         return mismatches == 0 && frames > 0 ? 0 : 1;
     }

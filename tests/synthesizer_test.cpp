@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -231,7 +232,7 @@ TEST_CASE("a model without pose history shows a centred average of its wrist, wi
 }
 
 TEST_CASE("with IK, the shown wrist is the centred average of the refined wrists; fingers stay on "
-          "their goals") {
+          "their goals and hover low") {
   // Network and refinement run network_lead() frames ahead, and the refined poses feed the
   // history whether the wrist shown is averaged or not, so a synthesizer without the average
   // gives the refined pose of every frame. With it, frame k's wrist rotation must be those poses'
@@ -254,6 +255,7 @@ TEST_CASE("with IK, the shown wrist is the centred average of the refined wrists
     const Model model = shipped_model(file);
     SynthesizerOptions raw_options, smooth_options;
     raw_options.wrist_smoothing = 0.0;
+    raw_options.max_hover = std::numeric_limits<double>::infinity();
     Synthesizer raw(model, board, hand, raw_options), smooth(model, board, hand, smooth_options);
     CHECK(raw.network_lead() == 0);
     const int lead = smooth.network_lead();
@@ -288,6 +290,29 @@ TEST_CASE("with IK, the shown wrist is the centred average of the refined wrists
       }
     }
     refined.resize(frames);
+    // Lifted fingertips over the strings: at most max_hover above the contact band when shown
+    // (within the IK's tolerance, but where the finger cannot reach that low), higher as the
+    // refinement leaves them.
+    const double ceiling = board.string_height + smooth_options.refine.contact.contact_threshold +
+                           smooth_options.max_hover + hand.pad_radius;
+    const auto share_above_ceiling = [&](const std::vector<Pose>& poses) {
+      std::size_t over = 0, above = 0;
+      for (const Pose& q : poses)
+        for (int f = 1; f <= kFingerCount; ++f) {
+          const Vec3 tip = fingertip_position(hand, q, f);
+          const FretCell cell = board.nearest_cell(tip);
+          if (cell.string == 0 || cell.fret == 0) continue;
+          ++over;
+          above += tip.y > ceiling + 5e-4;
+        }
+      return over ? double(above) / double(over) : 0.0;
+    };
+    const double shown_above = share_above_ceiling(shown),
+                 refined_above = share_above_ceiling(refined);
+    MESSAGE(file << ": fingertips over the strings higher than max_hover: " << refined_above
+                 << " refined, " << shown_above << " shown");
+    CHECK(shown_above < 0.05);
+    CHECK(refined_above > 0.2);
     const JointLimits limits = table2_limits();
     const EvaluationResult plain = evaluate_poses(refined, 60.0, score, board, hand, limits);
     const EvaluationResult smoothed = evaluate_poses(shown, 60.0, score, board, hand, limits);

@@ -49,6 +49,10 @@ struct SynthesizerOptions {
   // Standard deviation, in frames, of the centred average of the shown wrist (0: off). The network
   // and the refinement then run ceil(3 sigma) frames ahead of the frame shown.
   double wrist_smoothing = 3.0;
+  // With IK: how far, in m, a lifted fingertip of the shown pose may hover above the metric's
+  // contact band over the strings (the networks lift their free fingers 10 mm and more, a
+  // guitarist a few mm; infinity: as the network lifts them). The history keeps the network's.
+  double max_hover = 0.0015;
   std::size_t note_capacity = 4096; // notes scheduled and not yet over, at most
   IkRefineOptions refine;
   // Live notes: the planner's pending events and candidates, and how many seconds beyond the
@@ -184,20 +188,34 @@ public:
     frame_out_.goals = lookahead_[0];
     frame_out_.goal_fingers = lookahead_fingers_[0];
     Pose p = now.refined;
-    if (lead_ > 0) {
+    if (opt_.ik && (lead_ > 0 || std::isfinite(opt_.max_hover))) {
       // The wrist moved a little: the fingertips on (or blending to) goals, and any the move put
-      // into the neck, go back to where the refinement placed them; where a finger still meets
-      // the neck's edge, the wrist backs away as in the refinement.
+      // into the neck, go back to where the refinement placed them, no higher over the strings
+      // than max_hover above the contact band; where a finger still meets the neck's edge, the
+      // wrist backs away as in the refinement.
+      const double hover_ceiling = board_.string_height + opt_.refine.contact.contact_threshold +
+                                   opt_.max_hover + hand_.pad_radius;
+      const auto over_strings = [this](const Vec3& tip) {
+        const FretCell cell = board_.nearest_cell(tip);
+        return cell.string != 0 && cell.fret != 0;
+      };
       const Pose smoothed = smoothed_wrist(p, &AheadFrame::refined);
       shown_clearance_.clear([&](const Vec3& clearance) {
         p = smoothed;
         for (int i = 0; i < 3; ++i) p[pose_index::wrist_position + i] += clearance[i];
         double deepest = 0;
         for (int f = 1; f <= kFingerCount; ++f) {
+          bool place = now.placed[f - 1];
+          Vec3 target = place ? now.fingertip[f - 1] : fingertip_position(hand_, p, f);
+          if (target.y > hover_ceiling && over_strings(target)) {
+            target.y = hover_ceiling;
+            place = true;
+          } else if (!place) {
+            target = now.fingertip[f - 1];
+          }
           double pen = finger_penetration(p, f, board_, hand_);
-          if (now.placed[f - 1] || pen >= 1e-4)
-            pen = place_fingertip(hand_, board_, limits_, p, f, now.fingertip[f - 1],
-                                  IkSearch::local);
+          if (place || pen >= 1e-4)
+            pen = place_fingertip(hand_, board_, limits_, p, f, target, IkSearch::local);
           deepest = std::max(deepest, pen);
         }
         return deepest;

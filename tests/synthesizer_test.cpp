@@ -205,8 +205,12 @@ TEST_CASE("a model without pose history shows a centred average of its wrist, wi
     out.push_back(raw.step().network_pose);
   double worst_wrist = 0, worst_fingers = 0, moved = 0;
   const long before = counting_new::allocations.load();
+  double worst_shown = 0; // without IK the pose shown is the network's, wrist average included
   for (std::size_t k = 0; k < frames; ++k) {
-    const Pose shown = smooth.step().network_pose;
+    const SynthFrame& frame = smooth.step();
+    const Pose& shown = frame.network_pose;
+    for (int i = 0; i < kPoseSize; ++i)
+      worst_shown = std::max(worst_shown, std::abs(frame.pose[i] - shown[i]));
     std::array<double, kWristDofs> sum{};
     double total = 0;
     for (int d = -lead; d <= lead; ++d) {
@@ -227,6 +231,7 @@ TEST_CASE("a model without pose history shows a centred average of its wrist, wi
   MESSAGE("largest wrist change by the average " << moved << ", error against the reference "
                                                  << worst_wrist);
   CHECK(worst_wrist < 1e-9);
+  CHECK(worst_shown == 0.0);
   CHECK(worst_fingers == 0.0);
   CHECK(moved > 1e-4); // the average does change the wrist
 }

@@ -188,6 +188,7 @@ public:
     frame_out_.goals = lookahead_[0];
     frame_out_.goal_fingers = lookahead_fingers_[0];
     Pose p = now.refined;
+    if (lead_ > 0) p = smoothed_wrist(p, &AheadFrame::refined);
     if (opt_.ik && (lead_ > 0 || std::isfinite(opt_.max_hover))) {
       // The wrist moved a little: the fingertips on (or blending to) goals, and any the move put
       // into the neck, go back to where the refinement placed them, no higher over the strings
@@ -199,7 +200,7 @@ public:
         const FretCell cell = board_.nearest_cell(tip);
         return cell.string != 0 && cell.fret != 0;
       };
-      const Pose smoothed = smoothed_wrist(p, &AheadFrame::refined);
+      const Pose smoothed = p;
       shown_clearance_.clear([&](const Vec3& clearance) {
         p = smoothed;
         for (int i = 0; i < 3; ++i) p[pose_index::wrist_position + i] += clearance[i];

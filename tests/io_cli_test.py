@@ -22,6 +22,7 @@ import tempfile
 TEXT = {".xml", ".musicxml", ".atex", ".jams", ".json", ".tab", ".txt"}
 BINARY = {".gp3", ".gp4", ".gp5", ".gpx", ".gp", ".mxl", ".zip", ".mid", ".midi"}
 KEYS = {"string", "fret", "pitch", "onset", "duration", "finger", "track", "bar", "techniques"}
+OPTIONAL_KEYS = {"right_finger", "pick_stroke"}  # written only where a note has the mark
 
 
 def run(frethand, path, *extra):
@@ -48,11 +49,15 @@ def check_good(frethand, path, tmp, failures):
         return
     check_round_trip(frethand, path, r.stdout, tmp, failures)
     doc = json.loads(r.stdout)
-    if set(doc) - {"track_capos"} != {"tuning", "track_tunings", "tempo_bpm", "played_bars", "notes"} or any(set(n) != KEYS for n in doc["notes"]):
+    if set(doc) - {"track_capos"} != {"tuning", "track_tunings", "tempo_bpm", "played_bars", "notes"} or any(not KEYS <= set(n) <= KEYS | OPTIONAL_KEYS for n in doc["notes"]):
         failures.append(f"{path}: JSON keys differ from the documented shape")
     for n in doc["notes"]:
         if n["finger"] is not None and n["finger"] not in range(5):
             failures.append(f"{path}: finger {n['finger']}")
+        if n.get("right_finger", 0) not in range(5):
+            failures.append(f"{path}: right_finger {n['right_finger']}")
+        if n.get("pick_stroke", "down") not in ("down", "up"):
+            failures.append(f"{path}: pick_stroke {n['pick_stroke']}")
         # string 0: a pitch-only note (MIDI, MusicXML without TAB), not on a string yet.
         pitch_only = n["string"] == 0 and n["fret"] == 0 and 0 <= n["pitch"] <= 127
         if (not pitch_only and not 1 <= n["string"] <= len(doc["tuning"])) or n["duration"] < 0:

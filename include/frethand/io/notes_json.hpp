@@ -14,11 +14,11 @@
 // "tuning" and "notes" and no JAMS "annotations". Times are read as written, not quantised; a
 // note's string must exist in its track's tuning (track_tunings[track], or "tuning" when
 // track_tunings is empty and the track is 0). "pitch" is optional (missing: the tuning's pitch
-// of string and fret, with the capo); given with a string and fret it must be theirs; with a pitch, "string"
-// and "fret" may be left out (or 0) for a note not on a string yet. What the JSON does not hold
-// stays at Score's defaults: track names (empty, one per track), bend curves, voices, the written
-// bars (so played_order() leaves the notes as they are) and the times of played_bars. Writing a
-// read file again gives the same JSON.
+// of string and fret, with the capo); given with a string and fret it must be theirs; with a pitch,
+// "string" and "fret" may be left out (or 0) for a note not on a string yet. What the JSON does not
+// hold stays at Score's defaults: track names (empty, one per track), bend curves, voices, the
+// written bars (so played_order() leaves the notes as they are) and the times of played_bars.
+// Writing a read file again gives the same JSON.
 #pragma once
 
 #include <frethand/plan/score.hpp>

@@ -11,27 +11,15 @@
 #include <frethand/perform/initial_pose.hpp>
 #include <frethand/perform/synthesizer.hpp>
 
+#include "shipped_baseline.hpp"
+
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
-#include <cstdlib>
 #include <string>
 
 namespace {
 
 namespace rep = frethand::repertoire;
-
-const frethand::Model& shipped_baseline() {
-  static const frethand::Model model = [] {
-    auto m = frethand::Model::load(std::string(FRETHAND_SHIPPED_MODELS) + "/baseline.fhm");
-    if (!m) {
-      std::fprintf(stderr, "cannot load the shipped model: %s\n", m.error().message.c_str());
-      std::exit(1);
-    }
-    return std::move(m).value();
-  }();
-  return model;
-}
 
 enum class Piece { scale, two_note_chords, strummed_chords };
 

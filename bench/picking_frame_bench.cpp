@@ -8,10 +8,10 @@
 #include <frethand/perform/picking.hpp>
 #include <frethand/perform/synthesizer.hpp>
 
+#include "shipped_baseline.hpp"
+
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
-#include <cstdlib>
 #include <optional>
 #include <string>
 
@@ -32,14 +32,7 @@ frethand::Score g_major_scale() {
 // Steps the shipped Baseline over the scale, scheduled a loop ahead, and after each step the
 // picking hand's frame of the same time (looping with the scale) when `picking` is given.
 void step_and_pick(benchmark::State& state, std::optional<frethand::PickingMode> picking) {
-  static const frethand::Model model = [] {
-    auto m = frethand::Model::load(std::string(FRETHAND_SHIPPED_MODELS) + "/baseline.fhm");
-    if (!m) {
-      std::fprintf(stderr, "cannot load the shipped model: %s\n", m.error().message.c_str());
-      std::exit(1);
-    }
-    return std::move(m).value();
-  }();
+  const frethand::Model& model = shipped_baseline();
   const frethand::Score score = g_major_scale();
   const frethand::Fretboard board;
   const frethand::HandSkeleton hand = frethand::HandSkeleton::from_hand_length();

@@ -8,6 +8,8 @@
 #include <frethand/eval/metrics.hpp>
 #include <frethand/io/export.hpp>
 
+#include "tab_note.hpp"
+
 #include <doctest/doctest.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/mat4x4.hpp>
@@ -34,14 +36,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Note fretted(int string, int fret, double onset, double duration) {
-  Note n;
-  n.string = string;
-  n.fret = fret;
-  n.onset = onset;
-  n.duration = duration;
-  return n;
-}
+using test::tab_note;
 
 std::vector<Pose> random_poses(int count, unsigned seed) {
   std::mt19937 rng(seed);
@@ -183,8 +178,8 @@ int node_named(const Asset& a, const std::string& name) {
 
 Score two_notes() {
   Score s;
-  s.notes.push_back(fretted(2, 5, 0.0, 0.5));
-  s.notes.push_back(fretted(4, 7, 0.5, 0.5));
+  s.notes.push_back(tab_note(2, 5, 0.0, 0.5));
+  s.notes.push_back(tab_note(4, 7, 0.5, 0.5));
   return s;
 }
 
@@ -558,7 +553,7 @@ TEST_CASE("glTF goal and contact markers follow the goal track and the contacts"
   seven.tuning = {64, 59, 55, 50, 45, 40, 35};
   Score low = two_notes();
   low.tuning = seven.tuning;
-  low.notes.push_back(fretted(7, 3, 0.0, 1.0));
+  low.notes.push_back(tab_note(7, 3, 0.0, 1.0));
   io::write_gltf((dir / "seven.glb").string(), poses, 40, low, seven, hand);
   const Asset b = load_glb(dir / "seven.glb");
   CHECK(b.doc["scenes"][0]["extras"]["frethand"]["strings"] == 7);

@@ -7,6 +7,7 @@
 #include <frethand/plan/fingering.hpp>
 
 #include "corpus.hpp"
+#include "tab_note.hpp"
 #include "table2.hpp"
 
 #include <doctest/doctest.h>
@@ -17,14 +18,7 @@ using namespace frethand;
 
 namespace {
 
-Note note(int string, int fret, double onset, double duration) {
-  Note n;
-  n.string = string;
-  n.fret = fret;
-  n.onset = onset;
-  n.duration = duration;
-  return n;
-}
+using test::tab_note;
 
 // Table 4 protocol: a major scale, eighth notes, fretted notes only, up and down.
 Score table4_scale(int key, double bpm, int octaves) {
@@ -91,8 +85,8 @@ TEST_CASE("frame scores: TP/FP/FN, frame-averaged and micro P/R/F1") {
 
 TEST_CASE("goal track: onset <= t < onset + duration, open and dead notes are no goals") {
   Score s;
-  s.notes = {note(2, 3, 0.0, 0.5), note(3, 0, 0.0, 0.5), note(1, 5, 0.5, 0.25)};
-  Note dead = note(4, 4, 0.5, 0.25);
+  s.notes = {tab_note(2, 3, 0.0, 0.5), tab_note(3, 0, 0.0, 0.5), tab_note(1, 5, 0.5, 0.25)};
+  Note dead = tab_note(4, 4, 0.5, 0.25);
   dead.techniques = Technique::dead_note;
   s.notes.push_back(dead);
   const GoalTrack track(s, 60);
@@ -118,7 +112,7 @@ TEST_CASE("one frame rule: the goal track and the performer span frame_count fra
   CHECK(frame_count(0.76, 60) == 47);
   CHECK(frames_within(0.76, 60) == 46);
   Score s;
-  s.notes = {note(2, 3, 0.0, 0.5), note(1, 5, 0.5, 0.26)};
+  s.notes = {tab_note(2, 3, 0.0, 0.5), tab_note(1, 5, 0.5, 0.26)};
   ProceduralOptions o;
   CHECK(GoalTrack(s, o.fps, o.tail).frame_count() == frame_count(s.end_time() + o.tail, o.fps));
   CHECK(perform_procedural(s, Fretboard{}, HandSkeleton::from_hand_length(), o).poses.size() ==
@@ -173,9 +167,9 @@ TEST_CASE("fingering: one finger per fret in a scale position, annotations kept"
 TEST_CASE("fingering: chords get distinct ordered fingers or an index barre") {
   Score s;
   // Open C major (frets 1,2,3 on strings 2,4,5) and an F barre chord at fret 1.
-  s.notes = {note(2, 1, 0, 1), note(4, 2, 0, 1), note(5, 3, 0, 1)};
+  s.notes = {tab_note(2, 1, 0, 1), tab_note(4, 2, 0, 1), tab_note(5, 3, 0, 1)};
   for (auto [string, fret] : {std::pair{1, 1}, {2, 1}, {3, 2}, {4, 3}, {5, 3}, {6, 1}})
-    s.notes.push_back(note(string, fret, 1.0, 1));
+    s.notes.push_back(tab_note(string, fret, 1.0, 1));
   s.sort_notes();
   const Fingering f = plan_fingering(s);
   REQUIRE(f.events.size() == 2);
@@ -281,8 +275,8 @@ TEST_CASE("the procedural teacher holds a two-note shape before a long jump") {
   Score s;
   for (int k = 0; k < 4; ++k) {
     const int fret = k % 2 ? 13 : 3;
-    s.notes.push_back(note(5, fret + 2, 2.0 * k, 2.0));
-    s.notes.push_back(note(6, fret, 2.0 * k, 2.0));
+    s.notes.push_back(tab_note(5, fret + 2, 2.0 * k, 2.0));
+    s.notes.push_back(tab_note(6, fret, 2.0 * k, 2.0));
   }
   s.sort_notes();
   const std::vector<double> share = pressed_share(s);
@@ -301,7 +295,7 @@ TEST_CASE("the procedural teacher keeps a chord's tones pressed under an arpeggi
     const auto& shape = bar % 2 ? a_major : c_major;
     for (std::size_t i = 0; i < shape.size(); ++i) {
       const double onset = 2.0 * bar + 0.5 * static_cast<double>(i);
-      s.notes.push_back(note(shape[i].first, shape[i].second, onset, 2.0 * (bar + 1) - onset));
+      s.notes.push_back(tab_note(shape[i].first, shape[i].second, onset, 2.0 * (bar + 1) - onset));
     }
   }
   s.sort_notes();

@@ -12,6 +12,7 @@
 
 #include "corpus.hpp"
 #include "counting_new.hpp"
+#include "tab_note.hpp"
 
 #include <doctest/doctest.h>
 
@@ -22,6 +23,8 @@
 using namespace frethand;
 
 namespace {
+
+using test::tab_note;
 
 struct Measured {
   PluckResult pluck;
@@ -57,16 +60,6 @@ void check_targets(const Measured& m, const std::string& what) {
   CHECK(m.violations == 0);
   CHECK(m.pluck.max_string_intrusion <= 0.001);
   CHECK(m.pluck.max_body_intrusion <= 0.001);
-}
-
-Note tab_note(int string, int fret, double onset, double duration, Technique t = Technique::none) {
-  Note n;
-  n.string = string;
-  n.fret = fret;
-  n.onset = onset;
-  n.duration = duration;
-  n.techniques = t;
-  return n;
 }
 
 // One track: a picking hand plays one part.

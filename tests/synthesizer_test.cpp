@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -45,6 +46,16 @@ Score ten_minute_tab() {
   }
   out.sort_notes();
   return out;
+}
+
+// The score of the first test-split take of the repertoire at `seed` that `wanted` accepts (empty
+// if none).
+template <class Wanted> Score first_test_take(std::uint64_t seed, Wanted wanted) {
+  repertoire::RepertoireOptions ro;
+  ro.seed = seed;
+  for (const repertoire::TakeSpec& take : repertoire::build_repertoire(ro))
+    if (take.split == repertoire::Split::test && wanted(take)) return take.score;
+  return {};
 }
 
 } // namespace
@@ -177,14 +188,8 @@ TEST_CASE("a model without pose history shows a centred average of its wrist, wi
   const Model model = shipped_model("notes_only.fhm");
   const Fretboard board;
   const HandSkeleton hand = HandSkeleton::from_hand_length();
-  repertoire::RepertoireOptions ro;
-  ro.seed = 11;
-  Score score;
-  for (const repertoire::TakeSpec& take : repertoire::build_repertoire(ro))
-    if (take.split == repertoire::Split::test && take.score.notes.size() > 20) {
-      score = take.score;
-      break;
-    }
+  const Score score = first_test_take(
+      11, [](const repertoire::TakeSpec& take) { return take.score.notes.size() > 20; });
   REQUIRE(score.notes.size() > 20);
   const auto frames = static_cast<std::size_t>(score.end_time() * 60.0) + 30;
   SynthesizerOptions raw_options, smooth_options;
@@ -245,14 +250,8 @@ TEST_CASE("with IK, the shown wrist is the centred average of the refined wrists
   // cleared once more), the notes must be played as well, and the wrist jerk must fall.
   const Fretboard board;
   const HandSkeleton hand = HandSkeleton::from_hand_length();
-  repertoire::RepertoireOptions ro;
-  ro.seed = 13;
-  Score score;
-  for (const repertoire::TakeSpec& take : repertoire::build_repertoire(ro))
-    if (take.split == repertoire::Split::test && take.kind == "chords") {
-      score = take.score;
-      break;
-    }
+  const Score score =
+      first_test_take(13, [](const repertoire::TakeSpec& take) { return take.kind == "chords"; });
   REQUIRE(score.notes.size() > 20);
   const auto frames = static_cast<std::size_t>(score.end_time() * 60.0) + 30;
   for (const std::string file : {"baseline.fhm", "notes_only.fhm"}) {

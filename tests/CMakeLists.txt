@@ -122,12 +122,13 @@ if(TARGET frethand_cli)
       --data ${PROJECT_BINARY_DIR}/weights_tool_smoke_takes/data --cli $<TARGET_FILE:frethand_cli>)
   set_tests_properties(weights_tool_smoke_takes PROPERTIES TIMEOUT 180)
   # Two data-parallel processes (torchrun) train as one process on the same global batch, and
-  # only rank 0 writes.
+  # only rank 0 writes. It takes two cores: `ctest -j` runs nothing beside it (under the sanitizers,
+  # sharing the cores with other tests ran it past its time limit).
   frethand_python_test(weights_tool_ddp MODULES torch numpy matplotlib
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/weights_tool/ddp_test.py --cli $<TARGET_FILE:frethand_cli>
       --work ${PROJECT_BINARY_DIR}/weights_tool_ddp)
-  set_tests_properties(weights_tool_ddp PROPERTIES TIMEOUT 180)
+  set_tests_properties(weights_tool_ddp PROPERTIES TIMEOUT 300 PROCESSORS 2)
   # A fresh round's scheduled-sampling buffers start as the model's own rollout.
   frethand_python_test(weights_tool_history MODULES torch numpy
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}

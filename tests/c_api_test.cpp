@@ -805,6 +805,30 @@ TEST_CASE("a tab read from memory lists the reader's notes and plays as the same
   CHECK(frethand_tab_note_count(nullptr) == 0);
 }
 
+TEST_CASE("a tab with a capo gives the frets the hand presses, from the nut") {
+  // capo.atex: the capo at fret 3, frets written from it; open strings under it stay open.
+  const std::string path = FRETHAND_FIXTURE_DIR "/io/oracle/capo.atex";
+  const std::vector<unsigned char> bytes = bytes_of(path);
+  frethand_tab* tab = nullptr;
+  REQUIRE(frethand_tab_read_memory(bytes.data(), bytes.size(), "capo.atex", 0, -1, 0, &tab) ==
+          FRETHAND_OK);
+  Score score = played_order(io::read_score(path));
+  score.sort_notes();
+  REQUIRE(score.track_capos == std::vector<int>{3});
+  REQUIRE(frethand_tab_note_count(tab) == score.notes.size());
+  std::vector<frethand_note> notes(score.notes.size());
+  REQUIRE(frethand_tab_notes(tab, notes.data(), notes.size()) == FRETHAND_OK);
+  std::size_t open = 0;
+  for (std::size_t i = 0; i < notes.size(); ++i) {
+    CAPTURE(i);
+    CHECK(notes[i].string == score.notes[i].string);
+    CHECK(notes[i].fret == (score.notes[i].fret ? score.notes[i].fret + 3 : 0));
+    open += score.notes[i].fret == 0;
+  }
+  CHECK(open > 0);
+  frethand_tab_destroy(tab);
+}
+
 TEST_CASE("notes with only a pitch are placed on strings, those without a place counted") {
   // C3 as a pitch; A0 lies below the guitar's lowest string.
   const std::string json =

@@ -24,7 +24,13 @@ live             `frethand live`: a scale's notes as lines on standard input giv
                  only strings and frets that sound a pitch sounding then, and something on the
                  frames that sound a pitch no open string has; a
                  bad line stops it with exit 2 and `stdin: line N:`; --realtime paces the frames
-                 to the clock; -o OUT.bvh writes a BVH.
+                 to the clock; -o OUT.bvh writes a BVH; with --capo 2, a pitch line that the
+                 capo's open string sounds presses nothing, and a string/fret line counts its
+                 fret from the capo (fret 3 is pressed at fret 5);
+capo             a capo-2 alphaTex tab (frets from the capo) is played with the goals of the same
+                 music written without capo at frets from the nut, frame for frame (its fret 3
+                 pressed at fret 5, an open string under the capo no goal), the same fingertips,
+                 and `frethand eval` gives the same F1 within 0.01.
 
 usage: cli_contract_test.py CHECK --frethand BIN --root SOURCE_DIR
 """
@@ -238,6 +244,15 @@ def check_live(frethand, root, failures):
         if r.returncode != 2 or len(err) != 1 or not err[0].startswith(f"stdin: line {line}: ") \
                 or what not in err[0]:
             failures.append(f"live with {text!r}: exit {r.returncode}, stderr {r.stderr[:300]!r}")
+    # --capo 2: F#2 is the low string open under the capo, no goal; "6 3" is pressed at fret 5.
+    for text, want in (("0.5 p42 0.5\n", "0"), ("0.5 6 0 0.5\n", "0"), ("0.5 6 3 0.5\n", "5")):
+        r = live(["--capo", "2"], text)
+        rows = list(csv.DictReader(io.StringIO(r.stdout)))
+        during = [row for row in rows if 0.55 <= float(row["time"]) < 0.95]
+        if r.returncode or not during or any(row["goal_s6"] != want or
+                                             any(row[g] != "0" for g in goals[:5]) for row in during):
+            failures.append(f"live --capo 2 with {text!r}: exit {r.returncode}, goals on the low "
+                            f"string {sorted({row['goal_s6'] for row in during})} (want {want})")
     start = time.monotonic()
     r = live(["--realtime"], "0.1 2 5 0.2\n")  # frames to 0.3 s + the 0.5 s tail: 49
     seconds = time.monotonic() - start
@@ -246,7 +261,42 @@ def check_live(frethand, root, failures):
         failures.append(f"live --realtime: exit {r.returncode}, {frames} frames in {seconds:.2f} s")
 
 
-CHECKS = {"live": check_live, "constants": check_constants, "network_failure": check_network_failure,
+def check_capo(frethand, root, failures):
+    # The same notes twice: from the capo at 2 (0.6 the open low string under it, F#2) and from
+    # the nut, where that note is a rest (it is no fretting goal).
+    body = {"capo": "\\capo 2\n  :4 3.3 5.2 0.6 3.3 | (2.4 3.3).2 5.2 7.1",
+            "nut": ":4 5.3 7.2 r 5.3 | (4.4 5.3).2 7.2 9.1"}
+    with tempfile.TemporaryDirectory() as tmp:
+        csvs, f1 = {}, {}
+        for name, notes in body.items():
+            tab = pathlib.Path(tmp) / f"{name}.atex"
+            tab.write_text(f'\\title "{name}"\n\\tempo 90\n\\track "Guitar"\n  \\staff {{tabs}}\n  {notes}\n')
+            out = pathlib.Path(tmp) / f"{name}.csv"
+            r = subprocess.run([frethand, "play", str(tab), "-o", str(out)], capture_output=True,
+                               text=True, timeout=300)
+            if r.returncode:
+                failures.append(f"play {name}: exit {r.returncode}, {r.stderr[:300]!r}")
+                return
+            csvs[name] = list(csv.DictReader(out.open()))
+            r = subprocess.run([frethand, "eval", str(tab), "--json"], capture_output=True,
+                               text=True, timeout=300)
+            f1[name] = json.loads(r.stdout)["f1"] if r.returncode == 0 else None
+    capo, nut = csvs["capo"], csvs["nut"]
+    goals = [f"goal_s{s}" for s in range(1, 7)]
+    tips = [c for c in nut[0] if c.endswith(("_tip_x", "_tip_y", "_tip_z"))]
+    pressed = {(g, row[g]) for row in capo for g in goals if row[g] != "0"}
+    if len(capo) != len(nut) or any(a[c] != b[c] for a, b in zip(capo, nut) for c in goals + tips):
+        failures.append(f"capo: {len(capo)} frames, without capo {len(nut)}, or other goals or "
+                        f"fingertips")
+    if ("goal_s3", "5") not in pressed or any(g == "goal_s6" for g, _ in pressed):
+        failures.append(f"capo: the goals pressed {sorted(pressed)} (fret 3 on string 3 at fret 5, "
+                        f"nothing on the open low string)")
+    if None in f1.values() or abs(f1["capo"] - f1["nut"]) > 0.01:
+        failures.append(f"capo: eval F1 {f1['capo']} with the capo, {f1['nut']} without")
+    print(f"capo: {len(capo)} frames, F1 {f1['capo']} with the capo, {f1['nut']} from the nut")
+
+
+CHECKS = {"capo": check_capo, "live": check_live, "constants": check_constants, "network_failure": check_network_failure,
           "played_length": check_played_length, "takes_options": check_takes_options}
 
 

@@ -167,6 +167,27 @@ TEST_CASE("ascii tab: seven unlabelled lines get the 7-string tuning; (x3) repea
   }
 }
 
+TEST_CASE("ascii tab: a capo line puts the capo at its fret; the frets count from it") {
+  const Score s = read("capo.tab");
+  CHECK(s.track_capos == std::vector<int>{2});
+  REQUIRE(s.notes.size() == 4);
+  CHECK(s.notes[0].fret == 0);
+  CHECK(s.notes[0].pitch == 42); // the low E string open under the capo: F#2
+  CHECK(s.notes[1].pitch == 59 + 2 + 3);
+  const auto capo_of = [](const std::string& line) {
+    const std::string text = line + "\ne|-0-|\nB|---|\nG|---|\nD|---|\nA|---|\nE|---|\n";
+    const Score t =
+        io::read_score_from_bytes("capo.txt", std::vector<std::uint8_t>(text.begin(), text.end()));
+    return t.track_capos.empty() ? -1 : t.track_capos[0];
+  };
+  CHECK(capo_of("CAPO 5") == 5);
+  CHECK(capo_of("Capo: none") == -1);
+  CHECK(capo_of("Capodastro 3") == -1); // another word
+  CHECK(capo_of("Da capo 3") == -1);    // not at the line's start
+  CHECK_THROWS_WITH_AS(capo_of("Capo: 40"), "capo.txt:1:7: a capo at fret 40: frets are 0..36",
+                       io::ParseError);
+}
+
 TEST_CASE("ascii tab: errors name the file, line and column") {
   CHECK_THROWS_WITH_AS(read("mismatch.tab"),
                        (dir + "mismatch.tab:8:1: staff block has 4 lines, the first had 6").c_str(),

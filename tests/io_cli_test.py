@@ -70,6 +70,31 @@ def check_good(frethand, path, tmp, failures):
             failures.append(f"{path}: pitch {n['pitch']} is not the tuning's for {n}")
 
 
+def check_capo(frethand, path, failures):
+    """--capo 3 --reassign places every note again from its pitch with frets counted from the
+    capo (as the file's own capo is written): track_capos [3], each pitch its string's open pitch
+    + 3 + fret, the same pitches at the same onsets as the file's (less those below the capo's
+    lowest string, each a warning)."""
+    before, after = run(frethand, path), run(frethand, path, "--capo", "3", "--reassign")
+    if before.returncode or after.returncode:
+        failures.append(f"{path} --capo 3 --reassign: exit {after.returncode}: {after.stderr.strip()}")
+        return
+    old, new = json.loads(before.stdout), json.loads(after.stdout)
+    tuning = new["tuning"]
+    pitches = lambda doc: sorted((round(n["onset"], 6), n["pitch"]) for n in doc["notes"]
+                                 if n["pitch"] >= min(tuning) + 3)
+    below = len(old["notes"]) - len(pitches(old))
+    if new.get("track_capos") != [3] or pitches(old) != pitches(new) or \
+            after.stderr.count("is dropped") != below:
+        failures.append(f"{path} --capo 3 --reassign: track_capos {new.get('track_capos')}, "
+                        f"{'same' if pitches(old) == pitches(new) else 'other'} pitches, "
+                        f"{after.stderr.count('is dropped')} dropped of {below} below the capo")
+    for n in new["notes"]:
+        if n["fret"] < 0 or n["pitch"] != tuning[n["string"] - 1] + 3 + n["fret"]:
+            failures.append(f"{path} --capo 3 --reassign: {n} is not fret {n['fret']} from the capo")
+            break
+
+
 def check_bad(frethand, path, shown, suffix, failures):
     r = run(frethand, path)
     if r.returncode == 0:
@@ -103,6 +128,9 @@ def main():
     rng = random.Random(3)
     checked = 0
     with tempfile.TemporaryDirectory() as tmp:
+        capo_files = [f for f in files if f.stem == "capo"]
+        for f in capo_files:
+            check_capo(args.frethand, f, failures)
         for f in files:
             check_good(args.frethand, f, tmp, failures)
             data = f.read_bytes()
@@ -137,7 +165,8 @@ def main():
             failures.append(f"--track 99: exit {r.returncode}, stderr {r.stderr!r}")
     for line in failures[:40]:
         print("FAIL", line)
-    print(f"{len(files)} good files, {checked} bad inputs, {len(failures)} failures")
+    print(f"{len(files)} good files ({len(capo_files)} placed again with --capo 3), {checked} bad "
+          f"inputs, {len(failures)} failures")
     return 1 if failures else 0
 
 

@@ -5,7 +5,9 @@
 // against alphaTab there.
 #include <doctest/doctest.h>
 
+#include <frethand/core/fretboard.hpp>
 #include <frethand/io/reader.hpp>
+#include <frethand/plan/goals.hpp>
 
 #include <string>
 
@@ -298,5 +300,28 @@ TEST_CASE(
     CHECK(s.notes.front().pitch == c.first_pitch);
     for (const Note& n : s.notes)
       CHECK(n.pitch == s.tuning[static_cast<std::size_t>(n.string - 1)] + c.capo + n.fret);
+    // The hand presses from the nut: a written fret f has its fingertip goal in the fretboard's
+    // zone of fret capo + f (capo 2, fret 3: fret 5), an open string under the capo has none.
+    Score pressed = s;
+    frets_from_nut(pressed);
+    const GoalTrack goals(pressed, 60);
+    const Fretboard board;
+    std::size_t open = 0, fretted = 0;
+    for (std::size_t i = 0; i < s.notes.size(); ++i) {
+      const Note& n = s.notes[i];
+      CAPTURE(i);
+      CHECK(pressed.notes[i].pitch == n.pitch);
+      const int goal = goals.at(first_frame_at(n.onset + n.duration / 2, 60))
+                           .fret[static_cast<std::size_t>(n.string - 1)];
+      if (n.fret == 0) {
+        CHECK(goal == 0);
+        ++open;
+      } else {
+        CHECK(board.fret_zone(board.goal_point(n.string, goal).z) == c.capo + n.fret);
+        ++fretted;
+      }
+    }
+    CHECK(open > 0);
+    CHECK(fretted > 0);
   }
 }

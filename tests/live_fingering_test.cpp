@@ -550,9 +550,12 @@ TEST_CASE("pitch-only live notes: chords on distinct strings, unplaceable pitche
   for (std::size_t i = 1; i < final.size(); ++i) {
     const LiveDecision& d = final[i];
     REQUIRE(d.string >= 1);
-    CHECK(kStandardTuning[static_cast<std::size_t>(d.string - 1)] + d.fret == d.id);
-    CHECK(d.fret >= opt.capo);
-    CHECK((d.fret > opt.capo) == (d.finger >= 1)); // the capo's fret is open
+    // Frets from the nut, as the hand presses them: the capo's open strings are 0, no finger.
+    CHECK(kStandardTuning[static_cast<std::size_t>(d.string - 1)] + (d.fret ? d.fret : opt.capo) ==
+          d.id);
+    CHECK((d.fret == 0 || d.fret > opt.capo));
+    CHECK((d.fret > 0) == (d.finger >= 1));
+    if (d.id == 42) CHECK(d.fret == 0); // F#2: only the low E string under the capo
     CHECK((strings & (1u << d.string)) == 0u);
     strings |= 1u << d.string;
   }

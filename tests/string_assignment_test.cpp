@@ -176,14 +176,41 @@ TEST_CASE("string assignment: notes that still sound keep their strings") {
 }
 
 TEST_CASE("string assignment: capo, tuning and the fret range") {
-  // Capo at 2: nothing below fret 2; the capo's open strings are written at fret 2.
+  // Capo at 2: frets are written from the capo, as Guitar Pro writes them; its open strings are
+  // fret 0 and every pitch is its string's open pitch + 2 + fret.
   Score s = melody({42, 47, 52, 57, 61, 66, 49});
   StringAssignmentOptions capo;
   capo.capo = 2;
   assign_strings(s, capo);
-  for (const Note& n : s.notes) CHECK(n.fret >= 2);
+  CHECK(s.track_capos == std::vector<int>{2});
+  for (const Note& n : s.notes) CHECK(n.pitch == tab_pitch(s, n));
   CHECK(s.notes.front().string == 6); // F#2: the low E string at the capo
-  CHECK(s.notes.front().fret == 2);
+  CHECK(s.notes.front().fret == 0);
+  // The hand presses from the nut: the capo's open strings stay open, fret f is pressed at 2 + f.
+  Score pressed = s;
+  frets_from_nut(pressed);
+  CHECK(pressed.track_capos.empty());
+  for (std::size_t i = 0; i < s.notes.size(); ++i) {
+    CHECK(pressed.notes[i].pitch == s.notes[i].pitch);
+    CHECK(pressed.notes[i].fret == (s.notes[i].fret ? s.notes[i].fret + 2 : 0));
+    CHECK(pressed.notes[i].is_fretting_goal() == (s.notes[i].fret > 0));
+  }
+  // A tab written for another capo is placed again; the file's capo stays where none is given.
+  Score recapo = melody({});
+  Note a2;
+  a2.string = 6, a2.fret = 5, a2.duration = 1; // A2 without a capo
+  recapo.notes = {a2};
+  StringAssignmentOptions capo3;
+  capo3.capo = 3;
+  assign_strings(recapo, capo3);
+  CHECK(places(recapo) == std::vector<std::pair<int, int>>{{6, 2}}); // G2 (capo) + 2 = A2
+  CHECK(recapo.notes[0].pitch == 45);
+  CHECK(recapo.track_capos == std::vector<int>{3});
+  recapo.notes.push_back(pitched(50, 1)); // D3 from its pitch, with the capo the score has
+  assign_strings(recapo);
+  CHECK(recapo.track_capos == std::vector<int>{3});
+  CHECK(recapo.notes[0].fret == 2); // the tab that fits is kept
+  for (const Note& n : recapo.notes) CHECK(tab_pitch(recapo, n) == n.pitch);
   // Drop D: the low D is the sixth string open, and a tab in standard tuning is placed again.
   Score d = melody({38, 45});
   d.notes.push_back(d.notes.back());

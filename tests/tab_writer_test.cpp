@@ -83,6 +83,26 @@ TEST_CASE("tab writers: MusicXML and alphaTex read back with the same notes") {
   CHECK(xml.find("<sound tempo=\"120\"/>") != std::string::npos);
 }
 
+TEST_CASE("tab writers: a capo is written, the frets from it, and read back") {
+  Score s = music();
+  s.track_capos = {2};
+  for (const auto& [name, text] :
+       {std::pair<std::string, std::string>{"music.musicxml", io::write_musicxml_tab(s)},
+        {"music.atex", io::write_alphatex(s)},
+        {"music.txt", io::write_ascii_tab(s)}}) {
+    INFO(name);
+    const Score back = read_back(text, name);
+    CHECK(back.track_capos == std::vector<int>{2});
+    if (name != "music.txt") check_same(s, back, true); // ASCII tab: its own timing rule
+    // Every pitch sounds two semitones above its string and fret (MusicXML: its <pitch>).
+    for (const Note& n : back.notes)
+      CHECK(n.pitch == s.tuning[static_cast<std::size_t>(n.string - 1)] + 2 + n.fret);
+  }
+  CHECK(io::write_musicxml_tab(s).find("<capo>2</capo>") != std::string::npos);
+  CHECK(io::write_alphatex(s).find("\\capo 2\n") != std::string::npos);
+  CHECK(io::write_ascii_tab(s).find("\nCapo: 2\n") != std::string::npos);
+}
+
 TEST_CASE("tab writers: ASCII tab keeps strings, frets and onsets, one column a sixteenth") {
   Score s;
   s.tempo_map = {TempoChange{0, 0, 100}};

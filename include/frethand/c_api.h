@@ -199,7 +199,9 @@ FRETHAND_C_EXPORT frethand_status frethand_synth_schedule_pitch(frethand_synth* 
  * GP7/8, JAMS, alphaTex, MIDI, notes JSON) and replaces the synthesizer's notes and tuning with
  * it, as the CLI does: notes with only a pitch (MIDI, MusicXML without TAB) placed on strings
  * and frets in the file's tuning (standard where it names none; those that find no place are
- * left out: frethand_synth_dropped_note_count), as played, through repeats, alternate endings
+ * left out: frethand_synth_dropped_note_count), frets from the nut as the hand presses them (a
+ * capo's frets are written from it: fret f is pressed at the capo + f, its open strings stay 0),
+ * as played, through repeats, alternate endings
  * and D.C./D.S./Coda/Fine jumps (a jump whose target is missing is not taken). tempo_bpm > 0 sets
  * the tempo of tempo-less formats (0: the file's or 120); track -1 is every stringed track, else a
  * 0-based track index. end_time (may be NULL) receives the end of the last note in seconds. The
@@ -230,7 +232,7 @@ typedef struct frethand_note {
   double onset;    /* seconds from the start */
   double duration; /* seconds */
   int32_t string;  /* 1..string count, 1 = highest-pitched */
-  int32_t fret;    /* 0 = open string */
+  int32_t fret;    /* from the nut; 0 = open string (also under a capo) */
   int32_t finger;  /* the file's fretting finger: 0 thumb, 1 index .. 4 little; -1 none */
   int32_t track;   /* 0-based index of the file's track */
 } frethand_note;

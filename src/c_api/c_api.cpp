@@ -248,6 +248,7 @@ frethand_status check_read_options(const char* where, double tempo_bpm, int32_t 
 // A read score in the order the flags ask for, checked; throws ParseError as the readers do.
 // Notes with only a pitch are placed on strings as the CLI places them (string_assignment.hpp);
 // `dropped` counts those that found no place, as a library cannot print the CLI's warnings.
+// Frets come out from the nut, as the hand presses them (frets_from_nut).
 frethand_status read_tab(const char* name, const std::vector<std::uint8_t>* bytes, double tempo_bpm,
                          int32_t track, uint32_t flags, Score& out, std::size_t& dropped) {
   io::ReadOptions read;
@@ -262,6 +263,7 @@ frethand_status read_tab(const char* name, const std::vector<std::uint8_t>* byte
       return fail(FRETHAND_ERROR_BAD_TAB, "%s: %s", name, e.what());
     }
   }
+  frets_from_nut(score);
   // A library cannot print the unrolling's warnings; the jumps they name are not taken.
   if (!(flags & FRETHAND_LOAD_AS_WRITTEN)) score = played_order(score);
   if (const frethand_status s = check_playable(score, name)) return s;

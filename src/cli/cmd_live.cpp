@@ -39,7 +39,8 @@ const char* const kUsage =
     "       frethand live --from FILE [options]\n"
     "  Standard input: one note per line, seconds from the first frame (a word starting with\n"
     "  '#' starts a comment):\n"
-    "    TIME STRING FRET DURATION   string 1 = the highest-pitched, fret 0 = an open string\n"
+    "    TIME STRING FRET DURATION   string 1 = the highest-pitched, fret 0 = an open string;\n"
+    "                                with --capo frets count from the capo (0: open under it)\n"
     "    TIME PITCH DURATION         a pitch only: p64 (MIDI) or a name (E4, C#3, Bb2); the live\n"
     "                                planner chooses its string and fret with the fingers\n"
     "  in onset order, each at least the synthesizer's lead (--planning plus the network's\n"
@@ -186,8 +187,9 @@ int parse_pitch(const std::string& word) {
   return midi_from_pitch_name(word);
 }
 
-// A note line: TIME STRING FRET DURATION, or TIME PITCH DURATION (a pitch-only note within the
-// guitar's range with the capo at `capo`). nullopt for a blank or comment line; throws
+// A note line: TIME STRING FRET DURATION (the fret written from the capo at `capo`; the note
+// comes back with its fret from the nut, fret_from_nut), or TIME PITCH DURATION (a pitch-only note
+// within the guitar's range with the capo at `capo`). nullopt for a blank or comment line; throws
 // std::invalid_argument with the problem.
 std::optional<Note> parse_note_line(const std::string& text, const Fretboard& board, int capo) {
   // A comment starts at a '#' that begins a word (C#3 is a pitch).
@@ -228,12 +230,13 @@ std::optional<Note> parse_note_line(const std::string& text, const Fretboard& bo
     throw std::invalid_argument("STRING '" + w[1] + "': this guitar has strings 1.." +
                                 std::to_string(board.string_count()));
   if (!parse_number(w[2], fret) || fret != static_cast<int>(fret) || fret < 0 ||
-      fret > board.fret_count)
+      fret > board.fret_count - capo)
     throw std::invalid_argument("FRET '" + w[2] + "': frets are 0.." +
-                                std::to_string(board.fret_count));
+                                std::to_string(board.fret_count - capo) +
+                                (capo ? " from the capo" : ""));
   n.string = static_cast<int>(string);
-  n.fret = static_cast<int>(fret);
-  n.pitch = board.tuning[static_cast<std::size_t>(n.string - 1)] + n.fret;
+  n.pitch = board.tuning[static_cast<std::size_t>(n.string - 1)] + capo + static_cast<int>(fret);
+  n.fret = fret_from_nut(static_cast<int>(fret), capo);
   return n;
 }
 
@@ -298,6 +301,7 @@ int run_live(const Args& args) {
   const PlacementOptions& placement = opt.perform.input.placement;
   Score tab;
   Fretboard board;
+  int capo = placement.capo.value_or(0);
   if (!opt.from.empty()) {
     try {
       tab = in_played_order(read_tab(opt.from, opt.perform.input.read),
@@ -313,16 +317,20 @@ int run_live(const Args& args) {
       return kExitBadInput;
     }
     // A new tuning or capo, or --reassign: every note is placed from its pitch.
-    if (placement.reassign || placement.capo > 0 || !placement.tuning.empty())
+    if (placement.reassign || placement.capo || !placement.tuning.empty())
       for (Note& n : tab.notes)
         if (n.pitch >= 0 && !has(n.techniques, Technique::dead_note) &&
             !has(n.techniques, Technique::harmonic))
           n.string = 0, n.fret = 0, n.finger.reset();
     tab.sort_notes();
     board.tuning = tab.tuning;
+    // The tab's own capo places its pitch-only notes unless --capo gives one; its tabbed notes
+    // are fed as the hand presses them.
+    if (!placement.capo && !tab.notes.empty()) capo = capo_of_track(tab, tab.notes.front().track);
+    frets_from_nut(tab);
   }
   if (!placement.tuning.empty()) board.tuning = placement.tuning;
-  if (placement.capo >= board.fret_count) {
+  if (capo >= board.fret_count) {
     std::fprintf(stderr, "frethand live: --capo must be below fret %d\n", board.fret_count);
     return kExitUsage;
   }
@@ -332,7 +340,7 @@ int run_live(const Args& args) {
   if (!model) return kExitBadInput;
   SynthesizerOptions so = synthesizer_options(opt.perform);
   so.live_planning = opt.planning;
-  so.live.capo = placement.capo;
+  so.live.capo = capo;
   Synthesizer synth(model.value(), board, hand, so);
   const std::size_t lead = synth.live_lead();
 
@@ -378,7 +386,7 @@ int run_live(const Args& args) {
   const auto take_line = [&](const std::string& line) {
     ++line_number;
     try {
-      if (const std::optional<Note> n = parse_note_line(line, board, placement.capo)) {
+      if (const std::optional<Note> n = parse_note_line(line, board, capo)) {
         if (opt.realtime)
           schedule(*n);
         else

@@ -48,7 +48,7 @@ int run_notes(const frethand::cli::Args& args) {
     return rc;
   }
   const PlacementOptions& placement = input.placement;
-  if (unplaced && (placement.reassign || placement.capo > 0 || !placement.tuning.empty())) {
+  if (unplaced && (placement.reassign || placement.capo || !placement.tuning.empty())) {
     std::fputs("frethand notes: --unplaced places nothing: drop --tuning, --capo, --reassign\n",
                stderr);
     return kExitUsage;

@@ -19,8 +19,9 @@ const char* const kPlacementUsage =
     "  --tuning LIST      strings for notes placed from their pitch, lowest first: names or MIDI\n"
     "                     numbers, such as E2,A2,D3,G3,B3,E4 (default: the file's, else that);\n"
     "                     a tab written for another tuning is placed again\n"
-    "  --capo N           capo at fret N: frets below it are unavailable, frets still count from\n"
-    "                     the nut (fret N is the open string)\n"
+    "  --capo N           capo at fret N (default: the file's): frets count from the capo, as\n"
+    "                     Guitar Pro writes them (0 is the open string under it); a tab written\n"
+    "                     for another capo is placed again\n"
     "  --reassign         place every note from its pitch, also those the file gives a tab\n"
     "                     (notes without one are always placed)\n";
 
@@ -301,7 +302,7 @@ void report_left_out(const std::string& file, const StringAssignmentReport& repo
 Score load_tab(const std::string& file, const TabInput& input) {
   const PlacementOptions& placement = input.placement;
   Score score = read_tab(file, input.read);
-  if (score.notes_without_tab() > 0 || placement.reassign || placement.capo > 0 ||
+  if (score.notes_without_tab() > 0 || placement.reassign || placement.capo ||
       !placement.tuning.empty()) {
     StringAssignmentOptions options;
     options.tuning = placement.tuning;
@@ -328,6 +329,7 @@ Score in_played_order(Score score, bool as_written, const std::string& file) {
 int perform(const PerformOptions& opt, PerformedTake& take) {
   try {
     take.score = load_tab(opt.file, opt.input);
+    frets_from_nut(take.score);
   } catch (const io::ParseError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,8 +26,8 @@ namespace frethand::cli {
 // --tuning, --capo and --reassign.
 struct PlacementOptions {
   std::vector<int> tuning; // string 1 first; empty: the file's
-  int capo = 0;
-  bool reassign = false; // also the notes that have a tab
+  std::optional<int> capo; // empty: the file's
+  bool reassign = false;   // also the notes that have a tab
 };
 
 // How every command that reads a tab reads it: --track, --tempo, --as-written and the
@@ -103,7 +104,8 @@ Score in_played_order(Score score, bool as_written, const std::string& file);
 // (in_played_order). Throws io::ParseError.
 Score load_tab(const std::string& file, const TabInput& input);
 
-// Reads the tab and performs it. Returns kExitOk or kExitBadInput (message printed).
+// Reads the tab (load_tab) and performs it; take.score holds its frets as the hand presses them
+// (frets_from_nut). Returns kExitOk or kExitBadInput (message printed).
 int perform(const PerformOptions& opt, PerformedTake& take);
 
 // The synthesizer's options from --fps, --no-ik and --wrist-smoothing.

@@ -96,6 +96,7 @@ std::string write_alphatex(const Score& score, const TabWriteOptions& options,
     for (std::size_t s = 0; s < track.tuning.size(); ++s)
       out += (s ? " " : "") + pitch_name(track.tuning[s]);
     out += ")\n";
+    if (track.capo) out += "    \\capo " + std::to_string(track.capo) + "\n";
     const std::size_t voices = track.bars.empty() ? 1 : track.bars.front().voices.size();
     for (std::size_t v = 0; v < voices; ++v) {
       out += "    \\voice\n";

@@ -13,7 +13,8 @@
 // line: h hammer-on, p pull-off, / \ slides (and slide in/out next to a dash), b bend (7b9, the
 // target is not a new note), r release (7b9r7), ~ vibrato, x dead note, (7) ghost note (read as
 // a note), <7> natural harmonic. Tuning: the labels, or a "Tuning: D A D G B E" line (low to
-// high), else standard tuning for the string count. Other text between blocks is ignored.
+// high), else standard tuning for the string count. A "Capo: 3" line: frets count from the capo
+// (Score::track_capos). Other text between blocks is ignored.
 #include "errors.hpp"
 #include "formats.hpp"
 #include "text.hpp"
@@ -32,6 +33,7 @@ constexpr std::size_t kMinStrings = 4, kMaxStrings = 12;
 constexpr std::size_t kMaxRepeat = 64;
 constexpr std::size_t kMaxNotes = 1'000'000; // after repeats: bounds memory for hostile files
 constexpr double kDefaultBpm = 120;
+constexpr int kMaxCapo = 36; // as the Guitar Pro readers accept
 
 struct Line {
   std::size_t number = 0; // 1-based
@@ -187,6 +189,26 @@ std::vector<int> tuning_line(std::string_view text) {
     i += len - 1;
   }
   return pcs;
+}
+
+// "Capo: 3", "capo 3rd fret", "CAPO on 2": a text line that starts with the word capo, then its
+// first number (none, as in "Capo: none": no capo line). Throws for a fret beyond 0..36.
+std::optional<int> capo_line(const Line& line, const std::string& path) {
+  const std::string lower = ascii_lower(line.text);
+  const std::size_t start = lower.find_first_not_of(" \t");
+  if (start == std::string::npos || lower.compare(start, 4, "capo") != 0 ||
+      (start + 4 < lower.size() && std::isalpha(static_cast<unsigned char>(lower[start + 4]))))
+    return std::nullopt;
+  std::size_t from = start + 4;
+  while (from < lower.size() && !std::isdigit(static_cast<unsigned char>(lower[from]))) ++from;
+  if (from == lower.size()) return std::nullopt;
+  std::size_t end = from;
+  while (end < lower.size() && std::isdigit(static_cast<unsigned char>(lower[end]))) ++end;
+  const std::string digits = lower.substr(from, end - from);
+  if (digits.size() > 2 || std::stoi(digits) > kMaxCapo)
+    fail_at_line(path, line.number, from + 1,
+                 "a capo at fret " + digits + ": frets are 0.." + std::to_string(kMaxCapo));
+  return std::stoi(digits);
 }
 
 // "Tempo: 90", "tempo = 90", "90 bpm" anywhere in a text line.
@@ -353,6 +375,7 @@ Score read_ascii_tab(const std::string& path, const Bytes& bytes, const ReadOpti
   Score score;
   score.track_names = {"ASCII tab"};
   std::optional<double> text_tempo;
+  std::optional<int> capo;       // from a "Capo:" line: the frets are written from it
   std::vector<int> named_tuning; // from a "Tuning:" line, low to high
   std::vector<std::string> labels;
   std::size_t strings = 0;
@@ -377,6 +400,7 @@ Score read_ascii_tab(const std::string& path, const Bytes& bytes, const ReadOpti
         fail_at_line(path, block.front().number, 1, "staff block with more than 12 lines");
       if (block.empty()) {
         if (!text_tempo) text_tempo = tempo_line(lines[i].text);
+        if (!capo) capo = capo_line(lines[i], path);
         if (named_tuning.empty()) named_tuning = tuning_line(lines[i].text);
         ++i;
       }
@@ -445,6 +469,7 @@ Score read_ascii_tab(const std::string& path, const Bytes& bytes, const ReadOpti
                  "the Tuning line names " + std::to_string(named_tuning.size()) +
                      " strings, the staff has " + std::to_string(strings));
   score.track_tunings = {score.tuning};
+  if (capo) score.track_capos = {*capo};
 
   const double bpm = options.tempo_bpm > 0 ? options.tempo_bpm : text_tempo.value_or(kDefaultBpm);
   TempoMap tempo(bpm);

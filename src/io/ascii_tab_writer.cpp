@@ -135,7 +135,9 @@ std::string write_ascii_tab(const Score& score, const TabWriteOptions& options,
   std::snprintf(tempo, sizeof tempo, "Tempo: %.6g", laid.bpm * static_cast<double>(columns));
   std::string out = tempo;
   if (columns > 1) out += " (each sixteenth note takes " + std::to_string(columns) + " columns)";
-  out += "\n" + options.title + "\n";
+  out += "\n";
+  if (track.capo) out += "Capo: " + std::to_string(track.capo) + "\n";
+  out += options.title + "\n";
 
   // String labels: note names, the highest string in lower case where it shares the lowest's.
   std::vector<std::string> labels;

@@ -65,13 +65,14 @@ struct Writer {
   std::string divisions(long ticks) const { return std::to_string(ticks / unit); }
   // One <note> (a rest when `note` is null) of one written value.
   void note(const layout::LaidBeat& beat, const layout::LaidNote* note, int voice, bool chord,
-            const std::vector<int>& tuning) {
+            const layout::LaidTrack& track) {
     const layout::Value& v = beat.value;
     line(3, "<note>");
     if (chord) line(4, "<chord/>");
     if (note) {
       const Note& n = *note->note;
-      line(4, pitch_xml(tuning[static_cast<std::size_t>(n.string - 1)] + n.fret));
+      line(4,
+           pitch_xml(track.tuning[static_cast<std::size_t>(n.string - 1)] + track.capo + n.fret));
     } else {
       line(4, "<rest/>");
     }
@@ -210,6 +211,7 @@ std::string write_musicxml_tab(const Score& score, const TabWriteOptions& option
           w.line(5, t + "<tuning-octave>" + std::to_string(s.octave) +
                         "</tuning-octave></staff-tuning>");
         }
+        if (track.capo) w.line(5, "<capo>" + std::to_string(track.capo) + "</capo>");
         w.line(4, "</staff-details>");
         w.line(3, "</attributes>");
         if (p == 0) w.tempo(laid.bpm);
@@ -225,9 +227,9 @@ std::string write_musicxml_tab(const Score& score, const TabWriteOptions& option
         first_voice = false;
         for (const layout::LaidBeat& beat : bar.voices[v]) {
           if (p == 0 && beat.tempo > 0) w.tempo(beat.tempo);
-          if (beat.notes.empty()) w.note(beat, nullptr, static_cast<int>(v), false, track.tuning);
+          if (beat.notes.empty()) w.note(beat, nullptr, static_cast<int>(v), false, track);
           for (std::size_t i = 0; i < beat.notes.size(); ++i)
-            w.note(beat, &beat.notes[i], static_cast<int>(v), i > 0, track.tuning);
+            w.note(beat, &beat.notes[i], static_cast<int>(v), i > 0, track);
         }
       }
       w.line(2, "</measure>");

@@ -230,6 +230,7 @@ Layout lay_out(const Score& score) {
     if (static_cast<std::size_t>(tracks[ti]) < score.track_names.size())
       track.name = score.track_names[static_cast<std::size_t>(tracks[ti])];
     track.tuning = tuning_of_track(score, tracks[ti]);
+    track.capo = capo_of_track(score, tracks[ti]);
     // Voices: each beat in the first voice free at its start.
     std::vector<Beat>& bs = beats[ti];
     std::stable_sort(bs.begin(), bs.end(), [](const Beat& a, const Beat& b) {

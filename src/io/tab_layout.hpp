@@ -66,6 +66,7 @@ struct LaidTrack {
   int track = 0;
   std::string name;
   std::vector<int> tuning; // string 1 first
+  int capo = 0;            // the frets are written from it (Score::track_capos)
   std::vector<LaidBar> bars;
 };
 

@@ -3,7 +3,8 @@
 written files are read again.
 
 1. Our own readers read all three back with the notes `frethand notes FILE --json` gives: string,
-   fret, onset and duration within 1 ms per track (tracks counted from 0, as the writers write
+   fret, sounding pitch (so the capo is written: frets count from it), onset and duration within
+   1 ms per track (tracks counted from 0, as the writers write
    only tracks with notes); for ASCII tab (one track, durations by its rule that a note lasts
    until the next onset) the first track's string, fret and onset, and the duration of every
    note that lasts until the next onset in its block. Where the writer warns that it moved
@@ -60,6 +61,8 @@ def same_notes(ours, back, durations=True, onsets=True, ascii=False):
         fret = x["fret"] if not (ascii and "dead_note" in x["techniques"]) else 0  # ASCII x
         if (x["track"], x["string"], fret) != (y["track"], y["string"], y["fret"]):
             diffs.append(f"{where}: read back as track {y['track']} string {y['string']} fret {y['fret']}")
+        elif x["pitch"] != y["pitch"] and fret == x["fret"]:  # the capo is written too
+            diffs.append(f"{where}: pitch {y['pitch']} read back, {x['pitch']} written")
         if onsets and abs(x["onset"] - y["onset"]) > TOLERANCE_S:
             diffs.append(f"{where}: onset {y['onset']:.6f}")
         if durations and abs(x["duration"] - y["duration"]) > TOLERANCE_S:

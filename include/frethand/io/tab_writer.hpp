@@ -7,7 +7,9 @@
 // lengths, the tempo map, one part (MusicXML) or track (alphaTex) per track with its tuning,
 // overlapping notes in voices, every length as plain, dotted, triplet or quintuplet values tied
 // together; fingers, dead notes, hammer-ons, pull-offs, slides, vibrato and harmonics as marks.
-// Frets count from the nut (a capo is not written). Every note needs a tab (string_assignment.hpp
+// Frets are written as the score holds them, from each track's capo (Score::track_capos), which
+// is written too: MusicXML <capo>, alphaTex \capo, an ASCII tab "Capo:" line (the first track's).
+// Every note needs a tab (string_assignment.hpp
 // places pitch-only notes); a note without one, or off its track's neck, is
 // std::invalid_argument.
 #pragma once

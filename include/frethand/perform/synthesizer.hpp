@@ -2,7 +2,8 @@
 // hands share one model): scheduled notes, the N_m-frame pose history the network reads
 // (paper §5.2), the goal look-ahead of N_g frames, and the IK refinement state (§5.5).
 //
-//   schedule(note) / schedule(score)   notes with absolute times (live input or a whole score)
+//   schedule(note) / schedule(score)   notes with absolute times (live input or a whole score),
+//                                      frets from the nut (a capo's score: frets_from_nut())
 //   start([initial pose])              history filled with the initial pose (§5.4)
 //   step()                             the next frame: network forward -> clamp (Table 2)
 //                                      -> IK refinement -> FK; no allocation, lock or exception;

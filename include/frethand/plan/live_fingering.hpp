@@ -48,7 +48,8 @@ struct LiveFingeringOptions {
   FingeringCosts costs;
   // Where pitch-only notes may go: the open strings' MIDI pitches, string 1 first (empty:
   // standard tuning; at most kMaxFingeredNotes strings), and a capo (the frets below it are
-  // unavailable, fret `capo` is open); string assignment's costs beside the planner's.
+  // unavailable; its open strings are fret 0, as the hand plays them); string assignment's costs
+  // beside the planner's.
   std::vector<int> tuning;
   int capo = 0;
   StringAssignmentCosts placement;
@@ -56,7 +57,8 @@ struct LiveFingeringOptions {
 
 // A note's finger (1..4, 0 thumb, -1 none: an open string, or a note of its event no hand can
 // reach with the rest), hand position and place (string, fret: a tabbed note's own, a pitch-only
-// note's chosen one; 0, 0 for a note left without a place), for the id the caller gave it.
+// note's chosen one, from the nut as the hand presses it, 0 for an open string under the capo
+// too (fret_from_nut); 0, 0 for a note left without a place), for the id the caller gave it.
 // `onset` is its event's.
 struct LiveDecision {
   int id = 0;
@@ -76,7 +78,8 @@ public:
                           ? std::vector<int>(kStandardTuning.begin(), kStandardTuning.end())
                           : options.tuning;
     if (placing_.tuning.size() > kMaxFingeredNotes) placing_.tuning.resize(kMaxFingeredNotes);
-    placing_.capo = std::clamp(options.capo, 0, std::max(0, options.costs.max_fret - 1));
+    capo_ = std::clamp(options.capo, 0, std::max(0, options.costs.max_fret - 1));
+    placing_.capo = capo_;
     placing_.max_fret = options.costs.max_fret;
     placing_.fingering = options.costs;
     placing_.costs = options.placement;
@@ -272,7 +275,7 @@ private:
                        static_cast<std::size_t>(placement_of_[order_[c] * kept_ + j])];
   }
   detail::TrackTuning tuning() const {
-    return detail::TrackTuning{&placing_.tuning, placing_.capo, placing_.max_fret};
+    return detail::TrackTuning{&placing_.tuning, capo_, placing_.max_fret};
   }
 
   static detail::SlotNote pitched_slot(const Note& n, int id) {
@@ -490,7 +493,7 @@ private:
       for (std::size_t a = 0; a < prev.placements; ++a) {
         sounding_[a] = {};
         detail::leave_sounding(sounding_[a], placements_[order_[c - 1] * kMaxPlacements + a],
-                               prev.pitch.data(), prev.legato.data(), prev.slots, placing_.capo,
+                               prev.pitch.data(), prev.legato.data(), prev.slots, capo_,
                                [&](std::size_t i) { return prev.end[i]; });
       }
     const double gap = cur.arrived.onset - prev.arrived.onset;
@@ -536,16 +539,19 @@ private:
     return j;
   }
 
-  // The decisions for column col's notes: candidate `placed` with `finger` per pressed note.
+  // The decisions for column col's notes: candidate `placed` with `finger` per pressed note; a
+  // pitch-only note's place, from the nut with the capo's open string at the capo, as the hand
+  // presses it.
   template <class F>
-  static void decide(const Column& col, const detail::PlacedCandidate& placed, const int* finger,
-                     int position, F&& f) {
+  void decide(const Column& col, const detail::PlacedCandidate& placed, const int* finger,
+              int position, F&& f) const {
     for (std::size_t s = 0; s < col.slots; ++s) {
       int fingered = -1;
       for (std::size_t x = 0; x < placed.pressed.notes.size(); ++x)
         if (placed.pressed.notes[x].note == static_cast<int>(s)) fingered = finger[x];
       const detail::Placement& at = placed.place[s];
-      f(LiveDecision{col.slot[s].note, col.arrived.onset, fingered, position, at.string, at.fret});
+      const int fret = col.slot[s].string > 0 ? at.fret : fret_from_nut(at.fret - capo_, capo_);
+      f(LiveDecision{col.slot[s].note, col.arrived.onset, fingered, position, at.string, fret});
     }
     for (int id : col.event.unplayable) f(LiveDecision{id, col.arrived.onset, -1, 0, 0, 0});
   }
@@ -563,6 +569,7 @@ private:
 
   LiveFingeringOptions opt_;
   StringAssignmentOptions placing_; // tuning, capo, fret range and costs of pitch-only notes
+  int capo_ = 0;                    // placing_'s capo
   std::size_t window_, kept_;
   std::vector<Column> columns_;                     // per slot
   std::vector<FingeringCandidate> candidate_;       // per slot, kept_ each

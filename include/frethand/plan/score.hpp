@@ -92,7 +92,7 @@ struct Note {
   // 1 = highest-pitched string; 0 = not assigned yet (a pitch-only note: MIDI, MusicXML without
   // a TAB staff), whose fret is 0 too until a string assignment gives it a place on the neck.
   int string = 1;
-  int fret = 0;     // 0 = open string
+  int fret = 0;     // 0 = open string; counted from the track's capo (Score::track_capos)
   double onset = 0; // seconds
   double duration = 0;
   std::optional<int> finger; // left-hand finger if the file says so: 0 thumb .. 4 little
@@ -226,8 +226,9 @@ struct Score {
   // track's (or the one chosen with ReadOptions::track). Empty for a track without strings.
   std::vector<std::vector<int>> track_tunings;
   // The capo of each track (index = Note::track; missing: none), as GP3-5, GPIF, MusicXML
-  // (<capo>) and alphaTex (\capo) write it: frets are written from the capo, so a tabbed note
-  // sounds its string's open pitch + capo + fret (tab_pitch()).
+  // (<capo>) and alphaTex (\capo) write it: frets count from the capo (0 = the open string under
+  // it), so a tabbed note sounds its string's open pitch + capo + fret (tab_pitch()). The hand
+  // presses frets from the nut: frets_from_nut() converts a score for it.
   std::vector<int> track_capos;
   // The written bars (empty for formats without bars); Note::bar indexes them.
   std::vector<Bar> bars;
@@ -286,6 +287,26 @@ inline int tab_pitch(const Score& score, const Note& note) {
   const std::vector<int>& tuning = tuning_of_track(score, note.track);
   if (static_cast<std::size_t>(note.string) > tuning.size()) return -1;
   return tuning[note.string - 1] + capo_of_track(score, note.track) + note.fret;
+}
+
+// The fret the hand presses for a fret written from a capo at `capo`: counted from the nut; an
+// open string under the capo stays 0 (open: the capo sounds it, no finger presses it).
+inline int fret_from_nut(int written_fret, int capo) {
+  return written_fret > 0 ? written_fret + capo : 0;
+}
+
+// The score as the fretting hand plays it: every tabbed note's fret from the nut
+// (fret_from_nut()), its pitch kept (filled from the tab first where unknown), and
+// Score::track_capos cleared, as no fret is written from a capo any more. Everything that moves
+// the hand (fingering, goals, performers, metrics) reads frets this way; a second call changes
+// nothing.
+inline void frets_from_nut(Score& score) {
+  for (Note& n : score.notes) {
+    if (!n.has_tab()) continue;
+    if (n.pitch < 0) n.pitch = tab_pitch(score, n);
+    n.fret = fret_from_nut(n.fret, capo_of_track(score, n.track));
+  }
+  score.track_capos.clear();
 }
 
 } // namespace frethand

@@ -24,8 +24,10 @@
 // position it leaves and the strings still sounding), so the time is linear in the number of
 // events; events with the same pitches and marks share their candidates.
 //
-// Frets count from the nut, with or without a capo: with the capo at fret c the frets below c
-// are unavailable and fret c is the capo's open string, which no finger presses.
+// Frets are written from the track's capo, as the score holds them (score.hpp): with the capo at
+// fret c the frets below c are unavailable, fret 0 is the open string under the capo (no finger
+// presses it) and fret f sounds, and is pressed, at fret c + f from the nut. Inside, places
+// count from the nut (fret c is the capo's open string).
 #pragma once
 
 #include <frethand/plan/fingering.hpp>
@@ -37,6 +39,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -62,7 +65,9 @@ struct StringAssignmentOptions {
   // (tuning_of_track(), standard EADGBE where a file names none). Given: it becomes every
   // track's tuning, and notes whose tab was written for another tuning are placed again.
   std::vector<int> tuning;
-  int capo = 0; // frets below it are unavailable; fret `capo` is an open string
+  // The capo's fret. Empty: each track's own (Score::track_capos). Given: it becomes every placed
+  // track's capo, and notes whose tab was written for another capo are placed again.
+  std::optional<int> capo;
   int max_fret = 24;
   bool reassign_all = false; // also place the notes that have a tab (from their pitch)
   std::size_t beam = 32;     // states kept per event
@@ -604,7 +609,8 @@ inline std::vector<int> beam_viterbi(const Score& score, const std::vector<Assig
 
 // Places the notes that need it (see StringAssignmentOptions) and removes those it cannot place,
 // listing them in the report; the score's notes stay sorted by (onset, string). Throws
-// std::invalid_argument for a tuning of no or more than 8 strings or a capo outside 0..max_fret.
+// std::invalid_argument for a tuning of no or more than 8 strings or a capo (given, or a track's)
+// outside 0..max_fret - 1. Sets each placed track's Score::track_capos.
 inline StringAssignmentReport assign_strings(Score& score,
                                              const StringAssignmentOptions& options = {}) {
   using namespace detail;
@@ -612,8 +618,8 @@ inline StringAssignmentReport assign_strings(Score& score,
       std::any_of(options.tuning.begin(), options.tuning.end(),
                   [](int p) { return p < 0 || p > 127; }))
     throw std::invalid_argument("assign_strings: the tuning needs 1..8 strings of MIDI 0..127");
-  if (options.max_fret < 1 || options.max_fret > 36 || options.capo < 0 ||
-      options.capo >= options.max_fret)
+  if (options.max_fret < 1 || options.max_fret > 36 ||
+      (options.capo && (*options.capo < 0 || *options.capo >= options.max_fret)))
     throw std::invalid_argument("assign_strings: max_fret must be 1..36 and the capo below it");
   StringAssignmentOptions o = options;
   o.fingering.max_fret = std::max(o.fingering.max_fret, o.max_fret);
@@ -625,7 +631,11 @@ inline StringAssignmentReport assign_strings(Score& score,
   for (Note& n : score.notes)
     if (n.pitch < 0) n.pitch = tab_pitch(score, n);
   std::vector<std::vector<int>> old_tunings;
-  for (int track : tracks) old_tunings.push_back(tuning_of_track(score, track));
+  std::vector<int> old_capos;
+  for (int track : tracks) {
+    old_tunings.push_back(tuning_of_track(score, track));
+    old_capos.push_back(capo_of_track(score, track));
+  }
   if (!o.tuning.empty()) {
     score.tuning = o.tuning;
     for (std::vector<int>& t : score.track_tunings) t = o.tuning;
@@ -643,8 +653,18 @@ inline StringAssignmentReport assign_strings(Score& score,
     if (open.empty() || open.size() > static_cast<std::size_t>(kMaxEventNotes))
       throw std::invalid_argument("assign_strings: track " + std::to_string(track) + " has " +
                                   std::to_string(open.size()) + " strings (1..8 are placed)");
-    const TrackTuning tt{&open, o.capo, o.max_fret};
-    const bool retuned = open != old_tunings[ti];
+    const int capo = o.capo.value_or(old_capos[ti]);
+    if (capo >= o.max_fret)
+      throw std::invalid_argument("assign_strings: track " + std::to_string(track) +
+                                  " has its capo at fret " + std::to_string(capo) +
+                                  ", not below max_fret");
+    const TrackTuning tt{&open, capo, o.max_fret};
+    const bool retuned = open != old_tunings[ti] || capo != old_capos[ti];
+    if (track >= 0) {
+      if (static_cast<std::size_t>(track) >= score.track_capos.size())
+        score.track_capos.resize(static_cast<std::size_t>(track) + 1, 0);
+      score.track_capos[static_cast<std::size_t>(track)] = capo;
+    }
     int lowest = std::numeric_limits<int>::max(), highest = std::numeric_limits<int>::min();
     for (int p : open) lowest = std::min(lowest, p + tt.capo), highest = std::max(highest, p);
     highest += tt.max_fret;
@@ -667,8 +687,7 @@ inline StringAssignmentReport assign_strings(Score& score,
           !has(n.techniques, Technique::dead_note) && !has(n.techniques, Technique::harmonic);
       const bool on_neck = n.has_tab() && n.string <= static_cast<int>(open.size());
       const bool tab_fits =
-          on_neck &&
-          (!pitched || ((n.fret == 0 ? tt.capo == 0 : n.fret >= tt.capo) && n.fret <= tt.max_fret));
+          on_neck && (!pitched || (n.fret >= 0 && n.fret + tt.capo <= tt.max_fret));
       const bool place = !n.has_tab() || (pitched && (o.reassign_all || retuned || !tab_fits));
       SlotNote slot;
       slot.note = i;
@@ -698,7 +717,7 @@ inline StringAssignmentReport assign_strings(Score& score,
         continue;
       } else {
         slot.string = n.string;
-        slot.fret = n.fret;
+        slot.fret = n.fret + tt.capo; // from the nut, the capo's open string at the capo
       }
       if (onsets.empty() || n.onset - onsets.back() > kSameOnset) {
         onsets.push_back(n.onset);
@@ -739,7 +758,7 @@ inline StringAssignmentReport assign_strings(Score& score,
         if (c.place[i].string <= 0) continue; // dropped
         Note& n = score.notes[static_cast<std::size_t>(events[e].notes[i])];
         n.string = c.place[i].string;
-        n.fret = c.place[i].fret;
+        n.fret = c.place[i].fret - tt.capo;
         report.placed += events[e].free[i];
         if (!c.fingers_kept && n.finger) {
           n.finger.reset();

@@ -328,13 +328,14 @@ Score in_played_order(Score score, bool as_written, const std::string& file) {
 
 int perform(const PerformOptions& opt, PerformedTake& take) {
   try {
-    take.score = load_tab(opt.file, opt.input);
-    frets_from_nut(take.score);
+    take.tab = load_tab(opt.file, opt.input);
   } catch (const io::ParseError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;
   }
-  if (opt.input.read.tempo_bpm > 0) take.score.retime_to_bpm(opt.input.read.tempo_bpm);
+  if (opt.input.read.tempo_bpm > 0) take.tab.retime_to_bpm(opt.input.read.tempo_bpm);
+  take.score = take.tab;
+  frets_from_nut(take.score);
   if (take.score.string_count() < 1 || take.score.string_count() > kMaxStrings) {
     std::fprintf(stderr, "%s: %d strings: frethand plays 1..%d\n", opt.file.c_str(),
                  take.score.string_count(), kMaxStrings);

@@ -83,7 +83,8 @@ extern const char* const kPerformOptionsUsage;
 int parse_perform_options(const Args& args, const char* command, PerformOptions& opt, bool& help);
 
 struct PerformedTake {
-  Score score;
+  Score score; // frets from the nut, as the hand presses them (frets_from_nut)
+  Score tab;   // the same notes as the file writes them, frets from the capo (the viewer's tab)
   Fretboard board;
   HandSkeleton hand;
   std::vector<Pose> poses;
@@ -104,8 +105,7 @@ Score in_played_order(Score score, bool as_written, const std::string& file);
 // (in_played_order). Throws io::ParseError.
 Score load_tab(const std::string& file, const TabInput& input);
 
-// Reads the tab (load_tab) and performs it; take.score holds its frets as the hand presses them
-// (frets_from_nut). Returns kExitOk or kExitBadInput (message printed).
+// Reads the tab (load_tab) and performs it. Returns kExitOk or kExitBadInput (message printed).
 int perform(const PerformOptions& opt, PerformedTake& take);
 
 // The synthesizer's options from --fps, --no-ik and --wrist-smoothing.

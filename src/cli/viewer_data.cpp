@@ -104,7 +104,7 @@ int write_take(const PerformOptions& opt, const std::filesystem::path& glb, std:
     std::fprintf(stderr, "%s: %s\n", opt.file.c_str(), e.what());
     return kExitBadInput;
   }
-  if (tab_json) *tab_json = io::notes_json(take.score);
+  if (tab_json) *tab_json = io::notes_json(take.tab);
   duration = static_cast<double>(take.poses.size() - 1) / take.fps;
   return kExitOk;
 }

@@ -40,6 +40,11 @@ struct GuitarBody {
   // `bridge_clearance` before the saddles.
   double board_overhang = 0.01;
   double bridge_clearance = 0.02;
+  // The forearm rest: the bass-side (+x) edge of the upper bout, where the picking hand's
+  // forearm lies on the body (picking_hand.hpp), on the top's plane. An arc of the outline
+  // between two directions from `outline_centre`, angles from +x towards the nut: from near the
+  // waist to the upper bout's shoulder before the neck joint.
+  double forearm_rest_from = 5 * kPi / 180, forearm_rest_to = 80 * kPi / 180;
 
   // Distance from the outline centre to the outline in direction (dx, dz) (a unit vector).
   double outline_radius(const Fretboard& board, double dx, double dz) const {
@@ -56,6 +61,13 @@ struct GuitarBody {
       sum += std::pow(t, 6);
     }
     return std::pow(sum, 1.0 / 6);
+  }
+  // The forearm rest's point at u (0: its waist end, 1: its neck end), on the top's plane.
+  Vec3 forearm_rest_point(const Fretboard& board, double u) const {
+    const double angle = forearm_rest_from + (forearm_rest_to - forearm_rest_from) * u;
+    const double dx = std::cos(angle), dz = -std::sin(angle);
+    const double r = outline_radius(board, dx, dz);
+    return Vec3(r * dx, top, outline_centre * board.scale_length + r * dz);
   }
   // Whether (x, z) lies inside the outline.
   bool contains(const Fretboard& board, double x, double z) const {

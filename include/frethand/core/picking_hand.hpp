@@ -45,6 +45,49 @@ inline JointLimits picking_hand_limits(const Fretboard& board) {
   return l;
 }
 
+// The right forearm, from where it rests on the body's edge to the wrist: an adult forearm is
+// about 0.26 m from elbow to wrist (0.146 of a 1.75 m stature, Drillis and Contini), and a
+// player rests its fleshy part, a third of the way down from the elbow, on the upper bout's
+// edge, the elbow beyond the body: 0.18 m lie between the edge and the wrist.
+constexpr double kForearmLength = 0.18;
+
+// Where the forearm of one frame lies (fretboard frame): from `contact`, on the body's forearm
+// rest (GuitarBody::forearm_rest_point), to the wrist.
+struct ForearmPlacement {
+  Vec3 contact{0.0};
+  double rest_u = 0;       // the contact's parameter along the rest
+  double length_error = 0; // |wrist - contact| - kForearmLength: 0 while the rest reaches
+};
+
+// The forearm of a wrist at `wrist` (fretboard frame): the point of the forearm rest at
+// kForearmLength from it. Seen from a wrist over the picking zone the rest's points grow farther
+// from the waist end to the neck end, so that point is the only one and slides smoothly with the
+// wrist; found by bisection in fixed steps (the same answer every time, no allocation). A wrist
+// nearer (farther) than the forearm to the whole rest takes its near (far) end and reports the
+// difference.
+inline ForearmPlacement place_forearm(const Fretboard& board, const GuitarBody& body,
+                                      const Vec3& wrist) {
+  const auto gap = [&](double u) {
+    return glm::length(wrist - body.forearm_rest_point(board, u)) - kForearmLength;
+  };
+  double lo = 0, hi = 1, gap_lo = gap(lo), gap_hi = gap(hi);
+  ForearmPlacement f;
+  if (gap_lo >= 0 || gap_hi <= 0) {
+    f.rest_u = gap_lo >= 0 ? lo : hi;
+    f.length_error = gap_lo >= 0 ? gap_lo : gap_hi;
+  } else {
+    for (int step = 0; step < 30; ++step) {
+      const double mid = 0.5 * (lo + hi), gap_mid = gap(mid);
+      (gap_mid < 0 ? lo : hi) = mid;
+      (gap_mid < 0 ? gap_lo : gap_hi) = gap_mid;
+    }
+    f.rest_u = lo + (hi - lo) * gap_lo / (gap_lo - gap_hi);
+    f.length_error = gap(f.rest_u);
+  }
+  f.contact = body.forearm_rest_point(board, f.rest_u);
+  return f;
+}
+
 // A standard plectrum (a 351-shape medium pick) as a rigid body held between the thumb's pad and
 // the side of the index's distal phalanx: its centre between the two pads, its tip `tip_reach`
 // beyond the centre; thickness for the intrusion test.

@@ -21,6 +21,8 @@
 //              the wrist carries the tip along its path; fingers: the wrist rests over the
 //              strings, each fingertip follows its path by the two-bone IK of ik.hpp, the thumb
 //              by solve_thumb_ik; then clamp_pose with picking_hand_limits
+//   forearm    from the wrist back to the upper bout's edge (place_forearm): its contact slides
+//              along the body's forearm rest so that the forearm keeps its length
 #pragma once
 
 #include <frethand/core/frames.hpp>
@@ -583,6 +585,10 @@ public:
   void fill(const Pose& pose, RightHandFrame& out) const {
     const HandFrames f = picking_hand_frames(hand_, pose);
     out.joint = f.position;
+    const ForearmPlacement forearm = place_forearm(board_, o_.body, f.position[wrist]);
+    out.has_forearm = true;
+    out.forearm_contact = forearm.contact;
+    out.forearm_length_error = forearm.length_error;
     out.has_plectrum = plan_.mode == PickingMode::pick;
     if (out.has_plectrum) {
       const Mat3 r = euler_to_matrix(euler_at(pose, pose_index::wrist_rotation));
@@ -672,12 +678,16 @@ private:
     for (int i = 0; i < 3; ++i) base_[pose_index::wrist_rotation + i] = e[i];
   }
 
-  // Pick: the hand's distal axis along the strings towards the nut, the palm towards the
-  // strings, the thumb above the index (towards the lowest string); index curled, the other
+  // Pick: the hand's distal axis across the strings towards string 1 and a little towards the
+  // nut, the palm towards the strings, the thumb above the index; index curled, the other
   // fingers folded; the thumb's pad on the plectrum's far face.
   void place_grip() {
     base_ = Pose{};
-    set_rotation(Mat3(Vec3(0, 0, 1), Vec3(0, -1, 0), Vec3(1, 0, 0)));
+    // Turned about the vertical from pointing at the nut towards string 1: the wrist then lies
+    // over the bass side, its forearm reaching back to the upper bout's edge. With hybrid
+    // picking less, so that the middle and ring fingers still reach across the strings.
+    const double turn = hybrid_ ? 60 : 80; // degrees
+    set_rotation(axis_rotation(1, -deg(turn)) * Mat3(Vec3(0, 0, 1), Vec3(0, -1, 0), Vec3(1, 0, 0)));
     const double index[3] = {deg(45), deg(60), deg(40)}, folded[3] = {deg(75), deg(95), deg(65)};
     for (int f = 1; f <= kFingerCount; ++f) curl(base_, f, f == 1 ? index : folded);
     Pose local = in_hand_frame(base_);

@@ -362,7 +362,11 @@ io::PickingTrack picking_track(const PerformedTake& take, PickingMode mode) {
   io::PickingTrack track;
   track.poses.resize(take.poses.size());
   RightHandFrame seen;
-  for (std::size_t k = 0; k < track.poses.size(); ++k) picker.frame(k, track.poses[k], &seen);
+  track.forearm_contact.resize(take.poses.size());
+  for (std::size_t k = 0; k < track.poses.size(); ++k) {
+    picker.frame(k, track.poses[k], &seen);
+    track.forearm_contact[k] = to_picking_frame(seen.forearm_contact);
+  }
   track.plectrum = picker.mode() == PickingMode::pick;
   if (track.plectrum) {
     track.plectrum_grip = in_picking_wrist_frame(track.poses.back(), seen.plectrum_grip);

@@ -1,8 +1,9 @@
-// BVH exporter: the fretting hand, and the picking hand with its plectrum when given, under a
-// root "neck" joint (docs/skeleton.md).
+// BVH exporter: the fretting hand, and the picking hand with its plectrum (and its forearm, the
+// wrist's parent) when given, under a root "neck" joint (docs/skeleton.md).
 #include "animation_export.hpp"
 
 #include <frethand/core/engine_skeleton.hpp>
+#include <frethand/core/picking_hand.hpp>
 #include <frethand/io/export.hpp>
 
 #include <array>
@@ -40,14 +41,27 @@ public:
       : out_(out), options_(options),
         picking_(picking), offsets_{engine_bone_offsets(hand, HandSide::fretting),
                                     engine_bone_offsets(hand, HandSide::picking)},
-        pad_end_(hand.pad_radius * options.bvh_units_per_metre) {}
+        pad_end_(hand.pad_radius * options.bvh_units_per_metre),
+        forearm_(picking && !picking->forearm_contact.empty()) {
+    // Under the forearm the wrist sits at the bone's end (its channels carry the exact place).
+    if (forearm_) offsets_[1][wrist] = Vec3(kForearmLength, 0, 0);
+  }
 
   void hierarchy() {
     out_ << "HIERARCHY\nROOT " << kNeckJointName << "\n{\n";
     line(1, "OFFSET 0.000000 0.000000 0.000000");
     line(1, "CHANNELS 6 Xposition Yposition Zposition Xrotation Yrotation Zrotation");
     joint(HandSide::fretting, wrist, 1);
-    if (picking_) joint(HandSide::picking, wrist, 1);
+    if (forearm_) {
+      line(1, std::string("JOINT ") + forearm_name(options_.naming));
+      line(1, "{");
+      offset(2, Vec3(0.0));
+      line(2, "CHANNELS 6 Xposition Yposition Zposition Xrotation Yrotation Zrotation");
+      joint(HandSide::picking, wrist, 2);
+      line(1, "}");
+    } else if (picking_) {
+      joint(HandSide::picking, wrist, 1);
+    }
     out_ << "}\n";
   }
 
@@ -56,11 +70,13 @@ public:
     std::snprintf(buf, sizeof buf, "%.9g", 1.0 / fps);
     out_ << "MOTION\nFrames: " << poses.size() << "\nFrame Time: " << buf << '\n';
     std::array<std::array<Vec3, kJointCount>, 2> previous{};
+    Vec3 previous_forearm(0.0);
     for (std::size_t k = 0; k < poses.size(); ++k) {
       out_ << "0 0 0 0 0 0"; // the neck
-      hand_channels(HandSide::fretting, hand, poses[k], previous[0]);
+      hand_channels(HandSide::fretting, hand, poses[k], previous[0], nullptr, previous_forearm);
       if (picking_) {
-        hand_channels(HandSide::picking, hand, picking_->poses[k], previous[1]);
+        hand_channels(HandSide::picking, hand, picking_->poses[k], previous[1],
+                      forearm_ ? &picking_->forearm_contact[k] : nullptr, previous_forearm);
         if (picking_->plectrum) out_ << " 0.000000 0.000000 0.000000";
       }
       out_ << '\n';
@@ -84,13 +100,24 @@ private:
     out_ << buf;
   }
 
-  // One hand's columns: wrist position, then every joint's rotation in Joint order.
+  // One hand's columns: wrist position, then every joint's rotation in Joint order; with a
+  // forearm contact, first the forearm's position and rotation, the wrist's then relative to it.
   void hand_channels(HandSide side, const HandSkeleton& hand, const Pose& pose,
-                     std::array<Vec3, kJointCount>& previous) {
+                     std::array<Vec3, kJointCount>& previous, const Vec3* forearm_contact,
+                     Vec3& previous_forearm) {
     const int s = static_cast<int>(side);
-    const EngineLocalPose local =
-        engine_local_pose(forward_kinematics(hand, pose), offsets_[s], side);
-    const Vec3 w = local.translation[wrist] * options_.bvh_units_per_metre;
+    EngineLocalPose local = engine_local_pose(forward_kinematics(hand, pose), offsets_[s], side);
+    const double u = options_.bvh_units_per_metre;
+    if (forearm_contact) {
+      const detail::ForearmLocal f =
+          detail::forearm_local(*forearm_contact, local.translation[wrist], local.rotation[wrist]);
+      number(f.contact.x * u), number(f.contact.y * u), number(f.contact.z * u);
+      previous_forearm = continuous_euler(f.rotation, previous_forearm);
+      for (int i = 0; i < 3; ++i) number(previous_forearm[i] * kRadToDeg);
+      local.translation[wrist] = f.wrist_translation;
+      local.rotation[wrist] = f.wrist_rotation;
+    }
+    const Vec3 w = local.translation[wrist] * u;
     number(w.x), number(w.y), number(w.z);
     for (int j = 0; j < kJointCount; ++j) {
       previous[j] = continuous_euler(local.rotation[j], previous[j]);
@@ -137,6 +164,7 @@ private:
   const PickingTrack* picking_;
   std::array<std::array<Vec3, kJointCount>, 2> offsets_; // per HandSide
   double pad_end_;
+  bool forearm_; // the picking hand's wrist hangs from its forearm
 };
 
 } // namespace

@@ -33,20 +33,28 @@ void write_picking_header(std::ostream& out, const PickingTrack& picking) {
     for (const char* axis : {"_x", "_y", "_z"})
       out << ",r_" << joint_name(tip, SkeletonNaming::frethand) << axis;
   if (picking.plectrum) out << ",plectrum_tip_x,plectrum_tip_y,plectrum_tip_z";
+  if (!picking.forearm_contact.empty())
+    out << ",r_forearm_contact_x,r_forearm_contact_y,r_forearm_contact_z";
 }
 
-void write_picking_row(std::ostream& out, const Pose& pose, const PickingTrack& picking,
+void write_picking_row(std::ostream& out, std::size_t k, const PickingTrack& picking,
                        const HandSkeleton& hand) {
+  const Pose& pose = picking.poses[k];
   for (double v : pose) write_number(out, v);
   const HandFrames frames = picking_hand_frames(hand, pose);
   for (Joint tip : kPluckingPads)
     for (int i = 0; i < 3; ++i) write_number(out, frames.position[tip][i]);
-  if (!picking.plectrum) return;
-  // The tip is fixed in the wrist's frame; the wrist's frame is hand.hpp's FK in the picking frame.
-  const HandFrames own = forward_kinematics(hand, pose);
-  const Vec3 tip =
-      from_picking_frame(own.position[wrist] + own.rotation[wrist] * picking.plectrum_tip);
-  for (int i = 0; i < 3; ++i) write_number(out, tip[i]);
+  if (picking.plectrum) {
+    // The tip is fixed in the wrist's frame; the wrist's frame is hand.hpp's FK in the picking
+    // frame.
+    const HandFrames own = forward_kinematics(hand, pose);
+    const Vec3 tip =
+        from_picking_frame(own.position[wrist] + own.rotation[wrist] * picking.plectrum_tip);
+    for (int i = 0; i < 3; ++i) write_number(out, tip[i]);
+  }
+  if (picking.forearm_contact.empty()) return;
+  const Vec3 contact = from_picking_frame(picking.forearm_contact[k]);
+  for (int i = 0; i < 3; ++i) write_number(out, contact[i]);
 }
 
 void write_fretting_header(std::ostream& out) {
@@ -101,6 +109,11 @@ void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, co
     throw std::invalid_argument("write_csv: the picking hand has " +
                                 std::to_string(picking->poses.size()) +
                                 " frames, the fretting hand " + std::to_string(poses.size()));
+  if (picking && !picking->forearm_contact.empty() &&
+      picking->forearm_contact.size() != poses.size())
+    throw std::invalid_argument("write_csv: the forearm has " +
+                                std::to_string(picking->forearm_contact.size()) +
+                                " frames, the fretting hand " + std::to_string(poses.size()));
   write_fretting_header(out);
   if (picking) write_picking_header(out, *picking);
   out << '\n';
@@ -109,7 +122,7 @@ void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, co
   for (std::size_t k = 0; k < poses.size(); ++k) {
     write_fretting_row(out, static_cast<double>(k) / fps, poses[k], goals.at(k),
                        goals.fingers_at(k), board, hand);
-    if (picking) write_picking_row(out, picking->poses[k], *picking, hand);
+    if (picking) write_picking_row(out, k, *picking, hand);
     out << '\n';
   }
 }

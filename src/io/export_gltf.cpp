@@ -246,13 +246,29 @@ public:
               const AnimationExportOptions& options, const PickingTrack* picking)
       : poses_(poses), fps_(fps), score_(score), board_(board), hand_(hand), options_(options),
         picking_(picking), offsets_{engine_bone_offsets(hand, HandSide::fretting),
-                                    engine_bone_offsets(hand, HandSide::picking)} {}
+                                    engine_bone_offsets(hand, HandSide::picking)},
+        forearm_(picking && !picking->forearm_contact.empty()) {}
 
   void build() {
     nodes_.push_back(Node{kNeckJointName, {}, Vec3(0.0), Quat(1, 0, 0, 0), Vec3(1.0), -1, -1});
     for (int s = 0; s < hand_count(); ++s) {
-      skeleton(static_cast<HandSide>(s));
-      nodes_[0].children.push_back(joint_node(static_cast<HandSide>(s), wrist));
+      const HandSide side = static_cast<HandSide>(s);
+      skeleton(side);
+      if (side == HandSide::picking && forearm_) {
+        // The forearm node in its first frame's place, the picking hand's wrist under it.
+        const detail::ForearmLocal f = first_forearm();
+        nodes_.push_back(Node{forearm_name(options_.naming),
+                              {joint_node(side, wrist)},
+                              f.contact,
+                              matrix_to_quat(f.rotation),
+                              Vec3(1.0),
+                              -1,
+                              -1});
+        forearm_node_ = static_cast<int>(nodes_.size() - 1);
+        nodes_[0].children.push_back(forearm_node_);
+      } else {
+        nodes_[0].children.push_back(joint_node(side, wrist));
+      }
     }
     if (picking_ && picking_->plectrum) plectrum();
     if (options_.gltf_fretboard_mesh) fretboard(), guitar();
@@ -345,11 +361,23 @@ private:
     return p;
   }
 
+  // The picking hand's forearm in the first frame (the bind pose's wrist).
+  detail::ForearmLocal first_forearm() const {
+    const HandFrames bind = forward_kinematics(hand_, bind_pose(HandSide::picking));
+    return detail::forearm_local(picking_->forearm_contact.front(), bind.position[wrist],
+                                 bind.rotation[wrist]);
+  }
+
   void skeleton(HandSide side) {
     const int s = static_cast<int>(side);
     first_joint_node_[s] = static_cast<int>(nodes_.size());
     const HandFrames bind = forward_kinematics(hand_, bind_pose(side));
-    const EngineLocalPose local = engine_local_pose(bind, offsets_[s], side);
+    EngineLocalPose local = engine_local_pose(bind, offsets_[s], side);
+    if (side == HandSide::picking && forearm_) {
+      const detail::ForearmLocal f = first_forearm();
+      local.translation[wrist] = f.wrist_translation;
+      local.rotation[wrist] = f.wrist_rotation;
+    }
     std::vector<double> ibm;
     for (int j = 0; j < kJointCount; ++j) {
       Node n;
@@ -680,24 +708,47 @@ private:
     }
   }
 
-  // One hand's channels: its wrist's translation and every joint's rotation.
+  // q and -q are one rotation; LINEAR interpolation needs the nearer of the two.
+  static void append_rotation(const Mat3& r, bool first, Quat& previous,
+                              std::vector<float>& track) {
+    Quat q = matrix_to_quat(r);
+    if (!first && glm::dot(q, previous) < 0) q = -q;
+    previous = q;
+    for (double c : {q.x, q.y, q.z, q.w}) track.push_back(static_cast<float>(c));
+  }
+
+  // One hand's channels: its wrist's translation and every joint's rotation; the picking hand's
+  // forearm's translation and rotation, its wrist's then relative to it.
   void joint_tracks(HandSide side, const char* interpolation) {
     const int s = static_cast<int>(side);
     const std::vector<Pose>& poses = hand_poses(side);
-    std::vector<Vec3> wrist_track(poses.size());
+    const bool forearm = side == HandSide::picking && forearm_;
+    std::vector<Vec3> wrist_track(poses.size()), forearm_track(forearm ? poses.size() : 0);
     std::vector<std::vector<float>> rotation_track(kJointCount);
+    std::vector<float> forearm_rotation_track;
     std::array<Quat, kJointCount> previous;
+    Quat previous_forearm;
     for (std::size_t k = 0; k < poses.size(); ++k) {
-      const EngineLocalPose local =
+      EngineLocalPose local =
           engine_local_pose(forward_kinematics(hand_, poses[k]), offsets_[s], side);
-      wrist_track[k] = local.translation[wrist];
-      for (int j = 0; j < kJointCount; ++j) {
-        Quat q = matrix_to_quat(local.rotation[j]);
-        // q and -q are one rotation; LINEAR interpolation needs the nearer of the two.
-        if (k > 0 && glm::dot(q, previous[j]) < 0) q = -q;
-        previous[j] = q;
-        for (double c : {q.x, q.y, q.z, q.w}) rotation_track[j].push_back(static_cast<float>(c));
+      if (forearm) {
+        const detail::ForearmLocal f = detail::forearm_local(
+            picking_->forearm_contact[k], local.translation[wrist], local.rotation[wrist]);
+        forearm_track[k] = f.contact;
+        append_rotation(f.rotation, k == 0, previous_forearm, forearm_rotation_track);
+        local.translation[wrist] = f.wrist_translation;
+        local.rotation[wrist] = f.wrist_rotation;
       }
+      wrist_track[k] = local.translation[wrist];
+      for (int j = 0; j < kJointCount; ++j)
+        append_rotation(local.rotation[j], k == 0, previous[j], rotation_track[j]);
+    }
+    if (forearm) {
+      channels_.push_back(Channel{sampler(vec3s(forearm_track, 0, false), interpolation),
+                                  forearm_node_, "translation"});
+      channels_.push_back(
+          Channel{sampler(floats(forearm_rotation_track, 4, "VEC4", 0, false), interpolation),
+                  forearm_node_, "rotation"});
     }
     channels_.push_back(Channel{sampler(vec3s(wrist_track, 0, false), interpolation),
                                 joint_node(side, wrist), "translation"});
@@ -718,6 +769,8 @@ private:
   const AnimationExportOptions& options_;
   const PickingTrack* picking_;
   std::array<std::array<Vec3, kJointCount>, 2> offsets_; // per HandSide
+  bool forearm_; // the picking hand's wrist hangs from its forearm node
+  int forearm_node_ = -1;
   std::array<int, 2> first_joint_node_{-1, -1}, inverse_bind_{-1, -1};
   std::vector<int> hand_mesh_nodes_;
   int time_accessor_ = -1, skin_material_ = -1;
@@ -744,6 +797,7 @@ void GltfBuilder::write_extras(JsonWriter& j) const {
       if (picking_) {
         j.field("picking_hand", joint_name(wrist, options_.naming, HandSide::picking));
         if (picking_->plectrum) j.field("plectrum", kPlectrumName);
+        if (forearm_) j.field("forearm", forearm_name(options_.naming));
       }
       j.field("frame", "engine: +x string 1 to string N, +y up from the fretboard, +z bridge "
                        "to nut (the fretboard frame with z negated)");

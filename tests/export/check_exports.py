@@ -19,6 +19,7 @@
 import argparse
 import csv
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -44,6 +45,13 @@ def joint_names(naming):
     if naming == "mixamo":
         return "LeftHand", ["LeftHandIndex4", "LeftHandMiddle4", "LeftHandRing4", "LeftHandPinky4"]
     return "LeftHand", ["LeftIndexTip", "LeftMiddleTip", "LeftRingTip", "LeftLittleTip"]  # unity
+
+
+# The picking hand's forearm (engine_skeleton.hpp kForearmNames) and its length (picking_hand.hpp
+# kForearmLength), from its contact on the body to the wrist.
+FOREARM_NAMES = {"frethand": "forearm_r", "unity": "RightLowerArm", "ue5": "lowerarm_r",
+                 "mixamo": "RightForeArm"}
+FOREARM_LENGTH = 0.18
 
 
 def picking_joint_names(naming):
@@ -117,7 +125,7 @@ def check_blender(args, ext, naming, bones, both_hands):
         failures.append(f"scene fps {got['fps']}, expected 60")
     # Blender (X, Y, Z) = export (x, -z, y) and export = fretboard (x, y, -z): = (x, z, y).
     wrist, tips = joint_names(naming)
-    worst = 0.0
+    worst = forearm_error = 0.0
     for frame, heads in got["heads"].items():
         row = rows[int(frame)]
         want = {wrist: [float(row[k]) for k in ("wrist_x", "wrist_y", "wrist_z")]}
@@ -135,6 +143,14 @@ def check_blender(args, ext, naming, bones, both_hands):
             if ext == ".bvh":
                 want["plectrum_tip"] = [float(row[f"plectrum_tip_{a}"]) for a in "xyz"]
                 got_at["plectrum_tip"] = got["tails"][frame]["plectrum"]
+            # The forearm's head on its contact; as long as ours, head to the wrist's head and
+            # (BVH: its bone ends at its one child) head to tail.
+            forearm = FOREARM_NAMES[naming]
+            want[forearm] = [float(row[f"r_forearm_contact_{a}"]) for a in "xyz"]
+            lengths = [math.dist(heads[forearm], heads[right_wrist])]
+            if ext == ".bvh":
+                lengths.append(math.dist(heads[forearm], got["tails"][frame][forearm]))
+            forearm_error = max([forearm_error] + [abs(d - FOREARM_LENGTH) for d in lengths])
         for name, (x, y, z) in want.items():
             bx, by, bz = got_at[name]
             worst = max(worst, abs(bx - x), abs(by - z), abs(bz - y))
@@ -142,6 +158,11 @@ def check_blender(args, ext, naming, bones, both_hands):
           f"bones; largest Blender-vs-CSV joint difference {worst * 1000:.4f} mm")
     if worst > 1e-4:  # BVH keeps 6 decimals of metres and degrees, the CSV 7 digits
         failures.append(f"Blender's joint positions differ from frethand's by {worst} m")
+    if both_hands:
+        print(f"forearm {FOREARM_NAMES[naming]}: Blender's length differs from "
+              f"{FOREARM_LENGTH} m by {forearm_error * 1000:.4f} mm at most")
+        if forearm_error > 1e-4:
+            failures.append(f"Blender's forearm length differs from ours by {forearm_error} m")
     if ext == ".glb":
         failures += check_blender_mesh(got, tips)
         if both_hands:
@@ -219,12 +240,13 @@ def main():
     args = p.parse_args()
     os.makedirs(args.workdir, exist_ok=True)
     # One hand, then both; the exit status is the worse of the two.
-    if args.check == "bvh-blender":  # neck + wrist + 4 thumb + 16 finger joints (+ hand, plectrum)
+    # neck + wrist + 4 thumb + 16 finger joints (+ the other hand, its plectrum and forearm)
+    if args.check == "bvh-blender":
         return max(check_blender(args, ".bvh", "mixamo", 22, False),
-                   check_blender(args, ".bvh", "mixamo", 22 + 21 + 1, True))
+                   check_blender(args, ".bvh", "mixamo", 22 + 21 + 1 + 1, True))
     if args.check == "gltf-blender":  # the neck becomes the armature object, not a bone
         return max(check_blender(args, ".glb", "unity", 21, False),
-                   check_blender(args, ".glb", "unity", 21 + 21, True))
+                   check_blender(args, ".glb", "unity", 21 + 21 + 1, True))
     return check_gltf(args)
 
 

@@ -80,6 +80,19 @@ constexpr const char* kPickingJointNames[kSkeletonNamingCount][kJointCount] = {
 // The plectrum's node or joint in a two-hand export (a child of the picking hand's wrist).
 constexpr const char* kPlectrumName = "plectrum";
 
+// The picking hand's forearm (picking_hand.hpp), its wrist's parent in a two-hand export, per
+// naming: frethand, Unity HumanBodyBones, UE5 Manny, Mixamo.
+constexpr const char* kForearmNames[kSkeletonNamingCount] = {"forearm_r", "RightLowerArm",
+                                                             "lowerarm_r", "RightForeArm"};
+
+// The forearm bone's frame in the engine frame: x along the bone from its contact to the wrist,
+// y as near the engine's up as that allows, z = x * y.
+inline Mat3 forearm_rotation(const Vec3& contact, const Vec3& wrist_position) {
+  const Vec3 along = glm::normalize(wrist_position - contact);
+  const Vec3 up = glm::normalize(Vec3(0, 1, 0) - along * along.y);
+  return Mat3(along, up, glm::cross(along, up));
+}
+
 // Which hand a joint belongs to. The fretting hand's FK lives in the fretboard frame and is
 // mirrored into the engine frame; the picking hand's lives in the picking frame, which is the
 // engine frame already (picking_hand.hpp), so its transforms are written as they are.
@@ -92,6 +105,9 @@ inline const char* joint_name(int joint, SkeletonNaming naming,
                               HandSide side = HandSide::fretting) {
   return (side == HandSide::fretting ? kJointNames
                                      : kPickingJointNames)[static_cast<int>(naming)][joint];
+}
+inline const char* forearm_name(SkeletonNaming naming) {
+  return kForearmNames[static_cast<int>(naming)];
 }
 inline const char* skeleton_naming_name(SkeletonNaming naming) {
   return kSkeletonNamingNames[static_cast<int>(naming)];

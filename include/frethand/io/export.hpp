@@ -22,6 +22,9 @@ struct PickingTrack {
   bool plectrum = false;
   Vec3 plectrum_grip{0.0}; // in the picking hand's wrist frame, metres
   Vec3 plectrum_tip{0.0};
+  // The forearm's contact on the body per frame (picking frame, which is the engine frame), or
+  // empty: no forearm. With it the exports add the forearm bone as the wrist's parent.
+  std::vector<Vec3> forearm_contact;
 };
 
 // CSV, one row per frame (header row first):
@@ -31,7 +34,8 @@ struct PickingTrack {
 //   hand position (goals.hpp GoalFingers: the fret under the index finger)
 // With a picking hand, after those: its 31 pose values (picking frame, columns "r_" + the left's
 // names), the pad centres of thumb, index, middle and ring (fretboard frame, r_thumb_tip_x ..
-// r_ring_tip_z) and, with a plectrum, its tip (plectrum_tip_x, _y, _z; fretboard frame).
+// r_ring_tip_z), with a plectrum its tip (plectrum_tip_x, _y, _z; fretboard frame) and, with a
+// forearm, its contact on the body (r_forearm_contact_x, _y, _z; fretboard frame).
 void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, const Score& score,
                const Fretboard& board, const HandSkeleton& hand,
                const PickingTrack* picking = nullptr);

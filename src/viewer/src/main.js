@@ -238,10 +238,14 @@ const api = {
   // Live mode: frames received, the latest one, and a joint's position in the neck's frame.
   live: () => ({ frames: live.frames, time: live.last?.time ?? null, goals: live.goals, error: live.error }),
   joint: (name, take = 0) => state.takes[take].jointInNeck(name),
-  // A take's hands: skinned meshes, bones per hand, whether it holds a plectrum.
+  // A take's hands: skinned meshes, bones per hand, whether it holds a plectrum, the forearm's
+  // drawn length (0: none).
   hands: (take = 0) => {
     const t = state.takes[take];
-    return { skins: t.skins.length, bones: t.hands.map((h) => h.length), plectrum: Boolean(t.plectrum) };
+    return {
+      skins: t.skins.length, bones: t.hands.map((h) => h.length), plectrum: Boolean(t.plectrum),
+      forearm: t.forearmLimb ? t.forearmLimb.position.length() * 2 : 0,
+    };
   },
   showPickingHand: (take, on) => {
     state.takes[take].showPickingHand(on);

@@ -81,6 +81,8 @@ export class Take {
         });
     this.bones = this.hands[0] ?? [];
     this.plectrum = info.plectrum ? this.scene.getObjectByName(info.plectrum) : null;
+    this.forearm = info.forearm ? this.scene.getObjectByName(info.forearm) : null;
+    this.forearmLimb = this.makeForearmLimb();
     this.boneView = this.makeBoneView();
     this.fretboard = this.scene.getObjectByName('fretboard');
     this.addInlays();
@@ -111,6 +113,22 @@ export class Take {
     return parts;
   }
 
+  // The picking hand's forearm (it has no skin): a rounded limb from its contact on the body to
+  // the wrist, parented to the forearm node so the animation carries it.
+  makeForearmLimb() {
+    const wrist = this.forearm?.children.find((c) => c.position.length() > 1e-6);
+    if (!wrist) return null;
+    const length = wrist.position.length();
+    const radius = 0.012;
+    const shape = new THREE.CapsuleGeometry(radius, length, 6, 16).rotateZ(-Math.PI / 2);
+    const limb = new THREE.Mesh(shape, new THREE.MeshStandardMaterial({ color: 0xd9a07a, roughness: 0.7 }));
+    limb.name = 'forearm_limb';
+    limb.quaternion.setFromUnitVectors(new THREE.Vector3(1, 0, 0), wrist.position.clone().normalize());
+    limb.position.copy(wrist.position).multiplyScalar(0.5);
+    this.forearm.add(limb);
+    return limb;
+  }
+
   // Bones on: the sticks show and the skin turns translucent round them; off: the skin alone.
   showBones(on) {
     for (const p of this.boneView) p.visible = on;
@@ -127,6 +145,7 @@ export class Take {
   showPickingHand(on) {
     if (this.skins[1]) this.skins[1].visible = on;
     if (this.plectrum) this.plectrum.visible = on;
+    if (this.forearmLimb) this.forearmLimb.visible = on;
   }
 
   // Position dots on the board (3, 5, 7, 9, 12, ... as on most guitars) to read positions by,

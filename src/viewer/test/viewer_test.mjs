@@ -203,11 +203,13 @@ try {
   const hands = await page.evaluate(() => window.frethandViewer.hands(1));
   check(hands.skins === 2 && hands.bones.join() === '21,21' && hands.plectrum,
     `the two-hand take shows both skinned hands and the plectrum (${JSON.stringify(hands)})`);
+  // The forearm is drawn from its contact to the wrist, as long as picking_hand.hpp's forearm.
+  check(Math.abs(hands.forearm - 0.18) < 1e-6, `the two-hand take draws the 0.18 m forearm (${hands.forearm} m)`);
   const k = 45;
   await page.evaluate((t) => window.frethandViewer.seek(t), k / 30);
   await settle(page);
   let worst = 0;
-  for (const name of ['wrist', 'index_tip', 'wrist_r', 'thumb_tip_r', 'index_tip_r', 'ring_tip_r', 'plectrum']) {
+  for (const name of ['wrist', 'index_tip', 'forearm_r', 'wrist_r', 'thumb_tip_r', 'index_tip_r', 'ring_tip_r', 'plectrum']) {
     const shown = await page.evaluate((n) => window.frethandViewer.joint(n, 1), name);
     const stored = glbPositionAt(otherGlb, name, k);
     worst = Math.max(worst, Math.hypot(...shown.map((v, i) => v - stored[i])));

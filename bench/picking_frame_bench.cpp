@@ -2,7 +2,9 @@
 // Baseline on a looping G major scale), then the same step followed by the picking hand's frame
 // (PickingHand::frame, the pose the exporters take) with the plectrum and with the fingers, all in
 // one run so that the ratio compares like with like. Names: picking/step, picking/step+pick,
-// picking/step+fingers, and the picking frames alone: picking/frame/pick, picking/frame/fingers.
+// picking/step+fingers, the picking frames alone: picking/frame/pick, picking/frame/fingers, and
+// with what the metric, the exporters and the C ABI read of them (RightHandFrame: the joints,
+// the forearm's placement): picking/frame+seen/pick, picking/frame+seen/fingers.
 #include <frethand/data/repertoire.hpp>
 #include <frethand/perform/initial_pose.hpp>
 #include <frethand/perform/picking.hpp>
@@ -66,7 +68,7 @@ void step_and_pick(benchmark::State& state, std::optional<frethand::PickingMode>
   }
 }
 
-void picking_frame(benchmark::State& state, frethand::PickingMode mode) {
+void picking_frame(benchmark::State& state, frethand::PickingMode mode, bool seen) {
   const frethand::Score score = g_major_scale();
   const frethand::Fretboard board;
   const frethand::HandSkeleton hand = frethand::HandSkeleton::from_hand_length();
@@ -74,10 +76,12 @@ void picking_frame(benchmark::State& state, frethand::PickingMode mode) {
   po.mode = mode;
   const frethand::PickingHand picker(score, board, hand, po);
   frethand::Pose pose{};
+  frethand::RightHandFrame frame;
   std::size_t k = 0;
   for (auto _ : state) {
-    picker.frame(k, pose);
+    picker.frame(k, pose, seen ? &frame : nullptr);
     benchmark::DoNotOptimize(pose);
+    benchmark::DoNotOptimize(frame);
     k = k + 1 == picker.frame_count() ? 0 : k + 1;
   }
 }
@@ -88,8 +92,13 @@ BENCHMARK_CAPTURE(step_and_pick, step, std::nullopt)->Name("picking/step");
 BENCHMARK_CAPTURE(step_and_pick, pick, frethand::PickingMode::pick)->Name("picking/step+pick");
 BENCHMARK_CAPTURE(step_and_pick, fingers, frethand::PickingMode::fingers)
     ->Name("picking/step+fingers");
-BENCHMARK_CAPTURE(picking_frame, pick, frethand::PickingMode::pick)->Name("picking/frame/pick");
-BENCHMARK_CAPTURE(picking_frame, fingers, frethand::PickingMode::fingers)
+BENCHMARK_CAPTURE(picking_frame, pick, frethand::PickingMode::pick, false)
+    ->Name("picking/frame/pick");
+BENCHMARK_CAPTURE(picking_frame, fingers, frethand::PickingMode::fingers, false)
     ->Name("picking/frame/fingers");
+BENCHMARK_CAPTURE(picking_frame, pick_seen, frethand::PickingMode::pick, true)
+    ->Name("picking/frame+seen/pick");
+BENCHMARK_CAPTURE(picking_frame, fingers_seen, frethand::PickingMode::fingers, true)
+    ->Name("picking/frame+seen/fingers");
 
 BENCHMARK_MAIN();

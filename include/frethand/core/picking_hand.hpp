@@ -15,6 +15,10 @@
 #include <frethand/core/guitar_body.hpp>
 #include <frethand/core/hand.hpp>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+
 namespace frethand {
 
 // Fretboard frame <-> picking frame (the reflection is its own inverse).
@@ -51,40 +55,58 @@ inline JointLimits picking_hand_limits(const Fretboard& board) {
 // edge, the elbow beyond the body: 0.18 m lie between the edge and the wrist.
 constexpr double kForearmLength = 0.18;
 
-// Where the forearm of one frame lies (fretboard frame): from `contact`, on the body's forearm
-// rest (GuitarBody::forearm_rest_point), to the wrist.
+// The body's forearm rest (GuitarBody::forearm_rest_point) as a polyline of evenly spaced
+// points: its chords keep within 0.01 mm of the outline, and a frame's placement reads points
+// instead of solving the outline again.
+struct ForearmRest {
+  static constexpr int kPoints = 129;
+  std::array<Vec3, kPoints> point{};
+  ForearmRest(const Fretboard& board, const GuitarBody& body) {
+    for (int i = 0; i < kPoints; ++i)
+      point[static_cast<std::size_t>(i)] = body.forearm_rest_point(board, i / (kPoints - 1.0));
+  }
+};
+
+// Where the forearm of one frame lies (fretboard frame): from `contact`, on the forearm rest, to
+// the wrist.
 struct ForearmPlacement {
   Vec3 contact{0.0};
-  double rest_u = 0;       // the contact's parameter along the rest
+  double rest_u = 0;       // the contact's parameter along the rest (0: waist end, 1: neck end)
   double length_error = 0; // |wrist - contact| - kForearmLength: 0 while the rest reaches
 };
 
 // The forearm of a wrist at `wrist` (fretboard frame): the point of the forearm rest at
 // kForearmLength from it. Seen from a wrist over the picking zone the rest's points grow farther
 // from the waist end to the neck end, so that point is the only one and slides smoothly with the
-// wrist; found by bisection in fixed steps (the same answer every time, no allocation). A wrist
-// nearer (farther) than the forearm to the whole rest takes its near (far) end and reports the
-// difference.
-inline ForearmPlacement place_forearm(const Fretboard& board, const GuitarBody& body,
-                                      const Vec3& wrist) {
-  const auto gap = [&](double u) {
-    return glm::length(wrist - body.forearm_rest_point(board, u)) - kForearmLength;
-  };
-  double lo = 0, hi = 1, gap_lo = gap(lo), gap_hi = gap(hi);
+// wrist: bisection finds its chord, a quadratic the point on it (no allocation, a fixed number
+// of steps). A wrist nearer (farther) than the forearm to the whole rest takes its near (far)
+// end and reports the difference.
+inline ForearmPlacement place_forearm(const ForearmRest& rest, const Vec3& wrist) {
+  constexpr int last = ForearmRest::kPoints - 1;
+  const auto at = [&](int i) { return rest.point[static_cast<std::size_t>(i)]; };
+  const auto gap = [&](int i) { return glm::length(wrist - at(i)) - kForearmLength; };
   ForearmPlacement f;
-  if (gap_lo >= 0 || gap_hi <= 0) {
-    f.rest_u = gap_lo >= 0 ? lo : hi;
-    f.length_error = gap_lo >= 0 ? gap_lo : gap_hi;
-  } else {
-    for (int step = 0; step < 30; ++step) {
-      const double mid = 0.5 * (lo + hi), gap_mid = gap(mid);
-      (gap_mid < 0 ? lo : hi) = mid;
-      (gap_mid < 0 ? gap_lo : gap_hi) = gap_mid;
-    }
-    f.rest_u = lo + (hi - lo) * gap_lo / (gap_lo - gap_hi);
-    f.length_error = gap(f.rest_u);
+  const double gap_first = gap(0), gap_last = gap(last);
+  if (gap_first >= 0 || gap_last <= 0) {
+    const int end = gap_first >= 0 ? 0 : last;
+    f.contact = at(end);
+    f.rest_u = end / double(last);
+    f.length_error = gap_first >= 0 ? gap_first : gap_last;
+    return f;
   }
-  f.contact = body.forearm_rest_point(board, f.rest_u);
+  int lo = 0, hi = last; // gap(lo) < 0 <= gap(hi)
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    (gap(mid) < 0 ? lo : hi) = mid;
+  }
+  // |e + t d| = kForearmLength on the chord: e inside the sphere, so one root in (0, 1].
+  const Vec3 e = at(lo) - wrist, d = at(hi) - at(lo);
+  const double dd = glm::dot(d, d), ed = glm::dot(e, d);
+  const double c = glm::dot(e, e) - kForearmLength * kForearmLength;
+  const double t = std::clamp((-ed + std::sqrt(ed * ed - dd * c)) / dd, 0.0, 1.0);
+  f.contact = at(lo) + d * t;
+  f.rest_u = (lo + t) / last;
+  f.length_error = glm::length(wrist - f.contact) - kForearmLength;
   return f;
 }
 

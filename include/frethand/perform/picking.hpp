@@ -505,7 +505,8 @@ class PickingHand {
 public:
   PickingHand(const Score& score, const Fretboard& board, const HandSkeleton& hand,
               const PickingOptions& options = {})
-      : board_(board), hand_(hand), o_(options), limits_(picking_hand_limits(board)) {
+      : board_(board), hand_(hand), o_(options), limits_(picking_hand_limits(board)),
+        forearm_rest_(board, o_.body) {
     const double zone0 = o_.body.picking_zone_start(board), zone1 = o_.body.picking_zone_end(board);
     const double pick_z = zone0 + o_.pick_position * (zone1 - zone0);
     const double finger_z = zone0 + o_.finger_position * (zone1 - zone0);
@@ -585,7 +586,7 @@ public:
   void fill(const Pose& pose, RightHandFrame& out) const {
     const HandFrames f = picking_hand_frames(hand_, pose);
     out.joint = f.position;
-    const ForearmPlacement forearm = place_forearm(board_, o_.body, f.position[wrist]);
+    const ForearmPlacement forearm = place_forearm(forearm_rest_, f.position[wrist]);
     out.has_forearm = true;
     out.forearm_contact = forearm.contact;
     out.forearm_length_error = forearm.length_error;
@@ -801,6 +802,7 @@ private:
   const HandSkeleton& hand_;
   PickingOptions o_;
   JointLimits limits_;
+  ForearmRest forearm_rest_;
   PickingPlan plan_;
   std::size_t frames_ = 0;
   std::array<double, kPickingElementCount> z_{}, low_{}, high_{};

@@ -15,6 +15,10 @@
 #include <frethand/core/guitar_body.hpp>
 #include <frethand/core/hand.hpp>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+
 namespace frethand {
 
 // Fretboard frame <-> picking frame (the reflection is its own inverse).
@@ -43,6 +47,67 @@ inline JointLimits picking_hand_limits(const Fretboard& board) {
     l.upper[pose_index::wrist_position + i] = hi[i];
   }
   return l;
+}
+
+// The right forearm, from where it rests on the body's edge to the wrist: an adult forearm is
+// about 0.26 m from elbow to wrist (0.146 of a 1.75 m stature, Drillis and Contini), and a
+// player rests its fleshy part, a third of the way down from the elbow, on the upper bout's
+// edge, the elbow beyond the body: 0.18 m lie between the edge and the wrist.
+constexpr double kForearmLength = 0.18;
+
+// The body's forearm rest (GuitarBody::forearm_rest_point) as a polyline of evenly spaced
+// points: its chords keep within 0.01 mm of the outline, and a frame's placement reads points
+// instead of solving the outline again.
+struct ForearmRest {
+  static constexpr int kPoints = 129;
+  std::array<Vec3, kPoints> point{};
+  ForearmRest(const Fretboard& board, const GuitarBody& body) {
+    for (int i = 0; i < kPoints; ++i)
+      point[static_cast<std::size_t>(i)] = body.forearm_rest_point(board, i / (kPoints - 1.0));
+  }
+};
+
+// Where the forearm of one frame lies (fretboard frame): from `contact`, on the forearm rest, to
+// the wrist.
+struct ForearmPlacement {
+  Vec3 contact{0.0};
+  double rest_u = 0;       // the contact's parameter along the rest (0: waist end, 1: neck end)
+  double length_error = 0; // |wrist - contact| - kForearmLength: 0 while the rest reaches
+};
+
+// The forearm of a wrist at `wrist` (fretboard frame): the point of the forearm rest at
+// kForearmLength from it. Seen from a wrist over the picking zone the rest's points grow farther
+// from the waist end to the neck end, so that point is the only one and slides smoothly with the
+// wrist: bisection finds its chord, a quadratic the point on it (no allocation, a fixed number
+// of steps). A wrist nearer (farther) than the forearm to the whole rest takes its near (far)
+// end and reports the difference.
+inline ForearmPlacement place_forearm(const ForearmRest& rest, const Vec3& wrist) {
+  constexpr int last = ForearmRest::kPoints - 1;
+  const auto at = [&](int i) { return rest.point[static_cast<std::size_t>(i)]; };
+  const auto gap = [&](int i) { return glm::length(wrist - at(i)) - kForearmLength; };
+  ForearmPlacement f;
+  const double gap_first = gap(0), gap_last = gap(last);
+  if (gap_first >= 0 || gap_last <= 0) {
+    const int end = gap_first >= 0 ? 0 : last;
+    f.contact = at(end);
+    f.rest_u = end / double(last);
+    f.length_error = gap_first >= 0 ? gap_first : gap_last;
+    return f;
+  }
+  int lo = 0, hi = last; // gap(lo) < 0 <= gap(hi)
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    (gap(mid) < 0 ? lo : hi) = mid;
+  }
+  // |e + t d| = kForearmLength on the chord: e inside the sphere, so one root in (0, 1].
+  const Vec3 e = at(lo) - wrist, d = at(hi) - at(lo);
+  const double dd = glm::dot(d, d), ed = glm::dot(e, d);
+  const double c = glm::dot(e, e) - kForearmLength * kForearmLength;
+  const double t = std::clamp((-ed + std::sqrt(ed * ed - dd * c)) / dd, 0.0, 1.0);
+  f.contact = at(lo) + d * t;
+  f.rest_u = (lo + t) / last;
+  f.length_error = glm::length(wrist - f.contact) - kForearmLength;
+  return f;
 }
 
 // A standard plectrum (a 351-shape medium pick) as a rigid body held between the thumb's pad and

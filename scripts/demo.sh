@@ -8,7 +8,8 @@ scripts/deps.sh main
 (cd src/viewer && npm ci --no-audit --no-fund --loglevel=error)
 scripts/build.sh -DFRETHAND_BUILD_TESTS=OFF -DFRETHAND_BUILD_BENCH=OFF
 mkdir -p out
-# The shipped Baseline model (weights_tool/models/baseline.fhm) with IK refinement, 60 fps.
+# The shipped Baseline model (weights_tool/models/baseline.fhm) with IK refinement, 60 fps; both
+# hands (the picking hand procedural, with its plectrum).
 build/bin/frethand play examples/tabs/demo.txt -o out/demo.gltf
 build/bin/frethand play examples/tabs/demo.txt -o out/demo.bvh
 build/bin/frethand eval examples/tabs/demo.txt

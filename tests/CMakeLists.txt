@@ -138,8 +138,9 @@ endif()
 if(TARGET frethand_cli)
   # weights_tool's copy of the C++ constants is what `frethand constants --json` prints now; a
   # model whose output is not finite stops `frethand eval` / `play` with one line, exit 2; a song
-  # with repeats is played and evaluated for its whole played length; `frethand live` streams.
-  foreach(check constants network_failure played_length live)
+  # with repeats is played and evaluated for its whole played length; `frethand live` streams;
+  # `frethand play` writes both hands unless --hands left.
+  foreach(check constants network_failure played_length live hands)
     frethand_python_test(cli_${check}
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract_test.py ${check}
         --frethand $<TARGET_FILE:frethand_cli> --root ${PROJECT_SOURCE_DIR})

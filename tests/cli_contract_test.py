@@ -171,9 +171,37 @@ def check_live(frethand, root, failures):
     live = lambda args, stdin="": subprocess.run([frethand, "live", *args], input=stdin,
                                                  capture_output=True, text=True, timeout=300)
     from_file, from_stdin = live(["--from", str(tab)]), live([], lines)
-    if from_file.returncode or from_stdin.returncode or from_file.stdout != from_stdin.stdout:
-        failures.append(f"live --from and standard input differ: exit {from_file.returncode}, "
-                        f"{from_stdin.returncode}, {from_stdin.stderr[:300]!r}")
+    # Both hands by default; the fretting hand's columns are the same from a file and from
+    # standard input, and --hands left writes those alone. The picking hand also reads the
+    # file's tempo (its beats: pick directions), so at the 120 BPM standard input assumes the
+    # whole output is the same.
+    left_only = live(["--hands", "left"], lines)
+    is_picking = lambda column: column.startswith(("r_", "plectrum_"))
+
+    def columns(out, keep):
+        rows = list(csv.reader(io.StringIO(out)))
+        kept = [i for i, c in enumerate(rows[0] if rows else []) if keep(c)]
+        return [[r[i] for i in kept] for r in rows]
+
+    fretting = lambda out: columns(out, lambda c: not is_picking(c))
+    picking = lambda out: columns(out, is_picking)[0]
+    if from_file.returncode or from_stdin.returncode or left_only.returncode \
+            or fretting(from_file.stdout) != fretting(from_stdin.stdout) \
+            or fretting(from_stdin.stdout) != columns(left_only.stdout, lambda c: True):
+        failures.append(f"live --from, standard input and --hands left: other fretting hands, "
+                        f"exit {from_file.returncode}, {from_stdin.returncode}, "
+                        f"{left_only.returncode}, {from_stdin.stderr[:300]!r}")
+    if len(picking(from_stdin.stdout)) != 31 + 12 + 3 or picking(left_only.stdout) \
+            or "picking hand: pick" not in from_stdin.stderr:
+        failures.append(f"live: picking columns {picking(from_stdin.stdout)[:5]}... by default, "
+                        f"{picking(left_only.stdout)} with --hands left; {from_stdin.stderr!r}")
+    with tempfile.TemporaryDirectory() as tmp:
+        at_120 = pathlib.Path(tmp) / "scale.notes.json"
+        score = json.loads(subprocess.run([frethand, "notes", str(tab), "--json"], check=True,
+                                          capture_output=True, text=True).stdout)
+        at_120.write_text(json.dumps({**score, "tempo_bpm": 120}))
+        if live(["--from", str(at_120)]).stdout != from_stdin.stdout:
+            failures.append("live --from a 120 BPM file and its notes on standard input differ")
     with tempfile.TemporaryDirectory() as tmp:
         played = pathlib.Path(tmp) / "play.csv"
         subprocess.run([frethand, "play", str(tab), "-o", str(played)], check=True,
@@ -181,8 +209,11 @@ def check_live(frethand, root, failures):
         whole = list(csv.DictReader(played.open()))
         bvh = pathlib.Path(tmp) / "live.bvh"
         r = live(["-o", str(bvh)], lines)
-        if r.returncode or not bvh.read_text().startswith("HIERARCHY"):
-            failures.append(f"live -o OUT.bvh: exit {r.returncode}, {r.stderr[:300]!r}")
+        text = bvh.read_text() if bvh.exists() else ""
+        if r.returncode or not text.startswith("HIERARCHY") or "JOINT wrist_r" not in text \
+                or "JOINT plectrum" not in text:
+            failures.append(f"live -o OUT.bvh: exit {r.returncode}, both hands "
+                            f"{'JOINT wrist_r' in text}, {r.stderr[:300]!r}")
     rows = list(csv.DictReader(io.StringIO(from_file.stdout)))
     goals = [f"goal_s{s}" for s in range(1, 7)]
     fingers = [f"goal_finger_s{s}" for s in range(1, 7)] + ["hand_position"]
@@ -246,7 +277,45 @@ def check_live(frethand, root, failures):
         failures.append(f"live --realtime: exit {r.returncode}, {frames} frames in {seconds:.2f} s")
 
 
-CHECKS = {"live": check_live, "constants": check_constants, "network_failure": check_network_failure,
+def check_hands(frethand, root, failures):
+    """play writes both hands by default (CSV picking columns, BVH and glTF picking joints and
+    plectrum); --hands left the fretting hand alone; --hands both is the default spelled out."""
+    tab = root / "examples" / "tabs" / "demo.txt"
+    with tempfile.TemporaryDirectory() as tmp:
+        def play(name, *args):
+            out = pathlib.Path(tmp) / name
+            r = subprocess.run([frethand, "play", str(tab), "--performer", "procedural",
+                                "--picking", "pick", *args, "-o", str(out)],
+                               capture_output=True, text=True, timeout=300)
+            if r.returncode:
+                failures.append(f"play {' '.join(args)} -o {name}: exit {r.returncode}, "
+                                f"{r.stderr[:300]!r}")
+                return ""
+            return out.read_bytes().decode("latin-1")
+
+        header = lambda text: text.split("\n", 1)[0].split(",")
+        default, left, both = play("a.csv"), play("l.csv", "--hands", "left"), \
+            play("b.csv", "--hands", "both")
+        picking = [c for c in header(default) if c.startswith(("r_", "plectrum_"))]
+        if len(picking) != 31 + 12 + 3 or default != both:
+            failures.append(f"play's default CSV: {len(picking)} picking-hand columns, "
+                            f"same as --hands both: {default == both}")
+        if any(c.startswith(("r_", "plectrum_")) for c in header(left)) \
+                or header(left) != header(default)[:len(header(left))]:
+            failures.append(f"play --hands left: columns {header(left)[-5:]}")
+        for ext in (".bvh", ".gltf"):
+            default, left = play("a" + ext), play("l" + ext, "--hands", "left")
+            for name, text, want in (("default", default, True), ("--hands left", left, False)):
+                if ("wrist_r" in text) != want or ("plectrum" in text) != want \
+                        or "index_tip" not in text:
+                    failures.append(f"play {name} -o OUT{ext}: picking hand "
+                                    f"{'wrist_r' in text}, plectrum {'plectrum' in text}")
+    r = subprocess.run([frethand, "play", "--help"], capture_output=True, text=True)
+    if "both hands (default)" not in r.stdout:
+        failures.append("play --help does not say both hands are the default")
+
+
+CHECKS = {"live": check_live, "hands": check_hands, "constants": check_constants, "network_failure": check_network_failure,
           "played_length": check_played_length, "takes_options": check_takes_options}
 
 

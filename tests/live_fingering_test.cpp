@@ -1,9 +1,12 @@
 // The live fingering planner (plan/live_fingering.hpp) and the synthesizer's live notes: the
 // whole-piece fingering when nothing is made final early, in any arrival order; agreement with
 // it when the test takes arrive as live input; the time per note; no allocation. Pitch-only live
-// notes: the places whole-piece string assignment gives, playable, without allocating.
+// notes: the places whole-piece string assignment gives, playable, without allocating. The live
+// picking hand (perform/live_picking.hpp): the pluck metric on the notes as they were fed.
 #include <frethand/data/repertoire.hpp>
+#include <frethand/eval/pluck.hpp>
 #include <frethand/perform/initial_pose.hpp>
+#include <frethand/perform/live_picking.hpp>
 #include <frethand/perform/synthesizer.hpp>
 #include <frethand/plan/live_fingering.hpp>
 #include <frethand/plan/string_assignment.hpp>
@@ -569,4 +572,103 @@ TEST_CASE("pitch-only live notes: chords on distinct strings, unplaceable pitche
   n.pitch = 60;
   n.techniques = Technique::dead_note;
   CHECK_FALSE(live.add(n, 8, sink));
+}
+
+TEST_CASE("the live picking hand plucks the notes fed: pluck F1 >= 0.97, no allocation between") {
+  // As `frethand live` runs both hands: every note of the material arrives live_lead() frames
+  // before its onset, with its tab or with its pitch only (a MIDI file, pitch lines), and goes
+  // to the synthesizer and the picking hand (LivePicking::schedule); the picking hand is set up
+  // at the first frame and steps with the synthesizer. The pluck metric measures its frames
+  // against the notes fed, a pitch-only note on the string the live planner gave it (a
+  // LiveFingering beside the synthesizer's, which decides as it does). A frame that brings no
+  // new tabbed note allocates nothing.
+  const Model model = shipped_model("baseline.fhm");
+  const Fretboard board;
+  const HandSkeleton hand = HandSkeleton::from_hand_length();
+  SynthesizerOptions so;
+  so.ik = false; // the fretting hand is not measured here
+  std::vector<std::pair<std::string, Score>> material;
+  for (repertoire::TakeSpec& take : test_takes())
+    if (take.score.end_time() <= 30 && material.size() < 3)
+      material.emplace_back(take.name, take.score);
+#ifdef FRETHAND_TEST_HAS_IO
+  Score scale = io::read_score(FRETHAND_SOURCE_DIR "/examples/tabs/scales/G_major.musicxml");
+  scale.sort_notes();
+  material.emplace_back("G major scale", std::move(scale));
+#endif
+  REQUIRE(material.size() >= 3);
+  double worst_f1 = 1;
+  for (const auto& [name, tab] : material)
+    for (const bool pitched : {false, true})
+      for (const PickingMode mode : {PickingMode::pick, PickingMode::fingers}) {
+        const Score fed = pitched ? pitches_only(tab) : tab;
+        Synthesizer synth(model, board, hand, so);
+        LiveFingering live(so.live);
+        LivePlan plan(fed.notes.size());
+        PickingOptions po;
+        po.mode = mode;
+        LivePicking picker(board, hand, po, fed.tempo_map);
+        const std::size_t frames = frame_count(fed.end_time() + po.tail, so.fps);
+        std::vector<RightHandFrame> seen(frames);
+        Pose right{};
+        std::size_t next = 0, refused = 0;
+        long quiet_allocations = 0;
+        std::size_t most_held = 0;
+        for (std::size_t k = 0; k < frames; ++k) {
+          bool arrived = false;
+          for (; next < fed.notes.size() &&
+                 first_frame_at(fed.notes[next].onset, so.fps) < k + synth.live_lead();
+               ++next) {
+            refused += !picker.schedule(synth, fed.notes[next]);
+            live.add(fed.notes[next], static_cast<int>(next), plan);
+            arrived = true;
+          }
+          live.commit_before_frame(k + synth.lookahead_frames(), so.fps, plan);
+          if (k == 0) {
+            synth.start(initial_pose(tab, board, hand));
+            picker.start();
+          }
+          const long before = counting_new::allocations.load();
+          picker.step(synth);
+          picker.frame(k, right, &seen[k]);
+          most_held = std::max(most_held, picker.held());
+          // A tabbed note plans in at its arrival; a pitch-only one at the step that makes its
+          // place final, so the tabbed runs' other frames count.
+          if (!pitched && !arrived && k > 0)
+            quiet_allocations += counting_new::allocations.load() - before;
+        }
+        CHECK(refused == 0);
+        CHECK(picker.dropped() == 0);
+        CHECK(quiet_allocations == 0);
+        Score placed = tab;
+        if (pitched)
+          for (std::size_t i = 0; i < placed.notes.size(); ++i)
+            placed.notes[i].string = plan.string[i], placed.notes[i].fret = plan.fret[i];
+        placed.notes.erase(std::remove_if(placed.notes.begin(), placed.notes.end(),
+                                          [](const Note& n) { return n.string < 1; }),
+                           placed.notes.end());
+        const PluckResult r = evaluate_plucks(seen, so.fps, placed, board, hand);
+        CAPTURE(name);
+        CAPTURE(pitched);
+        const std::string mode_name = picking_mode_name(mode);
+        CAPTURE(mode_name);
+        // The window forgets: at most twice the notes of any 8 s (4 s back, the lead ahead, and
+        // the notes kept until a cut leaves every stroke to come as it was; measured 0.5-1.9).
+        std::size_t densest = 0;
+        for (std::size_t i = 0, j = 0; i < fed.notes.size(); ++i) {
+          while (fed.notes[j].onset < fed.notes[i].onset - 8.0) ++j;
+          densest = std::max(densest, i - j + 1);
+        }
+        MESSAGE(name << std::string(pitched ? ", pitches only" : ", tabbed") << ", "
+                     << std::string(picking_mode_name(picker.mode())) << ": pluck F1 " << r.f1
+                     << " (P " << r.precision << ", R " << r.recall << ", " << r.targets
+                     << " plucks), timing p90 " << r.timing_p90_ms << " ms; " << most_held << " of "
+                     << fed.notes.size() << " notes held at most (" << densest << " in 8 s)");
+        CHECK(picker.mode() == mode);
+        CHECK(r.targets > 0);
+        CHECK(r.f1 >= 0.97);
+        CHECK(most_held <= 2 * densest);
+        worst_f1 = std::min(worst_f1, r.f1);
+      }
+  MESSAGE("worst live pluck F1 " << worst_f1);
 }

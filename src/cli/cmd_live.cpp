@@ -1,13 +1,15 @@
 // `frethand live [options]`: the streaming runtime on live input. Notes arrive one per line on
 // standard input, or from a tab played in time (--from FILE); the Synthesizer fingers each one
 // as it arrives (plan/live_fingering.hpp), and places a note that has only a pitch on a string
-// as it arrives too, and every frame goes out as soon as it is computed: a CSV row on standard
-// output (the columns of `frethand play -o OUT.csv`), or into -o OUT.
+// as it arrives too; the picking hand (live_picking.hpp) plucks the same notes, each once its
+// string is known. Every frame goes out as soon as it is computed: a CSV row on standard output
+// (the columns of `frethand play -o OUT.csv`), or into -o OUT.
 #include "live_view.hpp"
 #include "performance.hpp"
 
 #include <frethand/io/export.hpp>
 #include <frethand/perform/initial_pose.hpp>
+#include <frethand/perform/live_picking.hpp>
 #include <frethand/perform/procedural.hpp>
 #include <frethand/perform/synthesizer.hpp>
 
@@ -48,9 +50,14 @@ const char* const kUsage =
     "                     fed the synthesizer's lead before its onset; notes with only a pitch\n"
     "                     (MIDI, MusicXML without TAB) are placed live as they are fed, no\n"
     "                     whole-piece pass (with --tuning, --capo or --reassign every note is)\n"
+    "  --hands both|left  both hands (default): the picking hand plucks each note (a pitch-only\n"
+    "                     one on the string the fretting hand plays it on); left: the fretting\n"
+    "                     hand alone\n"
+    "  --picking MODE     pick, fingers or auto (default: as play decides, on the notes that\n"
+    "                     arrive before the first frame)\n"
     "  --view             also draw the frames in the browser viewer as they are computed:\n"
-    "                     prints its URL (127.0.0.1) on standard error; after the last frame it\n"
-    "                     keeps serving until Ctrl-C\n"
+    "                     prints its URL (127.0.0.1) on standard error at the first frame; after\n"
+    "                     the last frame it keeps serving until Ctrl-C\n"
     "  --port N           the viewer's port (default 0: any free one)\n"
     "  --realtime         pace the frames to the clock (frame k at k / fps s after the start);\n"
     "                     default: as fast as the input allows\n"
@@ -114,6 +121,17 @@ int parse_live_options(const Args& args, LiveOptions& opt, bool& help) {
       }
     } else if (a == "--no-ik") {
       opt.perform.ik = false;
+    } else if (a == "--hands") {
+      if (!has_value || (args[i + 1] != "left" && args[i + 1] != "both")) {
+        std::fputs("frethand live: --hands takes left or both\n", stderr);
+        return kExitUsage;
+      }
+      opt.perform.both_hands = args[++i] == "both";
+    } else if (a == "--picking") {
+      if (!has_value || !parse_picking_mode(args[++i], opt.perform.picking)) {
+        std::fputs("frethand live: --picking must be pick, fingers or auto\n", stderr);
+        return kExitUsage;
+      }
     } else if ((a == "--from" || a == "-o" || a == "--model") && has_value) {
       (a == "--from" ? opt.from : a == "-o" ? opt.perform.output : opt.perform.model) = args[++i];
     } else if (a == "--planning" && has_value) {
@@ -238,32 +256,43 @@ std::optional<Note> parse_note_line(const std::string& text, const Fretboard& bo
 }
 
 // Where the frames go: CSV rows as they come (standard output or a .csv), or the poses for a
-// .bvh/.gltf/.glb written at the end.
+// .bvh/.gltf/.glb written at the end. The header goes out with the first frame, when the
+// picking hand's mode (its plectrum's columns) is known.
 class FrameSink {
 public:
   FrameSink(const std::string& output, bool flush_rows) : path_(output), flush_rows_(flush_rows) {
     rows_ = output.empty() || ends_with(output, ".csv");
     if (!output.empty() && rows_) file_.open(output);
-    if (rows_) io::write_csv_header(stream());
   }
   bool ok() { return !rows_ || static_cast<bool>(stream()); }
-  void add(const SynthFrame& f, const Fretboard& board, const HandSkeleton& hand) {
+  // The picking hand's plectrum (hold_plectrum), before the first frame; none: the fretting hand
+  // alone.
+  void set_picking(const io::PickingTrack& plectrum) { picking_ = plectrum; }
+  // A frame of the fretting hand and, with set_picking, `right`: the picking hand's pose.
+  void add(const SynthFrame& f, const Fretboard& board, const HandSkeleton& hand,
+           const Pose* right) {
     if (!rows_) {
       poses_.push_back(f.pose);
+      if (picking_) picking_->poses.push_back(*right);
       return;
     }
-    io::write_csv_row(stream(), f.time, f.pose, f.goals, f.goal_fingers, board, hand);
+    header();
+    io::write_csv_row(stream(), f.time, f.pose, f.goals, f.goal_fingers, board, hand,
+                      picking_ ? &*picking_ : nullptr, right);
     if (flush_rows_) stream().flush();
   }
   void flush() { stream().flush(); }
   // The end: the animation files, or the last rows out. False with a message printed.
   bool finish(double fps, const Score& notes, const Fretboard& board, const HandSkeleton& hand) {
+    const io::PickingTrack* right = picking_ ? &*picking_ : nullptr;
     try {
       if (ends_with(path_, ".bvh")) {
         file_.open(path_);
-        io::write_bvh(file_, poses_, fps, hand);
+        io::write_bvh(file_, poses_, fps, hand, {}, right);
       } else if (!rows_) {
-        io::write_gltf(path_, poses_, fps, notes, board, hand);
+        io::write_gltf(path_, poses_, fps, notes, board, hand, {}, right);
+      } else {
+        header(); // no frame at all: the header alone
       }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "frethand live: %s\n", e.what());
@@ -280,10 +309,16 @@ public:
 
 private:
   std::ostream& stream() { return path_.empty() ? std::cout : file_; }
+  void header() {
+    if (header_written_) return;
+    io::write_csv_header(stream(), picking_ ? &*picking_ : nullptr);
+    header_written_ = true;
+  }
   std::string path_;
-  bool flush_rows_, rows_;
+  bool flush_rows_, rows_, header_written_ = false;
   std::ofstream file_;
   std::vector<Pose> poses_;
+  std::optional<io::PickingTrack> picking_;
 };
 
 int run_live(const Args& args) {
@@ -335,17 +370,25 @@ int run_live(const Args& args) {
   so.live.capo = placement.capo;
   Synthesizer synth(model.value(), board, hand, so);
   const std::size_t lead = synth.live_lead();
+  // Both hands: the picking hand follows the notes as they are scheduled.
+  std::optional<LivePicking> picker;
+  if (opt.perform.both_hands) {
+    PickingOptions po;
+    po.mode = opt.perform.picking;
+    po.fps = opt.perform.fps;
+    picker.emplace(board, hand, po, tab.tempo_map);
+  }
+  Pose right{};
+  RightHandFrame right_seen;
 
-  // --view: the viewer's server on a thread of its own, fed every frame.
+  // --view: the viewer's server on a thread of its own, started at the first frame (when the
+  // picking hand's mode is known) and fed every frame.
+  std::filesystem::path site;
   std::optional<LiveView> view;
   if (opt.view) {
-    const std::filesystem::path site = find_viewer(ViewerRequest{}, "live");
+    site = find_viewer(ViewerRequest{}, "live");
     if (site.empty()) return kExitBadInput;
     view.emplace(hand, opt.perform.fps);
-    const std::string url =
-        view->start(site, static_cast<int>(opt.port), initial_pose(tab, board, hand), board);
-    if (url.empty()) return kExitBadInput;
-    std::fprintf(stderr, "frethand live: viewer at %s\n", url.c_str());
   }
 
   FrameSink sink(opt.perform.output, opt.realtime || opt.view);
@@ -362,7 +405,7 @@ int run_live(const Args& args) {
     if (started &&
         first_frame_at(n.onset, opt.perform.fps) < synth.frame_index() + synth.lookahead_frames())
       ++unready;
-    if (!synth.schedule(n)) ++refused;
+    if (!(picker ? picker->schedule(synth, n) : synth.schedule(n))) ++refused;
     received.notes.push_back(n);
     end_frame = std::max(end_frame, frame_count(n.onset + n.duration + opt.tail, opt.perform.fps));
   };
@@ -436,17 +479,33 @@ int run_live(const Args& args) {
     if (input_done && k >= end_frame) break;
     if (!started) {
       received.sort_notes();
-      synth.start(initial_pose(received, board, hand));
+      const Pose first = initial_pose(received, board, hand);
+      synth.start(first);
+      io::PickingTrack plectrum;
+      if (picker) {
+        picker->start();
+        picker->frame(0, right, &right_seen);
+        hold_plectrum(plectrum, right, right_seen);
+        sink.set_picking(plectrum);
+        std::fprintf(stderr, "picking hand: %s\n", picking_mode_name(picker->mode()));
+      }
+      if (view) {
+        const std::string url = view->start(site, static_cast<int>(opt.port), first, board,
+                                            picker ? &plectrum : nullptr, right);
+        if (url.empty()) return kExitBadInput;
+        std::fprintf(stderr, "frethand live: viewer at %s\n", url.c_str());
+      }
       started = true;
     }
-    const SynthFrame& f = synth.step();
+    const SynthFrame& f = picker ? picker->step(synth) : synth.step();
     if (!f.network) {
       std::fprintf(stderr, "%s: the network failed at frame %zu (%.3f s): %s\n", model_path.c_str(),
                    k, f.time, f.network.message());
       return kExitBadInput;
     }
-    sink.add(f, board, hand);
-    if (view) view->publish(f);
+    if (picker) picker->frame(k, right, &right_seen);
+    sink.add(f, board, hand, picker ? &right : nullptr);
+    if (view) view->publish(f, picker ? &right : nullptr);
   }
   if (unready > 0)
     std::fprintf(stderr,
@@ -460,6 +519,11 @@ int run_live(const Args& args) {
                  "frethand live: warning: %zu notes were not scheduled: more than %zu notes "
                  "sounding or waiting at once\n",
                  refused, so.note_capacity);
+  if (picker && picker->dropped() > 0)
+    std::fprintf(stderr,
+                 "frethand live: warning: %zu notes were not plucked: the picking hand held its "
+                 "most notes at once\n",
+                 picker->dropped());
   received.sort_notes();
   if (!sink.finish(opt.perform.fps, received, board, hand)) return kExitBadInput;
   if (!opt.perform.output.empty())

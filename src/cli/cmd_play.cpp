@@ -1,5 +1,6 @@
-// `frethand play FILE [options] -o OUT.{csv,bvh,gltf,glb}`: a tab in, an animation out; with
-// --hands both the picking hand (perform/picking.hpp) and its plectrum go into the same file.
+// `frethand play FILE [options] -o OUT.{csv,bvh,gltf,glb}`: a tab in, an animation out: the
+// fretting hand and (unless --hands left) the picking hand (perform/picking.hpp) with its plectrum
+// in the same file.
 #include "performance.hpp"
 
 #include <frethand/core/engine_skeleton.hpp>

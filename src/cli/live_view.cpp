@@ -13,14 +13,9 @@
 namespace frethand::cli {
 
 LiveView::LiveView(const HandSkeleton& hand, double fps)
-    : hand_(hand), fps_(fps), offsets_(engine_bone_offsets(hand)), dir_("frethand-live-"),
-      slots_(kSlots), length_(kSlots, 0) {
-  joints_event_ = "event: joints\ndata: [";
-  for (int j = 0; j < kJointCount; ++j)
-    joints_event_ +=
-        std::string(j ? "," : "") + "\"" + joint_name(j, SkeletonNaming::frethand) + "\"";
-  joints_event_ += "]\n\n";
-}
+    : hand_(hand), fps_(fps), offsets_(engine_bone_offsets(hand)),
+      picking_offsets_(engine_bone_offsets(hand, HandSide::picking)), dir_("frethand-live-"),
+      slots_(kSlots), length_(kSlots, 0) {}
 
 LiveView::~LiveView() {
   stop_ = true;
@@ -29,12 +24,26 @@ LiveView::~LiveView() {
 }
 
 std::string LiveView::start(const std::filesystem::path& site, int port, const Pose& initial,
-                            const Fretboard& board) {
+                            const Fretboard& board, const io::PickingTrack* picking,
+                            const Pose& right) {
+  joints_event_ = "event: joints\ndata: [";
+  for (HandSide side : {HandSide::fretting, HandSide::picking}) {
+    if (side == HandSide::picking && !picking) break;
+    for (int j = 0; j < kJointCount; ++j)
+      joints_event_ += std::string(joints_event_.back() == '[' ? "" : ",") + "\"" +
+                       joint_name(j, SkeletonNaming::frethand, side) + "\"";
+  }
+  joints_event_ += "]\n\n";
   io::AnimationExportOptions options;
   options.gltf_markers = false; // the stream carries the goals
+  io::PickingTrack one_frame;
+  if (picking) {
+    one_frame = *picking;
+    one_frame.poses = {right};
+  }
   try {
     io::write_gltf((dir_.path() / "live.glb").string(), {initial}, fps_, Score{}, board, hand_,
-                   options);
+                   options, picking ? &one_frame : nullptr);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "frethand live: %s\n", e.what());
     return "";
@@ -52,8 +61,12 @@ std::string LiveView::start(const std::filesystem::path& site, int port, const P
          "/?a=data/live.glb&la=live&live=stream&paused=1";
 }
 
-void LiveView::publish(const SynthFrame& f) {
+void LiveView::publish(const SynthFrame& f, const Pose* right) {
   const EngineLocalPose local = engine_local_pose(forward_kinematics(hand_, f.pose), offsets_);
+  EngineLocalPose picking_local;
+  if (right)
+    picking_local =
+        engine_local_pose(forward_kinematics(hand_, *right), picking_offsets_, HandSide::picking);
   std::lock_guard<std::mutex> lock(mutex_);
   const std::size_t slot = published_ % kSlots;
   char* out = slots_[slot].data();
@@ -75,12 +88,22 @@ void LiveView::publish(const SynthFrame& f) {
   const Vec3& t = local.translation[wrist];
   const double wrist_at[3] = {t.x, t.y, t.z};
   numbers(wrist_at, 3);
+  if (right) {
+    const Vec3& r = picking_local.translation[wrist];
+    const double right_at[3] = {r.x, r.y, r.z};
+    text("],\"right_wrist\":[");
+    numbers(right_at, 3);
+  }
   text("],\"rotation\":[");
-  for (int j = 0; j < kJointCount; ++j) {
-    const Quat q = matrix_to_quat(local.rotation[j]);
-    const double xyzw[4] = {q.x, q.y, q.z, q.w};
-    if (j) text(",");
-    numbers(xyzw, 4);
+  const EngineLocalPose* hands[2] = {&local, right ? &picking_local : nullptr};
+  for (const EngineLocalPose* hand : hands) {
+    if (!hand) break;
+    for (int j = 0; j < kJointCount; ++j) {
+      const Quat q = matrix_to_quat(hand->rotation[j]);
+      const double xyzw[4] = {q.x, q.y, q.z, q.w};
+      if (hand != &local || j) text(",");
+      numbers(xyzw, 4);
+    }
   }
   text("],\"goals\":[");
   double goals[kGoalStrings];

@@ -38,11 +38,11 @@ const char* const kPerformOptionsUsage =
     "  --tempo BPM        play at BPM: the file's first tempo becomes BPM, later changes keep\n"
     "                     their ratio (ASCII tab, which has none: the tempo)\n"
     "  --fps N            frame rate of the animation (default 60)\n"
-    "  --picking MODE     the picking hand (eval: its plucks; play --hands both: its motion):\n"
+    "  --picking MODE     the picking hand (eval: its plucks; play, view, render: its motion):\n"
     "                     pick, fingers or auto (default: fingers where the piece has\n"
     "                     independent voices or a sustained bass, else pick)\n"
-    "  --hands left|both  play, view, render: the fretting hand alone (default) or both hands,\n"
-    "                     the picking hand with its plectrum when it plays with a pick\n"
+    "  --hands both|left  play, view, render: both hands (default), the picking hand with its\n"
+    "                     plectrum when it plays with a pick; left: the fretting hand alone\n"
     "  --track N          only track N (0-based); default: all stringed tracks\n"
     "  --seed N           procedural: seeds the wrist's drift and the shifts' timing (default 1)\n"
     "  --as-written       each bar once, in written order (default: as played, through\n"
@@ -363,13 +363,16 @@ io::PickingTrack picking_track(const PerformedTake& take, PickingMode mode) {
   track.poses.resize(take.poses.size());
   RightHandFrame seen;
   for (std::size_t k = 0; k < track.poses.size(); ++k) picker.frame(k, track.poses[k], &seen);
-  track.plectrum = picker.mode() == PickingMode::pick;
-  if (track.plectrum) {
-    track.plectrum_grip = in_picking_wrist_frame(track.poses.back(), seen.plectrum_grip);
-    track.plectrum_tip = in_picking_wrist_frame(track.poses.back(), seen.plectrum_tip);
-  }
+  hold_plectrum(track, track.poses.back(), seen);
   std::fprintf(stderr, "picking hand: %s\n", picking_mode_name(picker.mode()));
   return track;
+}
+
+void hold_plectrum(io::PickingTrack& track, const Pose& pose, const RightHandFrame& seen) {
+  track.plectrum = seen.has_plectrum;
+  if (!track.plectrum) return;
+  track.plectrum_grip = in_picking_wrist_frame(pose, seen.plectrum_grip);
+  track.plectrum_tip = in_picking_wrist_frame(pose, seen.plectrum_tip);
 }
 
 } // namespace frethand::cli

@@ -70,7 +70,7 @@ struct PerformOptions {
   bool json = false;      // eval only
   // The picking hand (perform/picking.hpp): eval measures its plucks, play --hands both exports it.
   PickingMode picking = PickingMode::automatic;
-  bool both_hands = false; // play, view, render: --hands both
+  bool both_hands = true; // play, view, render, live: --hands both (default) or left
   TabInput input;
 };
 
@@ -116,5 +116,9 @@ nn::Result<Model> load_model(std::string& path, nn::WeightStorage weights = nn::
 // The picking hand over the take's frames (as many as the fretting hand's) for the two-hand
 // exports, with its plectrum's place in the wrist frame; says on stderr which mode it plays.
 io::PickingTrack picking_track(const PerformedTake& take, PickingMode mode);
+
+// The plectrum of a picking hand into `track` from one frame (its pose and what the metric read
+// of it): none in fingers mode; else its grip and tip, constant in the wrist's frame.
+void hold_plectrum(io::PickingTrack& track, const Pose& pose, const RightHandFrame& seen);
 
 } // namespace frethand::cli

@@ -84,14 +84,19 @@ void write_fretting_row(std::ostream& out, double time, const Pose& pose, const 
 
 } // namespace
 
-void write_csv_header(std::ostream& out) {
+void write_csv_header(std::ostream& out, const PickingTrack* picking) {
   write_fretting_header(out);
+  if (picking) write_picking_header(out, *picking);
   out << '\n';
 }
 
 void write_csv_row(std::ostream& out, double time, const Pose& pose, const FretSet& goals,
-                   const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand) {
+                   const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand,
+                   const PickingTrack* picking, const Pose* picking_pose) {
+  if (picking && !picking_pose)
+    throw std::invalid_argument("write_csv_row: a picking hand needs its pose");
   write_fretting_row(out, time, pose, goals, fingers, board, hand);
+  if (picking) write_picking_row(out, *picking_pose, *picking, hand);
   out << '\n';
 }
 

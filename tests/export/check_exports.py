@@ -2,19 +2,19 @@
 """External checks of frethand's animation exporters, run by CTest.
 
   check_exports.py bvh-blender|gltf-blender --frethand BIN --tab TAB --workdir DIR
-      plays TAB to .csv and to .bvh (Mixamo names) or .glb (Unity names), imports the file with
-      Debian's Blender in background mode and checks bone count, frame count, frame rate and the
-      wrist/fingertip positions Blender computes against the CSV's (the fretboard frame); for the
-      GLB also the hand mesh: a child of the armature with an armature modifier and vertex
-      groups named after its bones, deformed by Blender between two frames and round the
-      fingertip pads (one pad radius from each fingertip joint). Then the same with both hands
-      (--hands both --picking pick): both hands' bones, the picking hand's wrist, pads and (BVH)
-      plectrum tip where the CSV's picking columns put them; the GLB's second skinned mesh and
-      the plectrum object under the picking hand's wrist.
+      plays TAB to .csv and to .bvh (Mixamo names) or .glb (Unity names) with --hands left,
+      imports the file with Debian's Blender in background mode and checks bone count, frame
+      count, frame rate and the wrist/fingertip positions Blender computes against the CSV's (the
+      fretboard frame); for the GLB also the hand mesh: a child of the armature with an armature
+      modifier and vertex groups named after its bones, deformed by Blender between two frames
+      and round the fingertip pads (one pad radius from each fingertip joint). Then the same with
+      play's default, both hands (--picking pick): both hands' bones, the picking hand's wrist,
+      pads and (BVH) plectrum tip where the CSV's picking columns put them; the GLB's second
+      skinned mesh and the plectrum object under the picking hand's wrist.
       Exit 77 (skip) only when blender is absent or its Python has no numpy.
   check_exports.py gltf-validator --frethand BIN --tab TAB --workdir DIR --validator validate.mjs
-      plays TAB to .gltf (+ .bin) and .glb, one hand and both, and runs the Khronos
-      glTF-Validator: zero errors.
+      plays TAB to .gltf (+ .bin) and .glb, both hands (the default) and --hands left, and runs
+      the Khronos glTF-Validator: zero errors.
 """
 import argparse
 import csv
@@ -94,7 +94,7 @@ def check_blender(args, ext, naming, bones, both_hands):
               f"blender_import.py need: {missing}")
         return SKIP
     stem = "take_both" if both_hands else "take"
-    hands = ["--hands", "both", "--picking", "pick"] if both_hands else []
+    hands = ["--picking", "pick"] if both_hands else ["--hands", "left"]  # both: the default
     csv_path = os.path.join(args.workdir, stem + ".csv")
     anim_path = os.path.join(args.workdir, stem + ext)
     json_path = os.path.join(args.workdir, stem + "_blender.json")
@@ -198,7 +198,8 @@ def check_gltf(args):
         return SKIP
     files = []
     # Every --skeleton naming, .gltf and .glb: the mesh and its skin must be clean in each.
-    for name, extra in (("take.gltf", []), ("take_unity.glb", ["--skeleton", "unity"]),
+    for name, extra in (("take.gltf", []), ("take_left.glb", ["--hands", "left"]),
+                        ("take_unity.glb", ["--skeleton", "unity"]),
                         ("take_ue5.glb", ["--skeleton", "ue5"]),
                         ("take_mixamo.gltf", ["--skeleton", "mixamo"]),
                         ("take_both.glb", ["--hands", "both", "--picking", "pick"]),

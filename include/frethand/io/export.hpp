@@ -37,10 +37,12 @@ void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, co
                const PickingTrack* picking = nullptr);
 // The same CSV a frame at a time, for streams (`frethand live`): the header row, then one row per
 // frame from its pose, goal set and the planner's fingers for it (SynthFrame::goals and
-// goal_fingers).
-void write_csv_header(std::ostream& out);
+// goal_fingers); with a picking hand (`picking`: its plectrum, poses unused) each row also gets
+// that frame's `picking_pose`.
+void write_csv_header(std::ostream& out, const PickingTrack* picking = nullptr);
 void write_csv_row(std::ostream& out, double time, const Pose& pose, const FretSet& goals,
-                   const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand);
+                   const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand,
+                   const PickingTrack* picking = nullptr, const Pose* picking_pose = nullptr);
 
 // Options of the animation exporters (BVH, glTF). Both write the engine frame of
 // engine_skeleton.hpp (the fretboard frame mirrored to a right-handed one) with a root joint

@@ -534,6 +534,26 @@ public:
     if (plan_.mode != PickingMode::pick) fill_reach_tables();
   }
 
+  // Plans `score` again with the hand as it was set up (its mode, grip or wrist, reach tables):
+  // the live picking hand's window of notes (live_picking.hpp). A chord that needs the middle or
+  // ring finger beside the plectrum turns hybrid picking on, as the constructor would have.
+  void replan(const Score& score) {
+    plan_ = plan_for(score);
+    if (plan_.mode == PickingMode::pick && !hybrid_ &&
+        (!plan_.strokes[middle_element].empty() || !plan_.strokes[ring_element].empty())) {
+      hybrid_ = true;
+      place_grip();
+      plan_ = plan_for(score);
+    }
+    frames_ = ::frethand::frame_count(score.end_time() + o_.tail, o_.fps);
+  }
+  // The strokes replan(score) would play, the hand left as it is.
+  PickingPlan plan_for(const Score& score) const {
+    PickingOptions kept = o_;
+    kept.mode = plan_.mode;
+    return plan_picking(score, board_, kept, z_);
+  }
+
   PickingMode mode() const { return plan_.mode; }
   const PickingPlan& plan() const { return plan_; }
   std::size_t frame_count() const { return frames_; }

@@ -136,16 +136,31 @@ public:
   // board's tuning. Notes may come in any order; one at or before a note already final gets the
   // cheapest fingering of its own. False as schedule(note, finger, position).
   bool schedule(const Note& n) {
+    return schedule(n, [](const LiveDecision&) {});
+  }
+  // As schedule(note), passing `on_final(const LiveDecision&)` every decision this call makes
+  // final (a note placed late, or an event pushed out of a full window): with step(on_final),
+  // what a caller that follows the placements (the live picking hand) reads; last_live_id()
+  // names the note.
+  template <class OnFinal> bool schedule(const Note& n, OnFinal&& on_final) {
+    last_live_id_ = -1;
     if (!pitch_only(n) && (!n.is_fretting_goal() || n.string < 1 || n.string > kMaxStrings))
       return schedule(n, -1, 0);
     const int id = next_live_id_;
     if (!insert(n, -1, 0, id)) return false;
     next_live_id_ = id == std::numeric_limits<int>::max() ? 0 : id + 1;
+    last_live_id_ = id;
     const auto apply = [this](const LiveDecision& d) { apply_live(d); };
-    live_.add(n, id, apply);
+    live_.add(n, id, [&](const LiveDecision& d) {
+      apply_live(d);
+      on_final(d);
+    });
     live_.for_each_pending(apply);
     return true;
   }
+  // The id (LiveDecision::id) the latest schedule(note) gave its note; -1 when the live planner
+  // did not take it (a note it needs not finger, such as an open string, or a full buffer).
+  int last_live_id() const { return last_live_id_; }
   // Every note of a score, fingered by the planner over the whole piece (as the procedural
   // performer and the training takes are); returns how many could not be scheduled.
   std::size_t schedule(const Score& score) {
@@ -174,9 +189,15 @@ public:
   // The next frame. Never allocates, locks or throws; the first step of a lead runs the network
   // and the refinement network_lead() + 1 times, every later step once.
   const SynthFrame& step() {
+    return step([](const LiveDecision&) {});
+  }
+  // As step(), passing `on_final(const LiveDecision&)` each live decision it makes final.
+  template <class OnFinal> const SynthFrame& step(OnFinal&& on_final) {
     const double t = static_cast<double>(frame_) / opt_.fps;
-    live_.commit_before_frame(frame_ + lookahead_.size(), opt_.fps,
-                              [this](const LiveDecision& d) { apply_live(d); });
+    live_.commit_before_frame(frame_ + lookahead_.size(), opt_.fps, [&](const LiveDecision& d) {
+      apply_live(d);
+      on_final(d);
+    });
     drop_finished();
     fill_lookahead();
     frame_out_.network = ForwardStatus{};
@@ -458,6 +479,7 @@ private:
   int position_ = 0;                 // hand position of the latest note begun (fill_lookahead)
   LiveFingering live_;               // fingers the live notes
   int next_live_id_ = 0;
+  int last_live_id_ = -1;
   SynthFrame frame_out_;
   std::size_t frame_ = 0;
 };

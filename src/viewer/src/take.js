@@ -158,7 +158,8 @@ export class Take {
   }
 
   // Live (`frethand live --view`): the bones follow streamed frames instead of the clip; `names`
-  // are the joints' node names in the frames' order.
+  // are the joints' node names in the frames' order: the fretting hand's, then the picking
+  // hand's (its wrist first) when it plays.
   goLive(names) {
     this.mixer.stopAllAction();
     this.live = true;
@@ -167,11 +168,14 @@ export class Take {
       if (!node) throw new Error(`${this.label}: no joint ${name} in the glTF`);
       return node;
     });
+    // The picking hand's wrist: the other streamed joint that hangs from the neck.
+    this.rightWrist = this.joints.find((node, j) => j > 0 && node.parent?.name === 'neck') ?? null;
   }
 
-  // A streamed frame: the wrist's translation and every joint's local rotation (x, y, z, w).
+  // A streamed frame: the wrists' translations and every joint's local rotation (x, y, z, w).
   applyFrame(frame) {
     this.joints[0].position.fromArray(frame.wrist);
+    if (this.rightWrist && frame.right_wrist) this.rightWrist.position.fromArray(frame.right_wrist);
     this.joints.forEach((node, j) => node.quaternion.fromArray(frame.rotation, 4 * j));
   }
 

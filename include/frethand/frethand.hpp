@@ -22,6 +22,7 @@
 #include <frethand/perform/ik.hpp>
 #include <frethand/perform/ik_refine.hpp>
 #include <frethand/perform/initial_pose.hpp>
+#include <frethand/perform/live_picking.hpp>
 #include <frethand/perform/neck_clearance.hpp>
 #include <frethand/perform/picking.hpp>
 #include <frethand/perform/procedural.hpp>

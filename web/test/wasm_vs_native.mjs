@@ -5,7 +5,11 @@
 // bits: IEEE arithmetic without contraction, and the trigonometry of core/portable_math.hpp
 // instead of the C library's (glibc and musl differ in last bits, which the Baseline's history
 // and the IK's discrete choices once grew to 4e-5 and 0.16 rad); what remains is the module's
-// float32 output (about 6e-7).
+// float32 output (about 6e-7). The picking hand (Tab.picking, the wrapper's Picking) against the
+// CLI's two-hand CSV: every frame's pose and plectrum tip within 1e-5, every value finite, the
+// tip between the fretboard's last fret and the bridge, and the tab's first note plucked at its
+// onset: the tip crosses its string's plane (fretboard.hpp's string_x, from `frethand constants`)
+// within a frame of it, at or below the string's top.
 // Usage: node wasm_vs_native.mjs --frethand CLI --module frethand.mjs --model baseline.fhm
 //   --workdir DIR TAB...  (a TAB whose corpus folder is absent is skipped with a message)
 import { execFileSync } from 'node:child_process';
@@ -84,12 +88,60 @@ function compare(tab, performer) {
   else ++failures;
 }
 
+const board = JSON.parse(execFileSync(cli, ['constants', '--json'], { encoding: 'utf8' })).fretboard;
+// fretboard.hpp's string x at z (string 1 at -spread/2), and where the last fret lies.
+const spreadAt = (z) => board.nut_string_spread +
+  (board.bridge_string_spread - board.nut_string_spread) * (z / board.scale_length);
+const stringX = (s, z) => -0.5 * spreadAt(z) + ((s - 1) * spreadAt(z)) / (board.tuning.length - 1);
+const lastFret = board.scale_length * (1 - 2 ** (-board.fret_count / 12));
+
+function comparePicking(tab) {
+  const label = `${basename(tab)} picking hand`;
+  const csvPath = join(workdir, `${basename(tab)}.picking.csv`);
+  execFileSync(cli, ['play', tab, '--performer', 'procedural', '--picking', 'pick', '-o', csvPath],
+    { stdio: ['ignore', 'ignore', 'inherit'] });
+  const [header, ...rows] = readFileSync(csvPath, 'utf8').trim().split('\n').map((l) => l.split(','));
+  const poseColumns = header.slice(1, 1 + POSE).map((name) => header.indexOf(`r_${name}`));
+  const tipColumns = ['x', 'y', 'z'].map((a) => header.indexOf(`plectrum_tip_${a}`));
+  const score = frethand.readTab(readFileSync(tab), basename(tab));
+  const picking = score.picking({ mode: 'pick' });
+  const first = score.notes.filter((n) => n.string > 0).sort((a, b) => a.onset - b.onset)[0];
+  let worst = 0, finite = true, outside = 0, pluck = Infinity;
+  let previous = null;
+  for (let k = 0; k < picking.frameCount && k < rows.length; ++k) {
+    const f = picking.frame(k);
+    finite &&= [...f.pose, ...f.rotations, ...f.plectrum].every(Number.isFinite);
+    poseColumns.forEach((c, i) => (worst = Math.max(worst, Math.abs(f.pose[i] - Number(rows[k][c])))));
+    const tip = [f.plectrum[3], f.plectrum[4], -f.plectrum[5]]; // engine frame -> fretboard frame
+    tip.forEach((v, i) => (worst = Math.max(worst, Math.abs(v - Number(rows[k][tipColumns[i]])))));
+    if (!(tip[2] >= lastFret && tip[2] <= board.scale_length)) ++outside;
+    const side = tip[0] - stringX(first.string, tip[2]);
+    if (previous && (previous.side > 0) !== (side > 0) && tip[1] <= board.string_height) {
+      const t = (k - 1 + previous.side / (previous.side - side)) / picking.fps;
+      if (Math.abs(t - first.onset) < Math.abs(pluck - first.onset)) pluck = t;
+    }
+    previous = { side };
+  }
+  const frames = picking.frameCount;
+  const ok = picking.mode === 'pick' && tipColumns.every((c) => c > 0) && frames === rows.length &&
+    finite && worst <= TOLERANCE && outside === 0 && Math.abs(pluck - first.onset) <= 1 / picking.fps;
+  console.log(`${ok ? 'ok' : 'FAIL'}   ${label}: ${frames} frames (CLI ${rows.length}), largest ` +
+    `difference ${worst.toExponential(2)}, finite ${finite}, ${outside} frames with the tip outside ` +
+    `the picking zone, string ${first.string} at ${first.onset.toFixed(4)} s plucked at ` +
+    `${pluck.toFixed(4)} s`);
+  picking.free();
+  score.free();
+  if (ok) ++passed;
+  else ++failures;
+}
+
 for (const tab of args) {
   if (tab.startsWith(corpus) && !existsSync(corpus)) {
     console.log(`SKIPPED ${tab}: no corpus at ${corpus}`);
     continue;
   }
   for (const performer of ['neural', 'procedural']) compare(tab, performer);
+  comparePicking(tab);
 }
 model.free();
 console.log(`${passed} passed, ${failures} failed`);

@@ -1,10 +1,11 @@
 // CTest `viewer_live`: `frethand live --view` draws the frames in the browser as they are
 // computed. The G major scale's notes go to its standard input, half of them first: headless
 // Debian chromium (playwright-core) opens the printed URL and must receive frames while the
-// input is still open, then every frame once it ends; the hand drawn at the last frame must be
-// the streamed pose (the index fingertip joint, in the neck's frame, where the CSV of the same
-// run puts it, mirrored to the engine frame: docs/skeleton.md), the canvas not blank, and the
-// stream's goals the CSV's. Exit 77 (skipped) when chromium or node_modules are missing.
+// input is still open, then every frame once it ends; the hands drawn at the last frame must be
+// the streamed poses (the index fingertip joints of both hands and the picking hand's wrist, in
+// the neck's frame, where the CSV of the same run puts them, mirrored to the engine frame:
+// docs/skeleton.md), the plectrum in the scene, the canvas not blank, and the stream's goals the
+// CSV's. Exit 77 (skipped) when chromium or node_modules are missing.
 //   node live_view_test.mjs --frethand BIN --root SOURCE_DIR
 import { spawn, execFileSync } from 'node:child_process';
 import { join } from 'node:path';
@@ -67,6 +68,17 @@ try {
   const want = [column('index_tip_x'), column('index_tip_y'), -column('index_tip_z')];
   const error = Math.hypot(...tip.map((v, i) => v - want[i]));
   check(error < 1e-5, `index fingertip drawn where the CSV has it: ${error * 1e3} mm apart`);
+  // The picking hand: its pads (fretboard frame in the CSV) and its wrist (the picking frame,
+  // which is the engine frame already).
+  const rightTip = await page.evaluate(() => window.frethandViewer.joint('index_tip_r'));
+  const wantRight = [column('r_index_tip_x'), column('r_index_tip_y'), -column('r_index_tip_z')];
+  const rightWrist = await page.evaluate(() => window.frethandViewer.joint('wrist_r'));
+  const wantWrist = [column('r_wrist_x'), column('r_wrist_y'), column('r_wrist_z')];
+  const rightError = Math.max(Math.hypot(...rightTip.map((v, i) => v - wantRight[i])),
+    Math.hypot(...rightWrist.map((v, i) => v - wantWrist[i])));
+  const plectrum = await page.evaluate(() => window.frethandViewer.joint('plectrum'));
+  check(rightError < 1e-5 && plectrum.every(Number.isFinite),
+    `picking hand drawn where the CSV has it: ${rightError * 1e3} mm apart; plectrum at ${plectrum}`);
   // Every frame's goals as the CSV has them at that time.
   const byTime = new Map(rows.slice(1).map((r) => r.split(',')).map((r) =>
     [Number(r[header.indexOf('time')]).toFixed(6), [1, 2, 3, 4, 5, 6].map((s) => Number(r[header.indexOf(`goal_s${s}`)]))]));

@@ -529,7 +529,7 @@ int run_live(const Args& args) {
   if (!opt.perform.output.empty())
     std::fprintf(stderr, "wrote %s: %zu frames at %g fps\n", opt.perform.output.c_str(),
                  synth.frame_index(), opt.perform.fps);
-  if (view) {
+  if (view && started) { // no frame, no viewer
     stop_on_signals();
     std::fprintf(stderr, "frethand live: all %zu frames out; the viewer stays until Ctrl-C\n",
                  synth.frame_index());

@@ -256,8 +256,8 @@ std::optional<Note> parse_note_line(const std::string& text, const Fretboard& bo
 }
 
 // Where the frames go: CSV rows as they come (standard output or a .csv), or the poses for a
-// .bvh/.gltf/.glb written at the end. The header goes out with the first frame, when the
-// picking hand's mode (its plectrum's columns) is known.
+// .bvh/.gltf/.glb written at the end. With a picking hand the header goes out with the first
+// frame, when its mode (its plectrum's columns) is known; without one, at once (header()).
 class FrameSink {
 public:
   FrameSink(const std::string& output, bool flush_rows) : path_(output), flush_rows_(flush_rows) {
@@ -307,13 +307,15 @@ public:
     return true;
   }
 
-private:
-  std::ostream& stream() { return path_.empty() ? std::cout : file_; }
+  // The CSV header, once (no rows: nothing).
   void header() {
-    if (header_written_) return;
+    if (!rows_ || header_written_) return;
     io::write_csv_header(stream(), picking_ ? &*picking_ : nullptr);
     header_written_ = true;
   }
+
+private:
+  std::ostream& stream() { return path_.empty() ? std::cout : file_; }
   std::string path_;
   bool flush_rows_, rows_, header_written_ = false;
   std::ofstream file_;
@@ -396,6 +398,7 @@ int run_live(const Args& args) {
     std::fprintf(stderr, "frethand live: cannot write %s\n", opt.perform.output.c_str());
     return kExitBadInput;
   }
+  if (!picker) sink.header();
   Score received; // every note scheduled, for the first pose and the glTF's markers
   received.tuning = board.tuning;
   std::size_t end_frame = 0, unready = 0, refused = 0;

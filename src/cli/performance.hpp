@@ -68,7 +68,8 @@ struct PerformOptions {
   double fps = 60;
   std::uint64_t seed = 1; // procedural: ProceduralOptions::seed
   bool json = false;      // eval only
-  // The picking hand (perform/picking.hpp): eval measures its plucks, play --hands both exports it.
+  // The picking hand (perform/picking.hpp): eval measures its plucks, play, view, render and live
+  // show it unless --hands left.
   PickingMode picking = PickingMode::automatic;
   bool both_hands = true; // play, view, render, live: --hands both (default) or left
   TabInput input;

@@ -37,9 +37,9 @@ void write_picking_header(std::ostream& out, const PickingTrack& picking) {
     out << ",r_forearm_contact_x,r_forearm_contact_y,r_forearm_contact_z";
 }
 
-void write_picking_row(std::ostream& out, std::size_t k, const PickingTrack& picking,
-                       const HandSkeleton& hand) {
-  const Pose& pose = picking.poses[k];
+// `forearm_contact` is this frame's (picking frame), read where the track has a forearm.
+void write_picking_row(std::ostream& out, const Pose& pose, const Vec3* forearm_contact,
+                       const PickingTrack& picking, const HandSkeleton& hand) {
   for (double v : pose) write_number(out, v);
   const HandFrames frames = picking_hand_frames(hand, pose);
   for (Joint tip : kPluckingPads)
@@ -53,7 +53,7 @@ void write_picking_row(std::ostream& out, std::size_t k, const PickingTrack& pic
     for (int i = 0; i < 3; ++i) write_number(out, tip[i]);
   }
   if (picking.forearm_contact.empty()) return;
-  const Vec3 contact = from_picking_frame(picking.forearm_contact[k]);
+  const Vec3 contact = from_picking_frame(*forearm_contact);
   for (int i = 0; i < 3; ++i) write_number(out, contact[i]);
 }
 
@@ -92,14 +92,22 @@ void write_fretting_row(std::ostream& out, double time, const Pose& pose, const 
 
 } // namespace
 
-void write_csv_header(std::ostream& out) {
+void write_csv_header(std::ostream& out, const PickingTrack* picking) {
   write_fretting_header(out);
+  if (picking) write_picking_header(out, *picking);
   out << '\n';
 }
 
 void write_csv_row(std::ostream& out, double time, const Pose& pose, const FretSet& goals,
-                   const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand) {
+                   const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand,
+                   const PickingTrack* picking, const Pose* picking_pose,
+                   const Vec3* forearm_contact) {
+  if (picking && !picking_pose)
+    throw std::invalid_argument("write_csv_row: a picking hand needs its pose");
+  if (picking && !picking->forearm_contact.empty() && !forearm_contact)
+    throw std::invalid_argument("write_csv_row: a picking hand with a forearm needs its contact");
   write_fretting_row(out, time, pose, goals, fingers, board, hand);
+  if (picking) write_picking_row(out, *picking_pose, forearm_contact, *picking, hand);
   out << '\n';
 }
 
@@ -122,7 +130,10 @@ void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, co
   for (std::size_t k = 0; k < poses.size(); ++k) {
     write_fretting_row(out, static_cast<double>(k) / fps, poses[k], goals.at(k),
                        goals.fingers_at(k), board, hand);
-    if (picking) write_picking_row(out, k, *picking, hand);
+    if (picking)
+      write_picking_row(out, picking->poses[k],
+                        picking->forearm_contact.empty() ? nullptr : &picking->forearm_contact[k],
+                        *picking, hand);
     out << '\n';
   }
 }

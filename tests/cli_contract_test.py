@@ -349,7 +349,7 @@ def check_hands(frethand, root, failures):
         default, left, both = play("a.csv"), play("l.csv", "--hands", "left"), \
             play("b.csv", "--hands", "both")
         picking = [c for c in header(default) if c.startswith(("r_", "plectrum_"))]
-        if len(picking) != 31 + 12 + 3 + 3 or default != both:
+        if len(picking) != 31 + 12 + 3 + 3 + 3 or default != both:
             failures.append(f"play's default CSV: {len(picking)} picking-hand columns, "
                             f"same as --hands both: {default == both}")
         if any(c.startswith(("r_", "plectrum_")) for c in header(left)) \

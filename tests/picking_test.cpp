@@ -30,26 +30,31 @@ struct Measured {
   PluckResult pluck;
   int violations = 0;
   PickingMode mode = PickingMode::pick;
-  // The forearm over all frames, metres: its contact's distance from the forearm rest, its
-  // length's error, how deep it goes into the body, and the contact's largest step between two
-  // frames per metre the wrist moved (a jump shows as a step while the wrist hardly moves).
-  double rest_distance = 0, length_error = 0, body_depth = 0, contact_step = 0;
+  // The forearm over all frames, metres: its contact's distance from the forearm rest in plan
+  // view and from the bone, the bone's length error, the frames whose elbow lies over the body,
+  // how deep the bone goes into the body, and the contact's largest step between two frames per
+  // metre the wrist moved (a jump shows as a step while the wrist hardly moves).
+  double rest_distance = 0, bone_distance = 0, length_error = 0, body_depth = 0, contact_step = 0;
+  int elbows_over_body = 0;
 };
 
-// How far `p` lies from the forearm rest's arc: off the top's plane, off the outline (the outline
-// is crossed within 0.5 mm of it: inside 0.5 mm towards the outline's centre, outside 0.5 mm
-// away) or outside the arc's directions; 0 when on it.
+// How far `p` lies from the forearm rest's arc in plan view: from the outline along the ray from
+// the outline's centre, or (outside the arc's directions) the whole distance to that ray's
+// outline point plus 1 mm.
 double distance_from_rest(const Fretboard& board, const GuitarBody& body, const Vec3& p) {
-  const Vec3 centre(0, body.top, body.outline_centre * board.scale_length);
-  const Vec3 radial = glm::normalize(p - centre);
-  double off = std::abs(p.y - body.top);
-  if (!body.contains(board, p.x - 0.0005 * radial.x, p.z - 0.0005 * radial.z) ||
-      body.contains(board, p.x + 0.0005 * radial.x, p.z + 0.0005 * radial.z))
-    off = std::max(off, 0.001);
-  const double angle = std::atan2(-radial.z, radial.x);
-  if (angle < body.forearm_rest_from - 1e-9 || angle > body.forearm_rest_to + 1e-9)
-    off = std::max(off, 0.001);
+  const double dx = p.x, dz = p.z - body.outline_centre * board.scale_length;
+  const double r = std::hypot(dx, dz);
+  double off = std::abs(r - body.outline_radius(board, dx / r, dz / r));
+  const double angle = std::atan2(-dz, dx);
+  if (angle > body.forearm_rest_from + 1e-9 || angle < body.forearm_rest_to - 1e-9) off += 0.001;
   return off;
+}
+
+// Distance from p to the segment ab.
+double distance_to_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double t = std::clamp(glm::dot(p - a, ab) / glm::dot(ab, ab), 0.0, 1.0);
+  return glm::length(p - (a + ab * t));
 }
 
 Measured measure(const Score& score, PickingMode mode, double fps = 60.0) {
@@ -67,13 +72,15 @@ Measured measure(const Score& score, PickingMode mode, double fps = 60.0) {
   for (const Pose& p : perf.poses) m.violations += count_limit_violations(p, limits);
   for (std::size_t k = 0; k < perf.frames.size(); ++k) {
     const RightHandFrame& f = perf.frames[k];
-    const Vec3 contact = f.forearm_contact, hand_wrist = f.joint[wrist];
+    const Vec3 contact = f.forearm_contact, elbow = f.forearm_elbow, hand_wrist = f.joint[wrist];
     m.rest_distance = std::max(m.rest_distance, distance_from_rest(board, o.body, contact));
+    m.bone_distance = std::max(m.bone_distance, distance_to_segment(contact, elbow, hand_wrist));
     m.length_error =
-        std::max(m.length_error, std::abs(glm::length(hand_wrist - contact) - kForearmLength));
-    for (int i = 0; i <= 40; ++i)
+        std::max(m.length_error, std::abs(glm::length(hand_wrist - elbow) - kForearmLength));
+    if (o.body.contains(board, elbow.x, elbow.z)) ++m.elbows_over_body;
+    for (int i = 0; i <= 100; ++i)
       m.body_depth = std::max(
-          m.body_depth, o.body.solid_depth(board, contact + (hand_wrist - contact) * (i / 40.0)));
+          m.body_depth, o.body.solid_depth(board, elbow + (hand_wrist - elbow) * (i / 100.0)));
     if (k > 0) {
       const RightHandFrame& before = perf.frames[k - 1];
       const double step = glm::length(contact - before.forearm_contact);
@@ -96,11 +103,15 @@ void check_targets(const Measured& m, const std::string& what) {
   CHECK(m.violations == 0);
   CHECK(m.pluck.max_string_intrusion <= 0.001);
   CHECK(m.pluck.max_body_intrusion <= 0.001);
-  MESSAGE(what << " forearm: off the rest " << m.rest_distance * 1000 << " mm, length error "
-               << m.length_error * 1000 << " mm, in the body " << m.body_depth * 1000
-               << " mm, contact step per wrist step " << m.contact_step);
+  MESSAGE(what << " forearm: contact off the rest " << m.rest_distance * 1000
+               << " mm, off the bone " << m.bone_distance * 1000 << " mm, length error "
+               << m.length_error << " m, elbows over the body " << m.elbows_over_body
+               << ", in the body " << m.body_depth * 1000 << " mm, contact step per wrist step "
+               << m.contact_step);
   CHECK(m.rest_distance <= 0.0005);
-  CHECK(m.length_error <= 0.0005);
+  CHECK(m.bone_distance <= 0.0005);
+  CHECK(m.length_error <= 1e-6);
+  CHECK(m.elbows_over_body == 0);
   CHECK(m.body_depth <= 0.001);
   CHECK(m.contact_step <= 5.0);
 }

@@ -365,10 +365,11 @@ io::PickingTrack picking_track(const PerformedTake& take, PickingMode mode) {
   io::PickingTrack track;
   track.poses.resize(take.poses.size());
   RightHandFrame seen;
-  track.forearm_contact.resize(take.poses.size());
+  track.forearm.resize(take.poses.size());
   for (std::size_t k = 0; k < track.poses.size(); ++k) {
     picker.frame(k, track.poses[k], &seen);
-    track.forearm_contact[k] = to_picking_frame(seen.forearm_contact);
+    track.forearm[k] = {to_picking_frame(seen.forearm_elbow),
+                        to_picking_frame(seen.forearm_contact)};
   }
   hold_plectrum(track, track.poses.back(), seen);
   std::fprintf(stderr, "picking hand: %s\n", picking_mode_name(picker.mode()));

@@ -33,32 +33,33 @@ inline void check_picking_track(const std::vector<Pose>& poses, double fps,
     throw std::invalid_argument(std::string(who) + ": the picking hand has " +
                                 std::to_string(picking->poses.size()) +
                                 " frames, the fretting hand " + std::to_string(poses.size()));
-  if (!picking->forearm_contact.empty() && picking->forearm_contact.size() != poses.size())
+  if (!picking->forearm.empty() && picking->forearm.size() != poses.size())
     throw std::invalid_argument(std::string(who) + ": the forearm has " +
-                                std::to_string(picking->forearm_contact.size()) +
+                                std::to_string(picking->forearm.size()) +
                                 " frames, the fretting hand " + std::to_string(poses.size()));
-  for (std::size_t k = 0; k < picking->forearm_contact.size(); ++k)
+  for (std::size_t k = 0; k < picking->forearm.size(); ++k)
     for (int i = 0; i < 3; ++i)
-      if (!std::isfinite(picking->forearm_contact[k][i]))
-        throw std::invalid_argument(std::string(who) + ": the forearm's contact in frame " +
+      if (!std::isfinite(picking->forearm[k].elbow[i]) ||
+          !std::isfinite(picking->forearm[k].contact[i]))
+        throw std::invalid_argument(std::string(who) + ": the forearm in frame " +
                                     std::to_string(k) + " is not finite");
 }
 
-// The picking hand's forearm of frame k in the engine frame: the bone's frame, and the wrist's
-// transform under it (translation along the bone, rotation relative to it).
+// The picking hand's forearm of frame k in the engine frame: the bone's frame at the elbow, and
+// the wrist's transform under it (translation along the bone, rotation relative to it).
 struct ForearmLocal {
-  Vec3 contact{0.0};
+  Vec3 elbow{0.0};
   Mat3 rotation{1.0};
   Vec3 wrist_translation{0.0};
   Mat3 wrist_rotation{1.0};
 };
-inline ForearmLocal forearm_local(const Vec3& contact, const Vec3& wrist_position,
+inline ForearmLocal forearm_local(const Vec3& elbow, const Vec3& wrist_position,
                                   const Mat3& wrist_rotation) {
   ForearmLocal f;
-  f.contact = contact;
-  f.rotation = forearm_rotation(contact, wrist_position);
+  f.elbow = elbow;
+  f.rotation = forearm_rotation(elbow, wrist_position);
   const Mat3 back = glm::transpose(f.rotation);
-  f.wrist_translation = back * (wrist_position - contact);
+  f.wrist_translation = back * (wrist_position - elbow);
   f.wrist_rotation = back * wrist_rotation;
   return f;
 }

@@ -42,7 +42,7 @@ public:
         picking_(picking), offsets_{engine_bone_offsets(hand, HandSide::fretting),
                                     engine_bone_offsets(hand, HandSide::picking)},
         pad_end_(hand.pad_radius * options.bvh_units_per_metre),
-        forearm_(picking && !picking->forearm_contact.empty()) {
+        forearm_(picking && !picking->forearm.empty()) {
     // Under the forearm the wrist sits at the bone's end (its channels carry the exact place).
     if (forearm_) offsets_[1][wrist] = Vec3(kForearmLength, 0, 0);
   }
@@ -76,7 +76,7 @@ public:
       hand_channels(HandSide::fretting, hand, poses[k], previous[0], nullptr, previous_forearm);
       if (picking_) {
         hand_channels(HandSide::picking, hand, picking_->poses[k], previous[1],
-                      forearm_ ? &picking_->forearm_contact[k] : nullptr, previous_forearm);
+                      forearm_ ? &picking_->forearm[k].elbow : nullptr, previous_forearm);
         if (picking_->plectrum) out_ << " 0.000000 0.000000 0.000000";
       }
       out_ << '\n';
@@ -101,17 +101,17 @@ private:
   }
 
   // One hand's columns: wrist position, then every joint's rotation in Joint order; with a
-  // forearm contact, first the forearm's position and rotation, the wrist's then relative to it.
+  // forearm's elbow, first the forearm's position and rotation, the wrist's then relative to it.
   void hand_channels(HandSide side, const HandSkeleton& hand, const Pose& pose,
-                     std::array<Vec3, kJointCount>& previous, const Vec3* forearm_contact,
+                     std::array<Vec3, kJointCount>& previous, const Vec3* forearm_elbow,
                      Vec3& previous_forearm) {
     const int s = static_cast<int>(side);
     EngineLocalPose local = engine_local_pose(forward_kinematics(hand, pose), offsets_[s], side);
     const double u = options_.bvh_units_per_metre;
-    if (forearm_contact) {
+    if (forearm_elbow) {
       const detail::ForearmLocal f =
-          detail::forearm_local(*forearm_contact, local.translation[wrist], local.rotation[wrist]);
-      number(f.contact.x * u), number(f.contact.y * u), number(f.contact.z * u);
+          detail::forearm_local(*forearm_elbow, local.translation[wrist], local.rotation[wrist]);
+      number(f.elbow.x * u), number(f.elbow.y * u), number(f.elbow.z * u);
       previous_forearm = continuous_euler(f.rotation, previous_forearm);
       for (int i = 0; i < 3; ++i) number(previous_forearm[i] * kRadToDeg);
       local.translation[wrist] = f.wrist_translation;

@@ -33,12 +33,13 @@ void write_picking_header(std::ostream& out, const PickingTrack& picking) {
     for (const char* axis : {"_x", "_y", "_z"})
       out << ",r_" << joint_name(tip, SkeletonNaming::frethand) << axis;
   if (picking.plectrum) out << ",plectrum_tip_x,plectrum_tip_y,plectrum_tip_z";
-  if (!picking.forearm_contact.empty())
-    out << ",r_forearm_contact_x,r_forearm_contact_y,r_forearm_contact_z";
+  if (!picking.forearm.empty())
+    out << ",r_elbow_x,r_elbow_y,r_elbow_z,r_forearm_contact_x,r_forearm_contact_y,"
+           "r_forearm_contact_z";
 }
 
-// `forearm_contact` is this frame's (picking frame), read where the track has a forearm.
-void write_picking_row(std::ostream& out, const Pose& pose, const Vec3* forearm_contact,
+// `forearm` is this frame's, read where the track has a forearm.
+void write_picking_row(std::ostream& out, const Pose& pose, const ForearmFrame* forearm,
                        const PickingTrack& picking, const HandSkeleton& hand) {
   for (double v : pose) write_number(out, v);
   const HandFrames frames = picking_hand_frames(hand, pose);
@@ -52,9 +53,11 @@ void write_picking_row(std::ostream& out, const Pose& pose, const Vec3* forearm_
         from_picking_frame(own.position[wrist] + own.rotation[wrist] * picking.plectrum_tip);
     for (int i = 0; i < 3; ++i) write_number(out, tip[i]);
   }
-  if (picking.forearm_contact.empty()) return;
-  const Vec3 contact = from_picking_frame(*forearm_contact);
-  for (int i = 0; i < 3; ++i) write_number(out, contact[i]);
+  if (picking.forearm.empty()) return;
+  for (const Vec3& p : {forearm->elbow, forearm->contact}) {
+    const Vec3 q = from_picking_frame(p);
+    for (int i = 0; i < 3; ++i) write_number(out, q[i]);
+  }
 }
 
 void write_fretting_header(std::ostream& out) {
@@ -101,13 +104,13 @@ void write_csv_header(std::ostream& out, const PickingTrack* picking) {
 void write_csv_row(std::ostream& out, double time, const Pose& pose, const FretSet& goals,
                    const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand,
                    const PickingTrack* picking, const Pose* picking_pose,
-                   const Vec3* forearm_contact) {
+                   const ForearmFrame* forearm) {
   if (picking && !picking_pose)
     throw std::invalid_argument("write_csv_row: a picking hand needs its pose");
-  if (picking && !picking->forearm_contact.empty() && !forearm_contact)
-    throw std::invalid_argument("write_csv_row: a picking hand with a forearm needs its contact");
+  if (picking && !picking->forearm.empty() && !forearm)
+    throw std::invalid_argument("write_csv_row: a picking hand with a forearm needs its forearm");
   write_fretting_row(out, time, pose, goals, fingers, board, hand);
-  if (picking) write_picking_row(out, *picking_pose, forearm_contact, *picking, hand);
+  if (picking) write_picking_row(out, *picking_pose, forearm, *picking, hand);
   out << '\n';
 }
 
@@ -117,10 +120,9 @@ void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, co
     throw std::invalid_argument("write_csv: the picking hand has " +
                                 std::to_string(picking->poses.size()) +
                                 " frames, the fretting hand " + std::to_string(poses.size()));
-  if (picking && !picking->forearm_contact.empty() &&
-      picking->forearm_contact.size() != poses.size())
+  if (picking && !picking->forearm.empty() && picking->forearm.size() != poses.size())
     throw std::invalid_argument("write_csv: the forearm has " +
-                                std::to_string(picking->forearm_contact.size()) +
+                                std::to_string(picking->forearm.size()) +
                                 " frames, the fretting hand " + std::to_string(poses.size()));
   write_fretting_header(out);
   if (picking) write_picking_header(out, *picking);
@@ -132,8 +134,7 @@ void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, co
                        goals.fingers_at(k), board, hand);
     if (picking)
       write_picking_row(out, picking->poses[k],
-                        picking->forearm_contact.empty() ? nullptr : &picking->forearm_contact[k],
-                        *picking, hand);
+                        picking->forearm.empty() ? nullptr : &picking->forearm[k], *picking, hand);
     out << '\n';
   }
 }

@@ -247,7 +247,7 @@ public:
       : poses_(poses), fps_(fps), score_(score), board_(board), hand_(hand), options_(options),
         picking_(picking), offsets_{engine_bone_offsets(hand, HandSide::fretting),
                                     engine_bone_offsets(hand, HandSide::picking)},
-        forearm_(picking && !picking->forearm_contact.empty()) {}
+        forearm_(picking && !picking->forearm.empty()) {}
 
   void build() {
     nodes_.push_back(Node{kNeckJointName, {}, Vec3(0.0), Quat(1, 0, 0, 0), Vec3(1.0), -1, -1});
@@ -259,7 +259,7 @@ public:
         const detail::ForearmLocal f = first_forearm();
         nodes_.push_back(Node{forearm_name(options_.naming),
                               {joint_node(side, wrist)},
-                              f.contact,
+                              f.elbow,
                               matrix_to_quat(f.rotation),
                               Vec3(1.0),
                               -1,
@@ -364,7 +364,7 @@ private:
   // The picking hand's forearm in the first frame (the bind pose's wrist).
   detail::ForearmLocal first_forearm() const {
     const HandFrames bind = forward_kinematics(hand_, bind_pose(HandSide::picking));
-    return detail::forearm_local(picking_->forearm_contact.front(), bind.position[wrist],
+    return detail::forearm_local(picking_->forearm.front().elbow, bind.position[wrist],
                                  bind.rotation[wrist]);
   }
 
@@ -733,8 +733,8 @@ private:
           engine_local_pose(forward_kinematics(hand_, poses[k]), offsets_[s], side);
       if (forearm) {
         const detail::ForearmLocal f = detail::forearm_local(
-            picking_->forearm_contact[k], local.translation[wrist], local.rotation[wrist]);
-        forearm_track[k] = f.contact;
+            picking_->forearm[k].elbow, local.translation[wrist], local.rotation[wrist]);
+        forearm_track[k] = f.elbow;
         append_rotation(f.rotation, k == 0, previous_forearm, forearm_rotation_track);
         local.translation[wrist] = f.wrist_translation;
         local.rotation[wrist] = f.wrist_rotation;
@@ -797,7 +797,10 @@ void GltfBuilder::write_extras(JsonWriter& j) const {
       if (picking_) {
         j.field("picking_hand", joint_name(wrist, options_.naming, HandSide::picking));
         if (picking_->plectrum) j.field("plectrum", kPlectrumName);
-        if (forearm_) j.field("forearm", forearm_name(options_.naming));
+        if (forearm_) {
+          j.field("forearm", forearm_name(options_.naming));
+          j.field("forearm_radius", kForearmRadius);
+        }
       }
       j.field("frame", "engine: +x string 1 to string N, +y up from the fretboard, +z bridge "
                        "to nut (the fretboard frame with z negated)");

@@ -48,10 +48,10 @@ def joint_names(naming):
 
 
 # The picking hand's forearm (engine_skeleton.hpp kForearmNames) and its length (picking_hand.hpp
-# kForearmLength), from its contact on the body to the wrist.
+# kForearmLength), from the elbow to the wrist.
 FOREARM_NAMES = {"frethand": "forearm_r", "unity": "RightLowerArm", "ue5": "lowerarm_r",
                  "mixamo": "RightForeArm"}
-FOREARM_LENGTH = 0.18
+FOREARM_LENGTH = 0.26
 
 
 def picking_joint_names(naming):
@@ -143,10 +143,10 @@ def check_blender(args, ext, naming, bones, both_hands):
             if ext == ".bvh":
                 want["plectrum_tip"] = [float(row[f"plectrum_tip_{a}"]) for a in "xyz"]
                 got_at["plectrum_tip"] = got["tails"][frame]["plectrum"]
-            # The forearm's head on its contact; as long as ours, head to the wrist's head and
+            # The forearm's head on the elbow; as long as ours, head to the wrist's head and
             # (BVH: its bone ends at its one child) head to tail.
             forearm = FOREARM_NAMES[naming]
-            want[forearm] = [float(row[f"r_forearm_contact_{a}"]) for a in "xyz"]
+            want[forearm] = [float(row[f"r_elbow_{a}"]) for a in "xyz"]
             lengths = [math.dist(heads[forearm], heads[right_wrist])]
             if ext == ".bvh":
                 lengths.append(math.dist(heads[forearm], got["tails"][frame][forearm]))

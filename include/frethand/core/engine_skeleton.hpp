@@ -85,10 +85,10 @@ constexpr const char* kPlectrumName = "plectrum";
 constexpr const char* kForearmNames[kSkeletonNamingCount] = {"forearm_r", "RightLowerArm",
                                                              "lowerarm_r", "RightForeArm"};
 
-// The forearm bone's frame in the engine frame: x along the bone from its contact to the wrist,
+// The forearm bone's frame in the engine frame: x along the bone from the elbow to the wrist,
 // y as near the engine's up as that allows, z = x * y.
-inline Mat3 forearm_rotation(const Vec3& contact, const Vec3& wrist_position) {
-  const Vec3 along = glm::normalize(wrist_position - contact);
+inline Mat3 forearm_rotation(const Vec3& elbow, const Vec3& wrist_position) {
+  const Vec3 along = glm::normalize(wrist_position - elbow);
   const Vec3 up = glm::normalize(Vec3(0, 1, 0) - along * along.y);
   return Mat3(along, up, glm::cross(along, up));
 }

@@ -40,11 +40,12 @@ struct GuitarBody {
   // `bridge_clearance` before the saddles.
   double board_overhang = 0.01;
   double bridge_clearance = 0.02;
-  // The forearm rest: the bass-side (+x) edge of the upper bout, where the picking hand's
-  // forearm lies on the body (picking_hand.hpp), on the top's plane. An arc of the outline
-  // between two directions from `outline_centre`, angles from +x towards the nut: from near the
-  // waist to the upper bout's shoulder before the neck joint.
-  double forearm_rest_from = 5 * kPi / 180, forearm_rest_to = 80 * kPi / 180;
+  // The forearm rest: the bass-side (+x) edge of the lower bout, where the picking hand's
+  // forearm crosses the body's edge (picking_hand.hpp), on the top's plane. An arc of the outline
+  // between two directions from `outline_centre`, angles from +x towards the nut (negative: away
+  // from the neck): from -10 degrees, just before the bridge where the waist turns into the lower
+  // bout, past the bout's widest point (-30) to -70, near the body's end.
+  double forearm_rest_from = -10 * kPi / 180, forearm_rest_to = -70 * kPi / 180;
 
   // Distance from the outline centre to the outline in direction (dx, dz) (a unit vector).
   double outline_radius(const Fretboard& board, double dx, double dz) const {
@@ -62,7 +63,7 @@ struct GuitarBody {
     }
     return std::pow(sum, 1.0 / 6);
   }
-  // The forearm rest's point at u (0: its waist end, 1: its neck end), on the top's plane.
+  // The forearm rest's point at u (0: its bridge end, 1: its far end), on the top's plane.
   Vec3 forearm_rest_point(const Fretboard& board, double u) const {
     const double angle = forearm_rest_from + (forearm_rest_to - forearm_rest_from) * u;
     const double dx = std::cos(angle), dz = -std::sin(angle);

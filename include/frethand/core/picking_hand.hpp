@@ -49,11 +49,17 @@ inline JointLimits picking_hand_limits(const Fretboard& board) {
   return l;
 }
 
-// The right forearm, from where it rests on the body's edge to the wrist: an adult forearm is
-// about 0.26 m from elbow to wrist (0.146 of a 1.75 m stature, Drillis and Contini), and a
-// player rests its fleshy part, a third of the way down from the elbow, on the upper bout's
-// edge, the elbow beyond the body: 0.18 m lie between the edge and the wrist.
-constexpr double kForearmLength = 0.18;
+// The right forearm, a bone from the elbow to the wrist: an adult's is about 0.26 m long (0.146
+// of a 1.75 m stature, Drillis and Contini).
+constexpr double kForearmLength = 0.26;
+// Its radius as drawn (the viewer's limb, from the glTF's extras): the bone runs this far above
+// the top where it crosses the body's edge, so the drawn arm lies on the edge.
+constexpr double kForearmRadius = 0.012;
+// The forearm's direction from the wrist in the top's plane, 45 degrees from x (across, towards
+// the bass side) to z (away from the neck): the elbow hangs by the player's side behind the lower
+// bout, so the forearm comes to the wrist at about 45 degrees to the strings; steeper, a wrist
+// held high (0.13 m over the strings) would lie farther than the forearm's length from the edge.
+constexpr double kForearmAcross = 0.70710678118654752, kForearmAlong = 0.70710678118654752;
 
 // The body's forearm rest (GuitarBody::forearm_rest_point) as a polyline of evenly spaced
 // points: its chords keep within 0.01 mm of the outline, and a frame's placement reads points
@@ -67,46 +73,45 @@ struct ForearmRest {
   }
 };
 
-// Where the forearm of one frame lies (fretboard frame): from `contact`, on the forearm rest, to
-// the wrist.
+// Where the forearm of one frame lies (fretboard frame): from the elbow, over `contact` on the
+// body's edge, to the wrist.
 struct ForearmPlacement {
-  Vec3 contact{0.0};
-  double rest_u = 0;       // the contact's parameter along the rest (0: waist end, 1: neck end)
-  double length_error = 0; // |wrist - contact| - kForearmLength: 0 while the rest reaches
+  Vec3 contact{0.0}; // on the forearm rest, kForearmRadius above the top
+  Vec3 elbow{0.0};   // kForearmLength from the wrist through `contact`
 };
 
-// The forearm of a wrist at `wrist` (fretboard frame): the point of the forearm rest at
-// kForearmLength from it. Seen from a wrist over the picking zone the rest's points grow farther
-// from the waist end to the neck end, so that point is the only one and slides smoothly with the
-// wrist: bisection finds its chord, a quadratic the point on it (no allocation, a fixed number
-// of steps). A wrist nearer (farther) than the forearm to the whole rest takes its near (far)
-// end and reports the difference.
+// The forearm of a wrist at `wrist` (fretboard frame): the contact is where the wrist's ray in
+// the top's plane (kForearmAcross, kForearmAlong) meets the rest, lifted by kForearmRadius, and
+// the elbow lies kForearmLength from the wrist through it. Seen from a wrist over the strings the
+// rest's points turn one way about it, from the bridge end to the far end, so which side of the
+// ray a point lies changes once: bisection finds that chord, and the ray meets it at one point
+// (seven steps, no allocation), moving continuously with the wrist. A ray that misses the rest
+// takes the end nearer the ray: the fingers' wrist, nearer the neck than the pick's, sends its
+// ray past the waist and crosses the edge at the rest's bridge end.
 inline ForearmPlacement place_forearm(const ForearmRest& rest, const Vec3& wrist) {
   constexpr int last = ForearmRest::kPoints - 1;
   const auto at = [&](int i) { return rest.point[static_cast<std::size_t>(i)]; };
-  const auto gap = [&](int i) { return glm::length(wrist - at(i)) - kForearmLength; };
+  // Signed distance of point i from the ray's line in plan view.
+  const auto side = [&](int i) {
+    const Vec3 d = at(i) - wrist;
+    return kForearmAcross * d.z - kForearmAlong * d.x;
+  };
+  const double side_first = side(0), side_last = side(last);
+  Vec3 on_rest;
+  if ((side_first < 0) == (side_last < 0)) {
+    on_rest = at(std::abs(side_first) <= std::abs(side_last) ? 0 : last);
+  } else {
+    int lo = 0, hi = last; // side(lo) has side_first's sign, side(hi) the other
+    while (hi - lo > 1) {
+      const int mid = (lo + hi) / 2;
+      ((side(mid) < 0) == (side_first < 0) ? lo : hi) = mid;
+    }
+    const double s_lo = side(lo), s_hi = side(hi);
+    on_rest = at(lo) + (at(hi) - at(lo)) * (s_lo / (s_lo - s_hi));
+  }
   ForearmPlacement f;
-  const double gap_first = gap(0), gap_last = gap(last);
-  if (gap_first >= 0 || gap_last <= 0) {
-    const int end = gap_first >= 0 ? 0 : last;
-    f.contact = at(end);
-    f.rest_u = end / double(last);
-    f.length_error = gap_first >= 0 ? gap_first : gap_last;
-    return f;
-  }
-  int lo = 0, hi = last; // gap(lo) < 0 <= gap(hi)
-  while (hi - lo > 1) {
-    const int mid = (lo + hi) / 2;
-    (gap(mid) < 0 ? lo : hi) = mid;
-  }
-  // |e + t d| = kForearmLength on the chord: e inside the sphere, so one root in (0, 1].
-  const Vec3 e = at(lo) - wrist, d = at(hi) - at(lo);
-  const double dd = glm::dot(d, d), ed = glm::dot(e, d);
-  const double c = glm::dot(e, e) - kForearmLength * kForearmLength;
-  const double t = std::clamp((-ed + std::sqrt(ed * ed - dd * c)) / dd, 0.0, 1.0);
-  f.contact = at(lo) + d * t;
-  f.rest_u = (lo + t) / last;
-  f.length_error = glm::length(wrist - f.contact) - kForearmLength;
+  f.contact = on_rest + Vec3(0, kForearmRadius, 0);
+  f.elbow = wrist + glm::normalize(f.contact - wrist) * kForearmLength;
   return f;
 }
 

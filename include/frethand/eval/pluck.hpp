@@ -18,8 +18,8 @@
 //
 // Intrusion: outside the pluck windows (a plucked note's onset +- `pluck_window`, for its string
 // and the picking elements), no right-hand segment (bones and metacarpals as capsules of the pad
-// radius, the plectrum as a segment of its thickness, the forearm as its bone from the body's
-// edge to the wrist) may hold a string inside it, and no point of it may lie inside the body, the
+// radius, the plectrum as a segment of its thickness, the forearm as its bone from the elbow
+// to the wrist) may hold a string inside it, and no point of it may lie inside the body, the
 // bridge or the end of the fretboard.
 #pragma once
 
@@ -94,10 +94,10 @@ struct RightHandFrame {
   std::array<Vec3, kMaxPluckElements> element{};      // their points
   std::array<double, kMaxPluckElements> radius{};     // 0 for the plectrum's tip, else the pad's
   std::array<int, kMaxPluckElements> element_joint{}; // the tip joint, or -1 for the plectrum
-  // The forearm, from its contact on the body's edge to the wrist (picking_hand.hpp).
+  // The forearm, a bone from the elbow to the wrist over its contact on the body's edge
+  // (picking_hand.hpp).
   bool has_forearm = false;
-  Vec3 forearm_contact{0.0};
-  double forearm_length_error = 0; // metres, |wrist - contact| - kForearmLength
+  Vec3 forearm_contact{0.0}, forearm_elbow{0.0};
 };
 
 struct PluckEvent {
@@ -139,11 +139,11 @@ inline void detect_crossings(const Fretboard& board, const GuitarBody& body, con
 }
 
 // The capsules of a right-hand frame: (from, to, radius, the joint it ends at or -1 for the
-// plectrum). The forearm is its bone, a segment: its contact lies on the body's edge.
+// plectrum). The forearm is its bone, a segment from the elbow over the body's edge.
 template <class F> void for_each_right_hand_segment(const RightHandFrame& f, double pad, F visit) {
   for (int j = 1; j < kJointCount; ++j) visit(f.joint[kParent[j]], f.joint[j], pad, j);
   if (f.has_plectrum) visit(f.plectrum_grip, f.plectrum_tip, 0.0004, -1);
-  if (f.has_forearm) visit(f.forearm_contact, f.joint[wrist], 0.0, int(wrist));
+  if (f.has_forearm) visit(f.forearm_elbow, f.joint[wrist], 0.0, int(wrist));
 }
 
 template <class FrameRange>

@@ -13,6 +13,13 @@
 
 namespace frethand::io {
 
+// The picking hand's forearm in one frame (picking frame, which is the engine frame): the elbow,
+// where its bone starts, and where it crosses the body's edge (core/picking_hand.hpp).
+struct ForearmFrame {
+  Vec3 elbow{0.0};
+  Vec3 contact{0.0};
+};
+
 // The picking (right) hand of a two-hand export (core/picking_hand.hpp, perform/picking.hpp): one
 // pose a frame in the picking frame (the engine frame), as many frames as the fretting hand's,
 // and the plectrum when it plays with one. The plectrum is a rigid body of the grip, so its grip
@@ -22,9 +29,9 @@ struct PickingTrack {
   bool plectrum = false;
   Vec3 plectrum_grip{0.0}; // in the picking hand's wrist frame, metres
   Vec3 plectrum_tip{0.0};
-  // The forearm's contact on the body per frame (picking frame, which is the engine frame), or
-  // empty: no forearm. With it the exports add the forearm bone as the wrist's parent.
-  std::vector<Vec3> forearm_contact;
+  // The forearm per frame, or empty: no forearm. With it the exports add the forearm bone, rooted
+  // at the elbow, as the wrist's parent.
+  std::vector<ForearmFrame> forearm;
 };
 
 // CSV, one row per frame (header row first):
@@ -35,20 +42,21 @@ struct PickingTrack {
 // With a picking hand, after those: its 31 pose values (picking frame, columns "r_" + the left's
 // names), the pad centres of thumb, index, middle and ring (fretboard frame, r_thumb_tip_x ..
 // r_ring_tip_z), with a plectrum its tip (plectrum_tip_x, _y, _z; fretboard frame) and, with a
-// forearm, its contact on the body (r_forearm_contact_x, _y, _z; fretboard frame).
+// forearm, its elbow (r_elbow_x, _y, _z) and its contact on the body's edge (r_forearm_contact_x,
+// _y, _z; both fretboard frame).
 void write_csv(std::ostream& out, const std::vector<Pose>& poses, double fps, const Score& score,
                const Fretboard& board, const HandSkeleton& hand,
                const PickingTrack* picking = nullptr);
 // The same CSV a frame at a time, for streams (`frethand live`): the header row, then one row per
 // frame from its pose, goal set and the planner's fingers for it (SynthFrame::goals and
 // goal_fingers); with a picking hand (`picking`: its plectrum, poses unused) each row also gets
-// that frame's `picking_pose`, and where `picking` has a forearm (forearm_contact not empty) that
-// frame's `forearm_contact`.
+// that frame's `picking_pose`, and where `picking` has a forearm (forearm not empty) that frame's
+// `forearm`.
 void write_csv_header(std::ostream& out, const PickingTrack* picking = nullptr);
 void write_csv_row(std::ostream& out, double time, const Pose& pose, const FretSet& goals,
                    const GoalFingers& fingers, const Fretboard& board, const HandSkeleton& hand,
                    const PickingTrack* picking = nullptr, const Pose* picking_pose = nullptr,
-                   const Vec3* forearm_contact = nullptr);
+                   const ForearmFrame* forearm = nullptr);
 
 // Options of the animation exporters (BVH, glTF). Both write the engine frame of
 // engine_skeleton.hpp (the fretboard frame mirrored to a right-handed one) with a root joint

@@ -21,8 +21,8 @@
 //              the wrist carries the tip along its path; fingers: the wrist rests over the
 //              strings, each fingertip follows its path by the two-bone IK of ik.hpp, the thumb
 //              by solve_thumb_ik; then clamp_pose with picking_hand_limits
-//   forearm    from the wrist back to the upper bout's edge (place_forearm): its contact slides
-//              along the body's forearm rest so that the forearm keeps its length
+//   forearm    from the wrist back over the lower bout's edge to the elbow (place_forearm): it
+//              crosses the edge where the wrist's ray meets the body's forearm rest
 #pragma once
 
 #include <frethand/core/frames.hpp>
@@ -609,7 +609,7 @@ public:
     const ForearmPlacement forearm = place_forearm(forearm_rest_, f.position[wrist]);
     out.has_forearm = true;
     out.forearm_contact = forearm.contact;
-    out.forearm_length_error = forearm.length_error;
+    out.forearm_elbow = forearm.elbow;
     out.has_plectrum = plan_.mode == PickingMode::pick;
     if (out.has_plectrum) {
       const Mat3 r = euler_to_matrix(euler_at(pose, pose_index::wrist_rotation));
@@ -705,8 +705,9 @@ private:
   void place_grip() {
     base_ = Pose{};
     // Turned about the vertical from pointing at the nut towards string 1: the wrist then lies
-    // over the bass side, its forearm reaching back to the upper bout's edge. With hybrid
-    // picking less, so that the middle and ring fingers still reach across the strings.
+    // over the bass side, the hand near in line with the forearm that comes to it across the
+    // lower bout's bass-side edge. With hybrid picking less, so that the middle and ring fingers
+    // still reach across the strings.
     const double turn = hybrid_ ? 60 : 80; // degrees
     set_rotation(axis_rotation(1, -deg(turn)) * Mat3(Vec3(0, 0, 1), Vec3(0, -1, 0), Vec3(1, 0, 0)));
     const double index[3] = {deg(45), deg(60), deg(40)}, folded[3] = {deg(75), deg(95), deg(65)};

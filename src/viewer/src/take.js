@@ -82,7 +82,7 @@ export class Take {
     this.bones = this.hands[0] ?? [];
     this.plectrum = info.plectrum ? this.scene.getObjectByName(info.plectrum) : null;
     this.forearm = info.forearm ? this.scene.getObjectByName(info.forearm) : null;
-    this.forearmLimb = this.makeForearmLimb();
+    this.forearmLimb = this.makeForearmLimb(info.forearm_radius);
     this.boneView = this.makeBoneView();
     this.fretboard = this.scene.getObjectByName('fretboard');
     this.addInlays();
@@ -113,13 +113,13 @@ export class Take {
     return parts;
   }
 
-  // The picking hand's forearm (it has no skin): a rounded limb from its contact on the body to
-  // the wrist, parented to the forearm node so the animation carries it.
-  makeForearmLimb() {
+  // The picking hand's forearm (it has no skin): a rounded limb from the elbow to the wrist, of
+  // the radius the exporter placed it for (it lies on the body's edge), parented to the forearm
+  // node so the animation carries it.
+  makeForearmLimb(radius) {
     const wrist = this.forearm?.children.find((c) => c.position.length() > 1e-6);
     if (!wrist) return null;
     const length = wrist.position.length();
-    const radius = 0.012;
     const shape = new THREE.CapsuleGeometry(radius, length, 6, 16).rotateZ(-Math.PI / 2);
     const limb = new THREE.Mesh(shape, new THREE.MeshStandardMaterial({ color: 0xd9a07a, roughness: 0.7 }));
     limb.name = 'forearm_limb';

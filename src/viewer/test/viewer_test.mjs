@@ -203,8 +203,8 @@ try {
   const hands = await page.evaluate(() => window.frethandViewer.hands(1));
   check(hands.skins === 2 && hands.bones.join() === '21,21' && hands.plectrum,
     `the two-hand take shows both skinned hands and the plectrum (${JSON.stringify(hands)})`);
-  // The forearm is drawn from its contact to the wrist, as long as picking_hand.hpp's forearm.
-  check(Math.abs(hands.forearm - 0.18) < 1e-6, `the two-hand take draws the 0.18 m forearm (${hands.forearm} m)`);
+  // The forearm is drawn from the elbow to the wrist, as long as picking_hand.hpp's forearm.
+  check(Math.abs(hands.forearm - 0.26) < 1e-6, `the two-hand take draws the 0.26 m forearm (${hands.forearm} m)`);
   const k = 45;
   await page.evaluate((t) => window.frethandViewer.seek(t), k / 30);
   await settle(page);

@@ -197,7 +197,8 @@ def check_live(frethand, root, failures):
         failures.append(f"live --from, standard input and --hands left: other fretting hands, "
                         f"exit {from_file.returncode}, {from_stdin.returncode}, "
                         f"{left_only.returncode}, {from_stdin.stderr[:300]!r}")
-    if len(picking(from_stdin.stdout)) != 31 + 12 + 3 or picking(left_only.stdout) \
+    # pose, four pads, the plectrum tip, the elbow and the forearm's contact
+    if len(picking(from_stdin.stdout)) != 31 + 12 + 3 + 6 or picking(left_only.stdout) \
             or "picking hand: pick" not in from_stdin.stderr:
         failures.append(f"live: picking columns {picking(from_stdin.stdout)[:5]}... by default, "
                         f"{picking(left_only.stdout)} with --hands left; {from_stdin.stderr!r}")
@@ -208,6 +209,14 @@ def check_live(frethand, root, failures):
         at_120.write_text(json.dumps({**score, "tempo_bpm": 120}))
         if live(["--from", str(at_120)]).stdout != from_stdin.stdout:
             failures.append("live --from a 120 BPM file and its notes on standard input differ")
+        # live's BVH has play's skeleton: both hands, the picking wrist under its forearm.
+        bvh = {name: pathlib.Path(tmp) / f"{name}.bvh" for name in ("live", "play")}
+        live(["--from", str(tab), "-o", str(bvh["live"])])
+        subprocess.run([frethand, "play", str(tab), "-o", str(bvh["play"])], capture_output=True,
+                       timeout=300)
+        hierarchy = {k: p.read_text().split("MOTION")[0] if p.exists() else "" for k, p in bvh.items()}
+        if hierarchy["live"] != hierarchy["play"] or "JOINT forearm_r" not in hierarchy["live"]:
+            failures.append("live -o OUT.bvh: another skeleton than play's, or no forearm")
     with tempfile.TemporaryDirectory() as tmp:
         played = pathlib.Path(tmp) / "play.csv"
         subprocess.run([frethand, "play", str(tab), "-o", str(played)], check=True,

@@ -271,17 +271,23 @@ public:
   // The picking hand's plectrum (hold_plectrum), before the first frame; none: the fretting hand
   // alone.
   void set_picking(const io::PickingTrack& plectrum) { picking_ = plectrum; }
-  // A frame of the fretting hand and, with set_picking, `right`: the picking hand's pose.
-  void add(const SynthFrame& f, const Fretboard& board, const HandSkeleton& hand,
-           const Pose* right) {
+  // A frame of the fretting hand and, with set_picking, `right`: the picking hand's pose, and
+  // `forearm`: its forearm.
+  void add(const SynthFrame& f, const Fretboard& board, const HandSkeleton& hand, const Pose* right,
+           const io::ForearmFrame* forearm) {
     if (!rows_) {
       poses_.push_back(f.pose);
-      if (picking_) picking_->poses.push_back(*right);
+      if (picking_) {
+        picking_->poses.push_back(*right);
+        picking_->forearm.push_back(*forearm);
+      }
       return;
     }
+    // Rows keep the latest forearm only: it tells the header there is one.
+    if (picking_) picking_->forearm.assign(1, *forearm);
     header();
     io::write_csv_row(stream(), f.time, f.pose, f.goals, f.goal_fingers, board, hand,
-                      picking_ ? &*picking_ : nullptr, right);
+                      picking_ ? &*picking_ : nullptr, right, forearm);
     if (flush_rows_) stream().flush();
   }
   void flush() { stream().flush(); }
@@ -514,8 +520,12 @@ int run_live(const Args& args) {
                    k, f.time, f.network.message());
       return kExitBadInput;
     }
-    if (picker) picker->frame(k, right, &right_seen);
-    sink.add(f, board, hand, picker ? &right : nullptr);
+    io::ForearmFrame forearm;
+    if (picker) {
+      picker->frame(k, right, &right_seen);
+      forearm = forearm_of(right_seen);
+    }
+    sink.add(f, board, hand, picker ? &right : nullptr, picker ? &forearm : nullptr);
     if (view) view->publish(f, picker ? &right : nullptr);
   }
   if (unready > 0)

@@ -368,12 +368,15 @@ io::PickingTrack picking_track(const PerformedTake& take, PickingMode mode) {
   track.forearm.resize(take.poses.size());
   for (std::size_t k = 0; k < track.poses.size(); ++k) {
     picker.frame(k, track.poses[k], &seen);
-    track.forearm[k] = {to_picking_frame(seen.forearm_elbow),
-                        to_picking_frame(seen.forearm_contact)};
+    track.forearm[k] = forearm_of(seen);
   }
   hold_plectrum(track, track.poses.back(), seen);
   std::fprintf(stderr, "picking hand: %s\n", picking_mode_name(picker.mode()));
   return track;
+}
+
+io::ForearmFrame forearm_of(const RightHandFrame& seen) {
+  return {to_picking_frame(seen.forearm_elbow), to_picking_frame(seen.forearm_contact)};
 }
 
 void hold_plectrum(io::PickingTrack& track, const Pose& pose, const RightHandFrame& seen) {

@@ -123,5 +123,7 @@ io::PickingTrack picking_track(const PerformedTake& take, PickingMode mode);
 // The plectrum of a picking hand into `track` from one frame (its pose and what the metric read
 // of it): none in fingers mode; else its grip and tip, constant in the wrist's frame.
 void hold_plectrum(io::PickingTrack& track, const Pose& pose, const RightHandFrame& seen);
+// The forearm the picking hand placed in a frame, in the exports' picking frame.
+io::ForearmFrame forearm_of(const RightHandFrame& seen);
 
 } // namespace frethand::cli

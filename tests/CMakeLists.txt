@@ -129,7 +129,8 @@ if(TARGET frethand_cli)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/weights_tool/ddp_test.py --cli $<TARGET_FILE:frethand_cli>
       --work ${PROJECT_BINARY_DIR}/weights_tool_ddp)
   set_tests_properties(weights_tool_ddp PROPERTIES TIMEOUT 300 PROCESSORS 2)
-  # A fresh round's scheduled-sampling buffers start as the model's own rollout.
+  # Fresh takes renew the training pool gradually; their scheduled-sampling buffers start as the
+  # model's own rollout.
   frethand_python_test(weights_tool_history MODULES torch numpy
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/weights_tool/history_test.py --cli $<TARGET_FILE:frethand_cli>

@@ -50,7 +50,8 @@ def write(run_dir, model_path, name, config_path, out_path, notes="", first_stag
               if not takes.get("capture", True) else
               "performed by the procedural teacher, through capture noise and the clean-up of §4.2")
     fresh_text = (f" Fresh training rounds: the training split at seeds {fresh['seed']} + r, each "
-                  f"round used for {fresh['reuse']} passes and then replaced; "
+                  f"take used for at most {fresh['reuse']} passes, after each pass the takes that had "
+                  f"theirs replaced by new ones; "
                   f"{s['rounds_used']} rounds, {s['unique_train_frames']} distinct training "
                   f"frames, so no frame was seen more than {fresh['reuse']} times."
                   if fresh else "")

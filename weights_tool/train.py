@@ -15,10 +15,11 @@ that passes it), val_max_frames / eval_max_frames (first frames of each take sco
 at the end), val_max_takes (validation takes scored per epoch), takes_per_epoch, lanes,
 init_from (a checkpoint whose weights start this run), seed.
 
-Fresh data: with `fresh`, every training take is used for `reuse` shuffled passes, then the next
-round of new takes replaces the whole round (prepared in the background while the current one
-trains), so no frame is seen more than `reuse` times; without it the fixed set's training takes
-cycle for the whole run.
+Fresh data: with `fresh`, every training take is used for at most `reuse` shuffled passes; after
+each pass the takes that have had theirs are replaced by as many takes of the next round of new
+takes (prepared in the background while the current one is drawn from; TrainingStream), so no
+frame is seen more than `reuse` times and about 1/reuse of the pool is new every pass; without it
+the fixed set's training takes cycle for the whole run.
 
 Scheduled sampling (§5.4): batches are consecutive frames of takes in order (`lanes` takes side
 by side, see lane_batches), the takes' order shuffled per pass. For each batch, with probability
@@ -26,7 +27,7 @@ eps the history (wrist, fingers, fingertips of the previous frames) is the groun
 model's own previous outputs. The previous outputs come from a per-take buffer holding the latest
 clamped prediction of every frame (this pass's for frames of earlier batches, the previous
 pass's inside the current batch; ground truth before any prediction in the first round, and the
-model's own autoregressive rollout when a fresh round arrives, see prime_history), so a batch of
+model's own autoregressive rollout when a fresh take enters, see prime_history), so a batch of
 512 frames is one parallel forward pass instead of 512 sequential ones. Validation is fully
 autoregressive: frame by frame, every take from its first pose, history = previous clamped
 outputs, F1 of metrics.hpp via kinematics.py.
@@ -247,10 +248,10 @@ def autoregressive(net, takes, max_frames=None):
 
 @torch.no_grad()
 def prime_history(net, takes):
-    """Fills a new round's scheduled-sampling buffers with the model's own autoregressive
-    rollout, so that the round's first pass already sees the history the model makes. Left at
-    ground truth, the first pass is teacher forcing at eps = eps_floor, and in pilots every new
-    round undid what closed-loop training had learnt (validation F1 0.60 -> 0.42)."""
+    """Fills fresh takes' scheduled-sampling buffers with the model's own autoregressive
+    rollout, so that their first pass already sees the history the model makes. Left at ground
+    truth, the first pass is teacher forcing at eps = eps_floor, and in pilots every new round
+    undid what closed-loop training had learnt (validation F1 0.60 -> 0.42)."""
     out, _ = rollout(net, takes)
     for i, t in enumerate(takes):
         y = out[i, :t.n].cpu()
@@ -284,32 +285,56 @@ def lane_batches(order, batch, lanes):
 
 
 class TrainingStream:
-    """The training takes in the order the epochs use them: shuffled passes over the current
-    round; with `reuse`, after that many passes the next round of fresh takes (`next_round`,
-    called in a background thread as soon as a round starts) replaces it, and `on_new_round`
-    (if given) sees it before its first pass."""
+    """The training takes in the order the epochs use them: shuffled passes over a pool of takes.
+    With `reuse`, the pool is renewed gradually: after every pass the takes that have had
+    `reuse` passes leave and as many takes of the next fresh round (`next_round(r)`, prepared in
+    a background thread while the current round is drawn from) take their place, handed to
+    `on_new_round` (if given) before their first pass. The first round's takes leave in `reuse`
+    slices of random takes, so from the first pass on about 1/reuse of the pool is new each pass:
+    no take is used more than `reuse` times, and what the network sees drifts instead of
+    changing at once (replacing the whole pool at a round's end cost the Baseline 0.2 of
+    validation F1 for several epochs in a pilot)."""
 
     def __init__(self, first_round, rng, reuse=None, next_round=None, on_new_round=None):
-        self.takes, self.rng, self.reuse, self.next_round = first_round, rng, reuse, next_round
+        self.rng, self.reuse, self.next_round = rng, reuse, next_round
         self.on_new_round = on_new_round
+        n = len(first_round)
+        slots = list(range(n))
+        rng.shuffle(slots)
+        # [take, passes left]; the first round's staggered from 1 to reuse.
+        self.pool = [[t, -(-(slot + 1) * reuse // n) if reuse else None]
+                     for t, slot in zip(first_round, slots)]
+        self.incoming = []
         self.round, self.passes, self.pending = 0, 0, []
         self.unique_frames = sum(t.n for t in first_round)
         self.wait_seconds = 0.0
         self._pool = ThreadPoolExecutor(1) if next_round else None
         self._next = self._pool.submit(next_round, 1) if next_round else None
 
+    def _draw(self, count):
+        """The next `count` takes of the fresh rounds, loading rounds as they run out."""
+        drawn = []
+        while len(drawn) < count:
+            if not self.incoming:
+                t0 = time.time()
+                self.incoming = list(self._next.result())
+                self.wait_seconds += time.time() - t0
+                self.round += 1
+                self._next = self._pool.submit(self.next_round, self.round + 1)
+            drawn.append(self.incoming.pop(0))
+        self.unique_frames += sum(t.n for t in drawn)
+        return drawn
+
     def _refill(self):
-        if self.reuse and self.passes == self.reuse:
-            t0 = time.time()
-            self.takes = self._next.result()
-            self.wait_seconds += time.time() - t0
-            self.round += 1
-            self.passes = 0
-            self.unique_frames += sum(t.n for t in self.takes)
-            self._next = self._pool.submit(self.next_round, self.round + 1)
-            if self.on_new_round:
-                self.on_new_round(self.takes)
-        self.pending = list(self.takes)
+        if self.reuse and self.passes > 0:
+            for entry in self.pool:
+                entry[1] -= 1
+            staying = [e for e in self.pool if e[1] > 0]
+            entering = self._draw(len(self.pool) - len(staying))
+            if entering and self.on_new_round:
+                self.on_new_round(entering)
+            self.pool = staying + [[t, self.reuse] for t in entering]
+        self.pending = [t for t, _ in self.pool]
         self.rng.shuffle(self.pending)
         self.passes += 1
 

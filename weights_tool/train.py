@@ -437,13 +437,16 @@ def train(config_path, out=None, data_dir=None, cli=None, device="cpu"):
     n_motion = max(a.n_motion_frames, 1)
     tensors = lambda ts: [TakeTensors(t, a.n_goal_frames, n_motion, a.goal_encoding) for t in ts]
     tt = {s: tensors(v) for s, v in takes.items()}
+    # Whether the Baseline's history is ever its own output (scheduled sampling, §5.4); without
+    # it (eps_floor 1: the Table 5 ablation) every batch reads the teacher's history.
+    sampled = baseline and cfg.get("eps_floor", 0.05) < 1.0
     fresh = d.get("fresh")
     if fresh:
         rounds = datamod.FreshRounds(os.path.join(d["dir"], f"fresh_seed{fresh['seed']}"),
                                      d["takes"], fresh, cli)
         stream = TrainingStream(tt["train"], rng, fresh["reuse"],
                                 lambda r: tensors(rounds.load(r)),
-                                (lambda ts: prime_history(net, ts)) if baseline else None)
+                                (lambda ts: prime_history(net, ts)) if sampled else None)
     else:
         stream = TrainingStream(tt["train"], rng)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.get("lr", 1e-4),
@@ -500,7 +503,7 @@ def train(config_path, out=None, data_dir=None, cli=None, device="cpu"):
                 with torch.no_grad():
                     for pe, p in zip(ema.parameters(), net.parameters()):
                         pe.mul_(cfg["ema"]).add_(p, alpha=1.0 - cfg["ema"])
-            if baseline:
+            if sampled:
                 _store_predictions(ranks, net, pred, parts, n_motion)
             sums += (weights * total[:N_TERMS] / total[N_TERMS:].clamp(min=1.0)).cpu()
             n_batches += 1

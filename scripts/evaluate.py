@@ -1,11 +1,13 @@
 #!/usr/bin/python3
-"""Writes docs/evaluation.md: frethand against the paper's Tables 3 and 4 (§6.2 metric).
+"""Writes docs/evaluation.md: frethand against the paper's Tables 3, 4 and 5 (§6.2 metric).
 
 Table 3 protocol: the held-out test takes of the training data (`frethand takes` folder of the
 model cards, split "test": every kind of the repertoire, chords and arpeggios included), each
 performed from its score.notes.json by Baseline and Notes Only, before and after IK, and by the
 procedural teacher; pooled and per kind. Table 4 protocol: major scales in E G B Eb Gb Bb (never trained on), eighth notes, at
-80, 100 and 120 BPM, from examples/tabs/scales/*.musicxml.
+80, 100 and 120 BPM, from examples/tabs/scales/*.musicxml. Table 5 protocol (§6.3 ablation): the
+validation takes before IK, Notes Only, the Baseline trained without scheduled sampling, the
+Baseline.
 
 Realism tables for both protocols (include/frethand/eval/realism.hpp: hover, position shifts,
 filtered wrist jerk) beside a real guitarist's numbers, measured with the same definitions.
@@ -20,11 +22,15 @@ import json
 import os
 import platform
 import subprocess
+import sys
 from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MODELS = os.path.join(ROOT, "weights_tool", "models")
 PAPER_TABLE3 = {"Baseline": 0.273, "Baseline+IK": 0.523, "Notes Only": 0.377, "Notes Only+IK": 0.554}
+PAPER_TABLE5 = {"Notes Only": 0.371, "Baseline, no SS": 0.227, "Baseline": 0.280}
 PAPER_TABLE4 = {  # +IK, 80/100/120 BPM
     "Baseline+IK": {80: 0.532, 100: 0.525, 120: 0.501},
     "Notes Only+IK": {80: 0.579, 100: 0.569, 120: 0.570},
@@ -37,6 +43,46 @@ REAL_GUITARIST = {"hover_median": 3.0, "hover_p90": 7.9, "fingers": (3.2, 1.6, 1
 KEYS = ("E", "G", "B", "Eb", "Gb", "Bb")
 TEMPOS = (80, 100, 120)
 FPS = 60.0  # `frethand eval`'s default frame rate, which every run here uses
+
+sys.path.insert(0, ROOT)
+from weights_tool import kinematics  # noqa: E402  (the metric's Python twin)
+
+
+def barre_credited(goals, fingers, contacts):
+    """Contacts with a barre's strings credited: where one finger holds goals on several strings
+    at one fret and its tip presses one of them, the others count as pressed too (the metric
+    itself only sees fingertips)."""
+    credited = contacts.copy()
+    for k in range(len(goals)):
+        for f in range(1, 5):
+            held = [s for s in range(goals.shape[1]) if goals[k, s] > 0 and fingers[k, s] == f]
+            if len(held) > 1 and len({goals[k, s] for s in held}) == 1 and \
+                    any(contacts[k, s] == goals[k, s] for s in held):
+                credited[k, held] = goals[k, held]
+    return credited
+
+
+def teacher_limits(data, takes):
+    """Per kind of test take, from the teacher's own motion in the take folders (the motion the
+    networks learn): F1, F1 with barres credited, and the share of scored frames in which goals
+    are held and no fingertip touches a string (the hand between positions)."""
+    out = {}
+    for t in takes:
+        d = os.path.join(data, t["path"])
+        goals = np.load(os.path.join(d, "goal_frets.npy")).astype(np.int64)
+        fingers = np.load(os.path.join(d, "goal_fingers.npy")).astype(np.int64)
+        contacts = kinematics.detect_contacts(np.load(os.path.join(d, "fingertips.npy")))
+        plain, credited = kinematics.NoteAccuracy(), kinematics.NoteAccuracy()
+        plain.add(goals, contacts)
+        credited.add(goals, barre_credited(goals, fingers, contacts))
+        between = int(((goals > 0).any(1) & ~(contacts > 0).any(1)).sum())
+        for kind in (t["kind"], "all"):
+            row = out.setdefault(kind, [0.0, 0.0, 0, 0])
+            row[0] += plain.sum_f1
+            row[1] += credited.sum_f1
+            row[2] += between
+            row[3] += plain.frames
+    return {k: (f1 / n, cf1 / n, between / n) for k, (f1, cf1, between, n) in out.items()}
 
 
 def configs(models=MODELS):
@@ -56,6 +102,17 @@ def configs(models=MODELS):
         for name, model in (("Baseline", base), ("Notes Only", notes))
         for suffix, ik in (("", ["--no-ik"]), ("+IK", []))
     ] + [("Procedural", ["--performer", "procedural"])]
+
+
+def ablation_configs(models=MODELS):
+    """Table 5 protocol (§6.3), before IK: the three runs of weights_tool/models/ablation/ (one
+    repertoire, one recipe): Notes Only (trained with scheduled sampling), the Baseline's network
+    trained without it (configs/baseline_no_ss.json), the Baseline."""
+    model = lambda name: ["--performer", "neural", "--model", os.path.join(models, "ablation", name),
+                          "--no-ik"]
+    return [("Notes Only", model("notes_only.fhm")),
+            ("Baseline, no SS", model("baseline_no_ss.fhm")),
+            ("Baseline", model("baseline.fhm"))]
 
 
 def evaluate(cli, tab, tempo, args):
@@ -112,7 +169,9 @@ def main():
     a = ap.parse_args()
 
     with open(os.path.join(a.data, "index.json")) as f:
-        takes = [t for t in json.load(f)["takes"] if t["split"] == "test"]
+        index = json.load(f)["takes"]
+    takes = [t for t in index if t["split"] == "test"]
+    validation = [t for t in index if t["split"] == "validation"]
     jobs = []
     for name, args in configs(a.models):
         for t in takes:
@@ -120,22 +179,27 @@ def main():
         for key in KEYS:
             for tempo in TEMPOS:
                 jobs.append(("t4", name, tempo, os.path.join(a.scales, f"{key}_major.musicxml"), tempo, args))
+    for name, args in ablation_configs(a.models):
+        for t in validation:
+            jobs.append(("t5", name, None, os.path.join(a.data, t["path"], "score.notes.json"), None, args))
     with ThreadPoolExecutor(a.workers) as pool:
         results = list(pool.map(lambda j: evaluate(a.cli, j[3], j[4], j[5]), jobs))
-    table3, table4, by_kind = {}, {}, {}
+    table3, table4, table5, by_kind = {}, {}, {}, {}
     for (protocol, name, tag, *_), r in zip(jobs, results):
-        if protocol == "t3":
+        if protocol == "t5":
+            table5.setdefault(name, []).append(r)
+        elif protocol == "t3":
             table3.setdefault(name, []).append(r)
             by_kind.setdefault((name, tag), []).append(r)
         else:
             table4.setdefault((name, tag), []).append(r)
     kinds = sorted({t["kind"] for t in takes})
 
-    lines = ["# Evaluation against the paper (Tables 3 and 4)", "",
+    lines = ["# Evaluation against the paper (Tables 3, 4 and 5)", "",
              f"Written by `scripts/evaluate.py` on {datetime.date.today()} ({platform.processor() or platform.machine()}),",
              "from `frethand eval --json` (the §6.2 metric, `include/frethand/eval/metrics.hpp`). F1, P, R are",
              "per-frame averages, pooled over files weighted by frames; violations are summed; penetration",
-             "is the worst frame. Paper numbers are from its Tables 3 and 4 (its own capture data).", "",
+             "is the worst frame. Paper numbers are from its Tables 3, 4 and 5 (its own capture data).", "",
              f"## Table 3 protocol: {len(takes)} held-out test takes", "",
              "| performer | F1 | P | R | frames | limit violations | max penetration (mm) | wrist jerk (m/s³) | paper F1 |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
@@ -149,6 +213,17 @@ def main():
               "| performer | " + " | ".join(kinds) + " |", "| --- |" + " --- |" * len(kinds)]
     for name, _ in configs(a.models):
         lines.append(f"| {name} | " + " | ".join(f"{pooled(by_kind[(name, k)])['f1']:.3f}" for k in kinds) + " |")
+    limits = teacher_limits(a.data, takes)
+    lines += ["", "What limits F1 on these takes: the teacher's own motion in the take folders (what the networks",
+              "learn from), scored by the metric's Python twin (`weights_tool/kinematics.py`). A barre presses",
+              "several strings with one finger, but the metric only sees fingertips; a position shift leaves",
+              "the held notes before the next ones begin (shifts take at least 0.18 s, as a guitarist's do), so",
+              "their last frames have goals and no contact. A performer that moves like the teacher scores",
+              "about the teacher's F1, IK included.", "",
+              "| | " + " | ".join(kinds + ["all"]) + " |", "| --- |" + " --- |" * (len(kinds) + 1)]
+    for label, i, spec in (("teacher F1", 0, ".3f"), ("teacher F1, barres credited", 1, ".3f"),
+                           ("frames with goals and no contact", 2, ".1%")):
+        lines.append(f"| {label} | " + " | ".join(format(limits[k][i], spec) for k in kinds + ["all"]) + " |")
     lines += ["", "## Table 4 protocol: major scales E G B Eb Gb Bb, eighth notes", "",
               "| performer | BPM | F1 | P | R | limit violations | max penetration (mm) | paper F1 (+IK) |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
@@ -158,6 +233,20 @@ def main():
             paper = PAPER_TABLE4.get(name, {}).get(tempo)
             lines.append(f"| {name} | {tempo} | {p['f1']:.3f} | {p['precision']:.3f} | {p['recall']:.3f} | "
                          f"{p['violations']} | {p['penetration']:.2f} | {paper if paper is not None else '—'} |")
+    lines += ["", f"## Table 5 protocol: ablation on the {len(validation)} validation takes, before IK", "",
+              "As the paper's §6.3: Notes Only (goal features only, trained with scheduled sampling), the",
+              "Baseline's network trained on all features without scheduled sampling (its history always the",
+              "teacher's poses: `weights_tool/configs/baseline_no_ss.json`), and the Baseline (all features",
+              "and scheduled sampling): three runs on today's repertoire with one recipe, in",
+              "`weights_tool/models/ablation/` (its README: configs, times, curves). They are not the shipped",
+              "models (the shipped Baseline predates this repertoire; its card). Wrist jerk is the shown",
+              "wrist's.", "",
+              "| model | F1 | P | R | filtered wrist jerk (m/s³) | raw wrist jerk (m/s³) | paper F1 |",
+              "| --- | --- | --- | --- | --- | --- | --- |"]
+    for name, _ in ablation_configs(a.models):
+        p, q = pooled(table5[name]), pooled_realism(table5[name])
+        lines.append(f"| {name} | {p['f1']:.3f} | {p['precision']:.3f} | {p['recall']:.3f} | "
+                     f"{q['jerk_f']:.1f} | {q['jerk']:.1f} | {PAPER_TABLE5[name]} |")
     header = ["| performer | hover median (mm) | hover p90 (mm) | per-finger median I / M / R / L (mm) | "
               "shifts | shifts / min | shift median duration (s) | median peak wrist speed (m/s) | "
               "filtered wrist jerk (m/s³) | raw wrist jerk (m/s³) |",
@@ -200,6 +289,8 @@ def main():
               "FILE a test take's score (`DATA/test/TAKE/score.notes.json`) or a scale",
               "(`examples/tabs/scales/KEY_major.musicxml --tempo BPM`), with the row's performer options:", ""]
     lines += [f"- {name}: `{' '.join(rel(x) if os.path.isabs(x) else x for x in args)}`" for name, args in configs(a.models)]
+    lines += ["", "Table 5 rows: FILE a validation take's score (`DATA/validation/TAKE/score.notes.json`), with", ""]
+    lines += [f"- {name}: `{' '.join(rel(x) if os.path.isabs(x) else x for x in args)}`" for name, args in ablation_configs(a.models)]
     unfiltered = sum(pooled_realism(rs)["unfiltered"] for rs in list(table3.values()) + list(table4.values()))
     if unfiltered:
         lines += ["", f"{unfiltered} takes were too short to filter (filtered jerk 0 for them)."]

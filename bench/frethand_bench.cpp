@@ -372,16 +372,26 @@ public:
                          entries_["frame/baseline/batch:1"].median
                      ? "median"
                      : "mean");
-    std::fprintf(to, "  kernels %s; FMA peak of one core %.1f GFLOP/s\n",
-                 nn::isa_name(nn::kernels().isa), peak);
+    if (peak > 0)
+      std::fprintf(to, "  kernels %s; FMA peak of one core %.1f GFLOP/s\n",
+                   nn::isa_name(nn::kernels().isa), peak);
+    else
+      std::fprintf(to, "  kernels %s; FMA peak not measured (peak/fma filtered out)\n",
+                   nn::isa_name(nn::kernels().isa));
     for (const auto& [name, e] : entries_) {
       if (name == "peak/fma" || name.rfind("libtorch/", 0) == 0) continue;
       const double g = counter(name, "gflops");
-      const std::size_t colon = name.find("batch:");
-      const double batch = colon == std::string::npos ? 1 : std::stod(name.substr(colon + 6));
-      std::fprintf(to, "  %-34s %9.2f us [%9.2f] %8.3f us/hand %6.1f GFLOP/s = %5.1f %% of peak\n",
-                   name.c_str(), e.ns * 1e-3, e.real_ns * 1e-3, e.ns * 1e-3 / batch, g,
-                   peak > 0 ? 100 * g / peak : 0);
+      // Hands per iteration: frame/... cases name their batch, pool/... cases their hands.
+      std::size_t at = name.find("batch:");
+      if (at == std::string::npos) at = name.find("hands:");
+      const double hands = at == std::string::npos ? 1 : std::stod(name.substr(at + 6));
+      std::fprintf(to, "  %-34s %9.2f us [%9.2f] %8.3f us/hand", name.c_str(), e.ns * 1e-3,
+                   e.real_ns * 1e-3, e.ns * 1e-3 / hands);
+      if (g > 0 && peak > 0)
+        std::fprintf(to, " %6.1f GFLOP/s = %5.1f %% of peak", g, 100 * g / peak);
+      else if (g > 0)
+        std::fprintf(to, " %6.1f GFLOP/s", g);
+      std::fprintf(to, "\n");
     }
     const double macs = counter("frame/baseline/batch:1", "macs");
     if (macs > 0 && peak > 0)
